@@ -139,3 +139,47 @@ def test_steep_stribeck_steel_case_completes(tmp_path, cases_dir):
     assert ds.attrs["status"] == "completed"
     assert np.all(np.diff(ds.event_time.values) > 0) and np.all(np.diff(ds.time.values) > 0)
     check_invariants(ds)
+
+
+def test_hermite_rows_reproduce_a_cubic():
+    """The output interpolant is the cubic Hermite one: exact for cubics, on any steps."""
+    from shaftpad.hybrid import hermite_rows
+
+    t = np.array([0.0, 0.3, 0.35, 1.0, 1.0, 2.5])  # uneven, with a zero-length step
+    f = lambda s: np.stack([s**3 - 2 * s, 0.5 * s**2 + 1.0], axis=-1)  # noqa: E731
+    df = lambda s: np.stack([3 * s**2 - 2, s], axis=-1)  # noqa: E731
+    times = np.linspace(0.0, 2.5, 37)
+    rows = hermite_rows(t, f(t), df(t), times)
+    assert np.max(np.abs(rows - f(times))) < 1e-12
+
+
+def test_segments_cut_into_chunks_give_the_same_run(monkeypatch):
+    """The step-budget root function ends a solver call after a chunk of steps; the run
+    restarts in the same mode there. Chunks of 40 steps (the braking case: ~30 calls
+    instead of 14) must give the same switches within the solver's tolerance: the
+    restarts only reset IDA's order and step, so the times may move by a few rtol."""
+    from shaftpad import hybrid
+
+    params = shaftpad.Parameters(m0=0.0, omega1_0=4.0, k_z=0.01, t_end=12.0)
+    calls = []
+    solve = hybrid._HybridRun.solve_segment
+
+    def counted(run):
+        calls.append(run.start[0])
+        return solve(run)
+
+    monkeypatch.setattr(hybrid._HybridRun, "solve_segment", counted)
+    whole = hybrid.integrate_fv(params)
+    n_whole = len(calls)
+    monkeypatch.setattr(hybrid, "segment_step_limit", lambda size: 40)
+    chunked = hybrid.integrate_fv(params)
+    n_chunked = len(calls) - n_whole
+    assert n_whole == whole.n_restarts + 1
+    assert n_chunked >= chunked.n_steps / 41 > n_whole
+    assert chunked.status == whole.status == "completed"
+    assert chunked.n_restarts == whole.n_restarts  # chunk ends are not switches
+    assert [e[1:] for e in chunked.events] == [e[1:] for e in whole.events]
+    t_whole = np.array([e[0] for e in whole.events])
+    t_chunked = np.array([e[0] for e in chunked.events])
+    assert np.max(np.abs(t_chunked - t_whole)) < 1e-3
+    assert np.allclose(chunked.times, whole.times)

@@ -108,10 +108,11 @@ class RecordingRun(_HybridRun):
         super().__init__(params, mesh)
         self.points: list[tuple[float, np.ndarray]] = []
 
-    def checked_step(self, t_out, method):
-        res = super().checked_step(t_out, method)
-        self.points.append((float(res.t), np.array(res.y)))
-        return res
+    def advance(self, seg):
+        try:
+            super().advance(seg)
+        finally:  # the rows the driver kept (up to a failure, too)
+            self.points.extend(zip(seg.t[:seg.last + 1].tolist(), seg.y, strict=False))
 
     def restart(self, t, y, mode):
         y = super().restart(t, y, mode)
@@ -395,7 +396,8 @@ def test_thermal_runaway_is_reported_as_such():
     exc = stopped(Parameters(**RUNAWAY), ThermalRunawayError)
     ds = exc.dataset
     p = ds.pressure.values
-    assert p[-1] > RUNAWAY_PRESSURE
+    # the stop is a root of p − RUNAWAY_PRESSURE, located to IDA's root tolerance
+    assert p[-1] == pytest.approx(RUNAWAY_PRESSURE, rel=1e-9)
     assert np.all(np.diff(p[1:]) > 0), "the pressure grows monotonically up to the stop"
     assert "thermal runaway" in str(exc)
     assert float(ds.slip_velocity[-1]) > 4.9  # still sliding at full speed

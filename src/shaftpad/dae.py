@@ -24,13 +24,12 @@ across mode switches.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 
-from .forcing import h_T
+from .forcing import h_M, h_T
 from .friction import (
     friction_branch,
     friction_branch_slope,
@@ -41,7 +40,7 @@ from .heat import HeatOperator
 from .mesh import RadialMesh
 from .modes import Mode, slip_sign
 from .parameters import Parameters
-from .switching import stick_force
+from .switching import stick_force, wear_speed
 
 __all__ = ["Layout", "ShaftPadDAE", "N_EVENTS", "EVENT_DIRECTIONS"]
 
@@ -107,12 +106,8 @@ class ShaftPadDAE:
 
     # --- mode-dependent pieces ---------------------------------------------------------
     def _wear_speed(self, w: float) -> tuple[float, float]:
-        """(v, dv/dw) with u̇_z = k_z v p; v = |w| in slip, 0 in stick and separation."""
-        if self.mode is Mode.SEPARATED:
-            return 0.0, 0.0
-        if self.regularized:
-            return abs(w), float(np.sign(w))
-        return self._sign * w, float(self._sign)
+        """(v, dv/dw) with u̇_z = k_z v p (:func:`shaftpad.switching.wear_speed`)."""
+        return wear_speed(self._mode, w)
 
     def stick_force(self, t: float, y: np.ndarray) -> float:
         """λ that keeps ẇ = 0 at state y (:func:`shaftpad.switching.stick_force`)."""
@@ -136,15 +131,16 @@ class ShaftPadDAE:
     def residual(self, t: float, y: np.ndarray, yp: np.ndarray, res: np.ndarray) -> None:
         """Fill ``res`` with F(τ, y, ẏ) for the current mode (IDA's ``resfn``).
 
-        The hot path: scalars are taken out as Python floats in one call each, the cell
-        block is written by the preallocated operator of :mod:`shaftpad.heat`.
+        The hot path (called once or twice per IDA step): the scalars come out as Python
+        floats in three calls, the cell block is one call of the preallocated operator of
+        :mod:`shaftpad.heat`, and the last three rows are written together.
         """
         pr, heat, n = self.params, self.heat, self._n
         _, phi2, omega2, w, uz = y[:THETA0].tolist()
-        ts, p, lam = y[THETA0 + n:].tolist()
+        th_nm1, th_n, ts, p, lam = y[THETA0 + n - 2:].tolist()
         d_phi1, d_phi2, d_omega2, d_w, d_uz = yp[:THETA0].tolist()
         theta = y[THETA0:THETA0 + n]
-        hm = -math.expm1(-pr.delta * t * t)
+        hm = h_M(t, pr.delta)
         ht = 2.0 * hm
         pad_acc = pr.epsilon * lam - 2.0 * pr.h * omega2 - phi2
         mode = self._mode
@@ -154,18 +150,17 @@ class ShaftPadDAE:
                         d_w - (pr.a_M * (pr.m0 * hm - lam) - pad_acc), d_uz - pr.k_z * v * p)
         rates = heat.rates(theta, q_f - pr.Bi * (ts - ht), out=self._theta_rates)
         np.subtract(yp[THETA0:THETA0 + n], rates, out=res[THETA0:THETA0 + n])
-        res[THETA0 + n] = heat.boundary_residual(theta, ts, q_f, ht)
+        robin = heat.boundary_residual(th_nm1, th_n, ts, q_f, ht)
         if mode is Mode.SEPARATED:
-            res[THETA0 + n + 1:] = (p, lam)
+            res[THETA0 + n:] = (robin, p, lam)
             return
-        res[THETA0 + n + 1] = p - (theta @ self.mesh.volumes - uz)
         if mode is Mode.STICK:  # (a_M + ε)(λ − λ_st) = 0: the stick equation, scaled
-            res[THETA0 + n + 2] = (pr.a_M + pr.epsilon) * (
-                lam - stick_force(pr, t, phi2, omega2))
+            law = (pr.a_M + pr.epsilon) * (lam - stick_force(pr, t, phi2, omega2))
         elif self.regularized:
-            res[THETA0 + n + 2] = lam - p * float(friction_regularized(w, pr))
+            law = lam - p * float(friction_regularized(w, pr))
         else:
-            res[THETA0 + n + 2] = lam - p * float(friction_branch(w, self._sign, pr))
+            law = lam - p * friction_branch(w, self._sign, pr)
+        res[THETA0 + n:] = (robin, p - (theta @ self.mesh.volumes - uz), law)
 
     # --- Jacobian ----------------------------------------------------------------------
     def _build_pattern(self) -> None:
@@ -256,17 +251,17 @@ class ShaftPadDAE:
         """IDA ``eventsfn``: the six root functions of :data:`EVENT_DIRECTIONS` for the mode."""
         mode, n = self._mode, self._n
         if mode is Mode.SEPARATED:
-            ev[:] = (1.0, -1.0, -1.0, -self.gap(y), 1.0, 1.0)
+            ev[:N_EVENTS] = (1.0, -1.0, -1.0, -self.gap(y), 1.0, 1.0)
             return
         p, lam = y[THETA0 + n + 1:].tolist()
         if self.regularized:
             w = float(y[W])
-            ev[:] = (1.0, -1.0, -1.0, p, w - self.params.eps0, w + self.params.eps0)
+            ev[:N_EVENTS] = (1.0, -1.0, -1.0, p, w - self.params.eps0, w + self.params.eps0)
         elif mode is Mode.STICK:
             f0p = self.params.F0 * p
-            ev[:] = (1.0, lam - f0p, -lam - f0p, p, 1.0, 1.0)
+            ev[:N_EVENTS] = (1.0, lam - f0p, -lam - f0p, p, 1.0, 1.0)
         else:
-            ev[:] = (self._sign * float(y[W]), -1.0, -1.0, p, 1.0, 1.0)
+            ev[:N_EVENTS] = (self._sign * float(y[W]), -1.0, -1.0, p, 1.0, 1.0)
 
     # --- consistent states -----------------------------------------------------------------
     def consistent(self, t: float, y: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:

@@ -24,7 +24,8 @@ __all__ = [
 
 def friction_branch(y: ArrayLike, sign: float, params: Parameters) -> np.ndarray | float:
     """F0·sign − α y + β y³: the law (22) on the slip branch ``sign`` (+1 forward, −1 back)."""
-    y = np.asarray(y, dtype=float)
+    if not isinstance(y, float):  # (a Python float is the residual's hot path)
+        y = np.asarray(y, dtype=float)
     return params.F0 * sign - params.alpha * y + params.beta * y**3
 
 

@@ -28,7 +28,11 @@ import numpy as np
 
 from .mesh import RadialMesh
 
-__all__ = ["HeatOperator"]
+__all__ = ["DENSE_RATES_LIMIT", "HeatOperator"]
+
+#: up to this many cells :meth:`HeatOperator.rates` multiplies by a dense matrix (measured:
+#: 1.6 µs against 5.2 µs for the band form at 40 cells; equal near 120)
+DENSE_RATES_LIMIT = 96
 
 
 class HeatOperator:
@@ -51,6 +55,13 @@ class HeatOperator:
         self.c_N = -d2 / (d1 * (d2 - d1))
         self.c_Nm1 = d1 / (d2 * (d2 - d1))
         self._flux = np.zeros(mesh.n_cells + 1)  # face fluxes; the axis entry stays 0
+        #: small grids: the tridiagonal rate operator as one dense matrix (one BLAS call
+        #: costs less than the five vector operations of the band form below this size)
+        self._dense = None
+        if mesh.n_cells <= DENSE_RATES_LIMIT:
+            lower, diag, upper = self.rate_jacobian_bands()
+            self._dense = np.diag(diag) + np.diag(lower, -1) + np.diag(upper, 1)
+        self._surface_factor = float(self.rate_factor[-1])
 
     @property
     def n_cells(self) -> int:
@@ -61,9 +72,10 @@ class HeatOperator:
         rhs = self.Bi * hT + q_f - self.c_N * theta[-1] - self.c_Nm1 * theta[-2]
         return rhs / (self.c_s + self.Bi)
 
-    def boundary_residual(self, theta: np.ndarray, theta_s: float, q_f: float, hT: float) -> float:
+    def boundary_residual(self, theta_nm1: float, theta_n: float, theta_s: float, q_f: float,
+                          hT: float) -> float:
         """c_s θ_s + c_N θ_N + c_{N−1} θ_{N−1} + Bi (θ_s − h_T) − q_f  (zero when (11) holds)."""
-        gradient = self.c_s * theta_s + self.c_N * theta[-1] + self.c_Nm1 * theta[-2]
+        gradient = self.c_s * theta_s + self.c_N * theta_n + self.c_Nm1 * theta_nm1
         return gradient + self.Bi * (theta_s - hT) - q_f
 
     def surface_flux(self, theta_s: float, q_f: float, hT: float) -> float:
@@ -75,14 +87,19 @@ class HeatOperator:
     ) -> np.ndarray:
         """dθ_i/dτ of every cell for a given flux θ_r(1) entering through r = 1.
 
-        The hot path of the residual: one preallocated face-flux buffer, no temporaries.
+        The hot path of the residual: one dense product up to :data:`DENSE_RATES_LIMIT`
+        cells, else the band form with one preallocated face-flux buffer; no temporaries.
         """
+        if out is None:
+            out = np.empty_like(theta)
+        if self._dense is not None:
+            np.dot(self._dense, theta, out=out)
+            out[-1] += self._surface_factor * surface_flux
+            return out
         flux = self._flux
         np.subtract(theta[1:], theta[:-1], out=flux[1:-1])
         flux[1:-1] *= self.conductance
         flux[-1] = surface_flux  # r = 1 at the surface face
-        if out is None:
-            out = np.empty_like(theta)
         np.subtract(flux[1:], flux[:-1], out=out)
         out *= self.rate_factor
         return out

@@ -1,12 +1,15 @@
 """The hybrid driver: one IDA solver, restarted at every stick / slip / separation switch.
 
 The finite-volume DAE of :mod:`shaftpad.dae` is integrated by SUNDIALS IDA (through
-scikit-sundae) one internal step at a time; the output grid is filled by IDA's
-interpolation inside the steps (see :meth:`_HybridRun.run`). IDA's root finding locates the switches
-(root functions of :meth:`ShaftPadDAE.events`); at a root the driver decides the next mode
-by the rules below, builds consistent y and ẏ in closed form, and re-initialises the *same*
-solver object (``init_step`` of an unchanged size calls ``IDAReInit`` and keeps the linear
-solver), so that a restart costs microseconds.
+scikit-sundae) one *segment* at a time: a segment is one solver call that runs from a
+restart to the next terminal root (or to τ_end), with IDA's internal steps looped in
+compiled code and every step's (τ, y, ẏ) returned; the output grid is then filled by cubic
+Hermite interpolation inside those steps (:func:`hermite_rows`), vectorised over the
+segment. IDA's root finding locates the switches (root functions of
+:meth:`ShaftPadDAE.events`); at a root the driver decides the next mode by the rules
+below, builds consistent y and ẏ in closed form, and re-initialises the *same* solver
+object (a call with an unchanged size runs ``IDAReInit`` and keeps the linear solver), so
+that a restart costs microseconds and no correction step.
 
 Switching rules (MODEL.md, "Stick, slip, separation"):
 
@@ -22,11 +25,17 @@ Switching rules (MODEL.md, "Stick, slip, separation"):
   by the stick test) — unless the gap is not rising there (a tangential touch, found at
   wear-limited contact): then the run restarts separated;
 * a contact event has priority over a simultaneous friction event;
-* a slip velocity more than ``atol`` against the slip direction counts as the slip-end
-  root (a slip from w = 0 exactly has its root function start at 0, which IDA ignores).
+* a slip velocity :data:`REVERSAL_ATOLS` · ``atol`` against the slip direction (a root
+  function of its own) counts as the slip-end root: a slip that starts from w = 0
+  exactly has its slip-end root function start at 0, which IDA ignores, so a slip that
+  reverses at once (seen for m0 ~ 1e-313, when stick holds after a time below round-off)
+  is found by this one; the margin is above IDA's error in w right after a restart (a
+  few ``atol``: a slow stick break, λ_st − F0 p rising at 3e-5, gave w = −1.2e-8 at
+  atol = 1e-8, a reversal that was only noise). At a slip-end root w is set to 0.
 
 With ``friction = "regularized"`` the law (23) is smooth and only contact switches restart
-the solver; the crossings |w| = ε0 only relabel the output (``stick`` inside the band).
+the solver; the crossings |w| = ε0 are non-terminal roots that only relabel the output
+(``stick`` inside the band).
 
 Bounded work and failures (every stop raises a :class:`SimulationError` subclass whose
 ``partial`` trajectory — and, through :func:`shaftpad.simulate`, ``dataset`` — holds every
@@ -34,25 +43,28 @@ row computed so far, with ``status = "failed: <message>"``):
 
 * at most ``max_events`` switches (:class:`TooManyEventsError`);
 * at most ``max_steps`` IDA steps over the whole run (:class:`TooManyStepsError`); the
-  driver advances IDA one internal step at a time, so the count is exact;
+  steps are counted exactly from the states a segment returns. Inside a segment a
+  *work-budget* root function (+1 while the segment's step budget lasts, −1 after) ends
+  the solver call: a segment takes at most ``min(max_steps left, chunk)`` steps, where
+  the chunk (:func:`segment_step_limit`) bounds the memory of one call's states; a
+  segment ended by the chunk limit restarts in the same mode; the same root function
+  ends a call whose steps stop advancing τ (:data:`MAX_STALLED_STEPS`), an IDA failure;
 * dense (Zeno-like) switching: :data:`CHATTER_COUNT` consecutive switches, relabels or
   same-mode restarts, each less than :data:`CHATTER_DWELL` · max(1, τ_end) after the
-  previous one, stop the run with :class:`ChatteringError`; so do more than
-  :data:`CHATTER_COUNT` roots inside one output interval. Before the tangential-touch rule
-  above, grazing contact under strong wear (k_z |w| above the heating) produced exactly
-  this: p → 0 roots some 1e-13 apart; no parameter set found since provokes the rule;
+  previous one, stop the run with :class:`ChatteringError`. Before the tangential-touch
+  rule above, grazing contact under strong wear (k_z |w| above the heating) produced
+  exactly this: p → 0 roots some 1e-13 apart; no parameter set found since provokes it;
 * thermal runaway, the frictional thermoelastic instability of the paper's introduction:
-  the pressure exceeds :data:`RUNAWAY_PRESSURE` (p is scaled by the load, p → 1 for
-  γ = k_z = 0) → :class:`ThermalRunawayError`, not an IDA failure;
+  a root function p − :data:`RUNAWAY_PRESSURE` stops the run where the pressure (scaled
+  by the load, p → 1 for γ = k_z = 0) reaches that bound → :class:`ThermalRunawayError`,
+  not an IDA failure;
 * a non-finite state, or IDA's own failure → :class:`SimulationError`.
 """
 
 from __future__ import annotations
 
 import time as _time
-from collections import deque
 from dataclasses import dataclass, field
-from types import SimpleNamespace
 
 import numpy as np
 from sksundae.ida import IDA
@@ -74,7 +86,7 @@ from .dae import (
 )
 from .linsolve import linear_solver_options
 from .mesh import RadialMesh
-from .modes import Mode, slip_sign
+from .modes import Mode
 from .parameters import Parameters
 from .switching import (
     RUNAWAY_PRESSURE,
@@ -89,12 +101,48 @@ from .switching import (
     stick_test,
 )
 
-__all__ = ["Trajectory", "integrate_fv"]
+__all__ = ["Trajectory", "hermite_rows", "integrate_fv", "segment_step_limit"]
 
-#: IDA steps allowed in one call of the solver (one internal step is asked for at a time)
-MAX_STEPS_PER_OUTPUT = 20_000
-#: one-step calls in a row that do not advance τ before the run counts as stalled
-MAX_STALLED_CALLS = 10
+#: the driver's own root functions, after the six of :mod:`shaftpad.dae`:
+#: 6 the pressure reaches :data:`RUNAWAY_PRESSURE`, 7 the segment's step budget is spent,
+#: 8 the slip velocity is :data:`REVERSAL_ATOLS` · atol against the slip direction
+EV_RUNAWAY, EV_BUDGET, EV_REVERSAL = N_EVENTS, N_EVENTS + 1, N_EVENTS + 2
+DRIVER_EVENT_DIRECTIONS = [*EVENT_DIRECTIONS, 1, -1, -1]
+#: the regularised-band crossings only relabel the output: the solver call goes on
+TERMINAL = [True] * N_EVENTS + [True, True, True]
+TERMINAL[EV_LABEL_UP] = TERMINAL[EV_LABEL_DOWN] = False
+#: steps in a row that do not advance τ before the run counts as stalled (IDA accepts
+#: them: a NaN residual passes its tests, and the step shrinks below round-off)
+MAX_STALLED_STEPS = 10
+#: a slip velocity this many ``atol`` against the slip direction is a reversal
+REVERSAL_ATOLS = 10.0
+#: the step states one solver call may hold (y and ẏ, 8 bytes each): the chunk limit
+SEGMENT_BYTES = 32 * 2**20
+
+
+def segment_step_limit(size: int) -> int:
+    """The most IDA steps in one solver call for ``size`` unknowns (memory-bound chunk)."""
+    return int(min(10_000, max(500, SEGMENT_BYTES // (16 * size))))
+
+
+def hermite_rows(t: np.ndarray, y: np.ndarray, yp: np.ndarray,
+                 times: np.ndarray) -> np.ndarray:
+    """The cubic Hermite interpolant of the states (t, y, ẏ) at ``times`` (all in [t₀, t_end]).
+
+    Each time is interpolated inside the step [t_{i−1}, t_i] that contains it from both
+    ends' y and ẏ (error O(h⁴) in the step h, below IDA's local error). Linear
+    constraints of the DAE (p = Σ V_i θ_i − u_z; p = λ = 0 when separated) hold exactly,
+    as they hold at both ends.
+    """
+    i = np.clip(np.searchsorted(t, times, side="left"), 1, t.size - 1)
+    ta, tb = t[i - 1], t[i]
+    h = tb - ta
+    x = np.divide(times - ta, h, out=np.zeros_like(h), where=h > 0.0)[:, None]
+    h = h[:, None]
+    ya, yb, pa, pb = y[i - 1], y[i], yp[i - 1], yp[i]
+    x2, x1 = x * x, 1.0 - x
+    return ((1.0 + 2.0 * x) * x1 * x1 * ya + x * x1 * x1 * h * pa
+            + x2 * (3.0 - 2.0 * x) * yb + x2 * (x - 1.0) * h * pb)
 
 
 @dataclass
@@ -113,7 +161,7 @@ class Trajectory:
     wall_time: float = 0.0
 
     def append(self, t: float, y: np.ndarray, mode: int) -> None:
-        """Add an output row; a row at (or before) the last time replaces nothing and is skipped."""
+        """Add an output row; a row at the last time replaces it, one before it is skipped."""
         if self.times and t <= self.times[-1]:
             if t == self.times[-1]:
                 self.states[-1] = np.array(y, dtype=float)
@@ -123,6 +171,30 @@ class Trajectory:
         self.states.append(np.array(y, dtype=float))
         self.modes.append(int(mode))
 
+    def extend(self, times: np.ndarray, rows: np.ndarray, mode: int) -> None:
+        """Add output rows at increasing ``times`` (``rows`` is not copied: pass a fresh array)."""
+        if times.size and self.times and times[0] <= self.times[-1]:
+            self.append(float(times[0]), rows[0], mode)
+            times, rows = times[1:], rows[1:]
+        self.times.extend(times.tolist())
+        self.states.extend(rows)
+        self.modes.extend([int(mode)] * times.size)
+
+
+@dataclass
+class Segment:
+    """The states of one solver call: every IDA step (the last row: a root, if ``roots``)."""
+
+    t: np.ndarray
+    y: np.ndarray
+    yp: np.ndarray
+    status: int
+    message: str
+    #: the roots found, in order: (τ, y, ẏ, root info); the last is terminal if status = 2
+    roots: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]]
+    #: the last row taken into the trajectory (set by :meth:`_HybridRun.advance`)
+    last: int = -1
+
 
 class _HybridRun:
     """State of one run (the DAE, the solver, the bookkeeping); used by :func:`integrate_fv`."""
@@ -131,34 +203,47 @@ class _HybridRun:
         self.params = params
         self.dae = ShaftPadDAE(params, mesh)
         self.traj = Trajectory()
-        size = self.dae.layout.size
+        lay = self.dae.layout
+        self.size = lay.size
+        self.chunk = segment_step_limit(self.size)
+        # the step budget of the current segment, read by the budget root function
+        self.front, self.calls, self.budget, self.stalled = -np.inf, 0, self.chunk, 0
+        dae, i_p = self.dae, lay.p
+        dae_events = dae.events
+        reversal = REVERSAL_ATOLS * params.atol if params.friction == "hybrid" else 0.0
 
         def events(t, y, yp, ev):
-            self.dae.events(t, y, yp, ev)
+            dae_events(t, y, yp, ev)
+            ev[EV_RUNAWAY] = y[i_p] - RUNAWAY_PRESSURE
+            sign = dae._sign if reversal else 0
+            ev[EV_REVERSAL] = sign * y[W] + reversal if sign else 1.0
+            if t > self.front:  # a new furthest time: one step (or the start) checked
+                self.front = t
+                self.calls += 1
+                self.stalled = 0
+            elif t == self.front:  # a step that did not advance τ (h below round-off)
+                self.stalled += 1
+            spent = self.calls > self.budget or self.stalled > MAX_STALLED_STEPS
+            ev[EV_BUDGET] = -1.0 if spent else 1.0
 
-        events.terminal = [True] * N_EVENTS
-        events.direction = list(EVENT_DIRECTIONS)
+        events.terminal = TERMINAL
+        events.direction = DRIVER_EVENT_DIRECTIONS
         self.events_fn = events
         options = dict(
             rtol=params.rtol,
             atol=params.atol,
-            algebraic_idx=self.dae.layout.algebraic,
+            algebraic_idx=lay.algebraic,
             eventsfn=events,
-            num_events=N_EVENTS,
-            max_num_steps=MAX_STEPS_PER_OUTPUT,
+            num_events=len(TERMINAL),
             calc_initcond=None,
         )
         options.update(linear_solver_options(self.dae))
         self.solver = IDA(self.dae.residual, **options)
-        self.size = size
         self.label = Mode.SLIP_FORWARD  # regularised runs: the output label of the mode
         self.book = SwitchBook(params, self.traj.events)
-        self.t_front = 0.0  # the furthest time a step has reached (since the last restart)
-        self.stalled = 0  # consecutive one-step calls that did not advance
-        self.pending = None  # a root returned by IDA, to be handled after the outputs before it
-        #: the last solver states (τ, y, ẏ) since the last restart, for :meth:`output_rows`
-        self.recent: deque[tuple[float, np.ndarray, np.ndarray]] = deque(maxlen=8)
-        self.nfev_base = self.njev_base = 0  # counts of the segments before the last restart
+        self.grid = output_times(params)
+        self.k = 1  # the next output time to fill
+        self.start = (0.0, None, None)  # (τ, y, ẏ) of the next segment
 
     # --- mode decisions ------------------------------------------------------------------
     def contact_mode(self, t: float, y: np.ndarray) -> Mode:
@@ -177,8 +262,8 @@ class _HybridRun:
         self.dae.mode = mode
         return float(yp[self.dae.layout.theta] @ self.dae.mesh.volumes - yp[UZ])
 
-    def next_mode(self, t: float, y: np.ndarray, roots: np.ndarray) -> Mode | None:
-        """The mode after the roots ``roots`` (IDA's root info) at (t, y); None: relabel only."""
+    def next_mode(self, t: float, y: np.ndarray, roots: np.ndarray) -> Mode:
+        """The mode after the terminal roots ``roots`` (IDA's root info) at (t, y)."""
         mode = self.dae.mode
         if roots[EV_CONTACT] != 0:
             if mode is Mode.SEPARATED:
@@ -192,15 +277,10 @@ class _HybridRun:
             return Mode.SLIP_FORWARD
         if roots[EV_STICK_BACKWARD] != 0 and mode is Mode.STICK:
             return Mode.SLIP_BACKWARD
-        if roots[EV_SLIP_END] != 0 and mode in (Mode.SLIP_FORWARD, Mode.SLIP_BACKWARD):
+        if (roots[EV_SLIP_END] != 0 or roots[EV_REVERSAL] != 0) and mode in (
+                Mode.SLIP_FORWARD, Mode.SLIP_BACKWARD):
             return stick_test(self.params, t, y[PHI2], y[OMEGA2], y[self.dae.layout.p])
-        return None
-
-    def regularized_label(self, y: np.ndarray, yp: np.ndarray, roots: np.ndarray) -> Mode:
-        """Output label after a crossing of |w| = ε0 (stick inside the band)."""
-        if roots[EV_LABEL_UP] != 0:
-            return Mode.SLIP_FORWARD if yp[W] > 0 else Mode.STICK
-        return Mode.SLIP_BACKWARD if yp[W] < 0 else Mode.STICK
+        return mode
 
     def output_mode(self) -> Mode:
         if self.params.friction == "regularized" and self.dae.mode is not Mode.SEPARATED:
@@ -209,11 +289,9 @@ class _HybridRun:
 
     # --- the run ---------------------------------------------------------------------
     def restart(self, t: float, y: np.ndarray, mode: Mode) -> np.ndarray:
+        """Set the mode and the next segment's start: consistent (y, ẏ) at t; returns y."""
         y, yp = self.dae.consistent(t, y, mode)
-        self.solver.init_step(t, y, yp)
-        self.t_front = t
-        self.recent.clear()
-        self.recent.append((t, y, yp))
+        self.start = (t, y, yp)
         return y
 
     def record_switch(self, t: float, before: Mode, after: Mode) -> None:
@@ -221,161 +299,147 @@ class _HybridRun:
         self.book.record(t, before, after, self.traj)
 
     def run(self) -> Trajectory:
-        """Integrate over the output grid one IDA step at a time, handling every switch.
-
-        Each ``onestep`` call takes one internal step (or returns a root found in the last
-        one). The output times that the step has passed — before the root, if there is
-        one — are then filled by interpolation inside the step (:meth:`output_rows`); a
-        root is handled after them (switch and restart, or relabel).
-        """
+        """Integrate over the output grid segment by segment, handling every switch."""
         pr, dae, traj = self.params, self.dae, self.traj
-        start = _time.perf_counter()
+        t0 = _time.perf_counter()
         y = self.restart(0.0, dae.initial_state(), initial_mode(pr))
         if pr.friction == "regularized":
             self.label = band_label(y[W], pr.eps0)
         traj.append(0.0, y, self.output_mode())
-        grid = output_times(pr)
-        k = 1
         try:
-            while k < grid.size:
-                res = self.checked_step(grid[k], "onestep")
-                if res.status != 2:
-                    res = self.missed_slip_end(res)
-                self.pending = res if res.status == 2 else None
-                reached = float(res.t)
-                # the output times this step has passed (before a root, if it found one)
-                j = int(np.searchsorted(grid, reached, side="left" if self.pending else "right"))
-                if j > k:
-                    self.output_rows(grid[k:j])
-                    k = j
-                if self.pending is not None:
-                    root, self.pending = self.pending, None
-                    if k < grid.size:  # (a root beyond τ_end is not part of the run)
-                        self.handle_root(root)
+            while self.start[0] < pr.t_end:
+                self.advance(self.solve_segment())
         except SimulationError as exc:
             traj.status = f"failed: {exc}"
             raise
         finally:
-            traj.wall_time = _time.perf_counter() - start
+            traj.wall_time = _time.perf_counter() - t0
         return traj
 
-    def missed_slip_end(self, res):
-        """``res``, or a slip-end root at ``res`` if the slip has reversed unseen.
-
-        A slip that starts from w = 0 exactly (from rest, τ = 0) starts its root function
-        at 0, which SUNDIALS ignores; if w then moves against the slip direction no root is
-        ever found (seen for m0 ~ 1e-313, when stick holds after a time below round-off).
-        A slip velocity beyond ``atol`` on the wrong side is therefore treated as the root.
-        """
-        sign = slip_sign(self.dae.mode)
-        if self.params.friction != "hybrid" or sign * res.y[W] >= -self.params.atol:
-            return res
-        roots = np.zeros(N_EVENTS, dtype=int)
-        roots[EV_SLIP_END] = -1
-        return SimpleNamespace(t=res.t, y=res.y, yp=res.yp, status=2, i_events=[roots])
-
-    def output_rows(self, times: np.ndarray) -> None:
-        """Append the output rows at ``times``, all inside the last step.
-
-        IDA's last two states (τ_a, y_a, ẏ_a) and (τ_b, y_b, ẏ_b) bracket every time; the
-        rows are their cubic Hermite interpolant, evaluated for all the times at once (no
-        solver call per output row; the error, O(h⁴) in the step h, is below the
-        integrator's local error). Linear constraints (p = Σ V_i θ_i − u_z, p = λ = 0
-        when separated) hold exactly, as they hold at both ends.
-        """
-        tb, yb, pb = self.recent[-1]
-        ta, ya, pa = next((s for s in reversed(self.recent) if s[0] < tb), self.recent[-1])
-        h = tb - ta
-        if h > 0.0:
-            x = ((times - ta) / h)[:, None]
-            rows = ((1 + 2 * x) * (1 - x) ** 2 * ya + x * (1 - x) ** 2 * h * pa
-                    + x * x * (3 - 2 * x) * yb + x * x * (x - 1) * h * pb)
-        else:
-            rows = np.broadcast_to(yb, (times.size, yb.size))
-        mode = self.output_mode()
-        for t, row in zip(times.tolist(), rows, strict=True):
-            self.traj.append(t, row, mode)
-
-    def checked_step(self, t_out: float, method: str):
-        """One solver call with the bounded-work and sanity checks of the module docstring."""
-        pr, traj, lay = self.params, self.traj, self.dae.layout
-        if method == "onestep" and traj.n_steps >= pr.max_steps:
-            raise TooManyStepsError(
-                f"more than max_steps = {pr.max_steps} IDA steps by τ = "
-                f"{self.t_front:.6g}; raise 'max_steps' or check the parameters", traj)
+    def solve_segment(self) -> Segment:
+        """One solver call from :attr:`start` to the next terminal root, τ_end or failure."""
+        t, y, yp = self.start
+        self.front, self.calls, self.stalled = -np.inf, 0, 0
+        self.budget = min(self.chunk, self.params.max_steps - self.traj.n_steps + 2)
         try:
-            res = self.solver.step(t_out, method=method)
+            res = self.solver.solve(np.array([t, self.params.t_end]), y, yp)
         except KeyError as exc:  # scikit-sundae has no message for this IDA flag
             raise SimulationError(
-                f"IDA failed at τ = {self.t_front:.6g} in mode {self.dae.mode.label}: "
-                f"flag {exc}", traj) from None
-        traj.nfev, traj.njev = self.nfev_base + res.nfev, self.njev_base + res.njev
-        if res.status < 0:
-            raise SimulationError(
-                f"IDA failed at τ = {float(res.t):.6g} in mode {self.dae.mode.label}: "
-                f"{res.message}", traj)
-        t, y = float(res.t), res.y
-        self.recent.append((t, y, res.yp))
-        if not np.all(np.isfinite(y)):
-            raise SimulationError(
-                f"non-finite state at τ = {t:.6g} in mode {self.dae.mode.label}", traj)
-        if method == "onestep":
-            # a call that returns the end of a step already taken (after an interpolation)
-            # is not a step; a long run of them would be a stall
-            if t > self.t_front:
-                traj.n_steps += 1
-                self.t_front, self.stalled = t, 0
-            else:
-                self.stalled += 1
-                if self.stalled > MAX_STALLED_CALLS:
-                    raise SimulationError(
-                        f"IDA failed at τ = {t:.6g} in mode {self.dae.mode.label}: no "
-                        f"progress in {MAX_STALLED_CALLS} steps (step size below round-off)",
-                        traj)
-        if y[lay.p] > RUNAWAY_PRESSURE:
+                f"IDA failed at τ = {t:.6g} in mode {self.dae.mode.label}: flag {exc}",
+                self.traj) from None
+        fn = self.events_fn
+        roots = []
+        if fn._i:
+            roots = list(zip(fn._t, fn._y, fn._yp, fn._i, strict=True))
+            for name in ("_i", "_t", "_y", "_yp"):  # scikit-sundae's lists grow otherwise
+                getattr(fn, name).clear()
+            fn._i_cnt[:] = 0
+        self.traj.nfev += res.nfev
+        self.traj.njev += res.njev
+        return Segment(np.asarray(res.t), np.asarray(res.y), np.asarray(res.yp),
+                       int(res.status), str(res.message), roots)
+
+    def advance(self, seg: Segment) -> None:
+        """Take a segment into the trajectory: its outputs, relabels, and how it ended."""
+        pr, traj = self.params, self.traj
+        last = seg.t.size - 1  # the last usable row
+        error: SimulationError | None = None
+        terminal = seg.roots[-1] if seg.status == 2 else None
+        finite = np.isfinite(seg.y).all(axis=1)
+        if not finite.all():
+            last = int(np.argmin(finite)) - 1
+            terminal = None
+            error = SimulationError(
+                f"non-finite state at τ = {seg.t[last + 1]:.6g} in mode "
+                f"{self.dae.mode.label}", traj)
+        if traj.n_steps + last > pr.max_steps:
+            last, terminal = pr.max_steps - traj.n_steps, None
+            error = TooManyStepsError(
+                f"more than max_steps = {pr.max_steps} IDA steps by τ = "
+                f"{seg.t[last]:.6g}; raise 'max_steps' or check the parameters", traj)
+        elif error is None and terminal is None and seg.status < 0:
+            error = SimulationError(
+                f"IDA failed at τ = {seg.t[last]:.6g} in mode {self.dae.mode.label}: "
+                f"{seg.message}", traj)
+        traj.n_steps += last
+        seg.last = last
+        t_end = float(seg.t[last])
+        # outputs and relabels (non-terminal roots) up to the end of the usable rows
+        for t_root, y_root, yp_root, info in seg.roots:
+            if t_root > t_end or (terminal is not None and t_root >= t_end):
+                break
+            self.fill_outputs(seg, last, t_root, before_root=True)
+            self.relabel(t_root, y_root, yp_root, info)
+        self.fill_outputs(seg, last, t_end, before_root=terminal is not None)
+        if error is not None:
+            traj.append(t_end, seg.y[last], self.output_mode())
+            raise error
+        if terminal is None:
+            self.start = (t_end, None, None)  # τ_end reached
+            if t_end < pr.t_end:  # (cannot happen: IDA stops at τ_end or at a root)
+                raise SimulationError(f"IDA stopped at τ = {t_end:.6g}", traj)
+            return
+        self.handle_root(*terminal)
+
+    def fill_outputs(self, seg: Segment, last: int, t: float, before_root: bool) -> None:
+        """Append the output rows up to t (before t if a root is there) from the segment."""
+        grid, k = self.grid, self.k
+        j = int(np.searchsorted(grid, t, side="left" if before_root else "right"))
+        if j > k:
+            times = grid[k:j]
+            rows = hermite_rows(seg.t[:last + 1], seg.y[:last + 1], seg.yp[:last + 1], times)
+            self.traj.extend(times, rows, self.output_mode())
+            self.k = j
+
+    def relabel(self, t: float, y: np.ndarray, yp: np.ndarray, roots: np.ndarray) -> None:
+        """A crossing of |w| = ε0 (regularised law): the output label (stick inside)."""
+        if self.params.friction != "regularized" or self.dae.mode is Mode.SEPARATED:
+            return
+        before = self.label
+        if roots[EV_LABEL_UP] != 0:
+            self.label = Mode.SLIP_FORWARD if yp[W] > 0 else Mode.STICK
+        elif roots[EV_LABEL_DOWN] != 0:
+            self.label = Mode.SLIP_BACKWARD if yp[W] < 0 else Mode.STICK
+        if self.label is not before:
+            self.traj.append(t, y, self.label)
+            self.record_switch(t, before, self.label)
+
+    def handle_root(self, t: float, y: np.ndarray, yp: np.ndarray, roots: np.ndarray) -> None:
+        """A terminal root at τ = t: runaway, chunk end, or a switch (restart)."""
+        pr, dae, traj = self.params, self.dae, self.traj
+        lay = dae.layout
+        if roots[EV_RUNAWAY] != 0:
             traj.append(t, y, self.output_mode())
             raise ThermalRunawayError(
-                f"thermal runaway at τ = {t:.6g}: pressure p = {y[lay.p]:.4g} exceeds "
+                f"thermal runaway at τ = {t:.6g}: pressure p = {y[lay.p]:.4g} reaches "
                 f"{RUNAWAY_PRESSURE:g} (frictional thermoelastic instability; "
                 "reduce 'gamma' or the sliding speed)", traj)
-        return res
-
-    def handle_root(self, res) -> None:
-        """A root of the event functions at ``res.t``: switch mode (restart) or relabel."""
-        pr, dae, traj = self.params, self.dae, self.traj
-        t_root = float(res.t)
-        roots = np.asarray(res.i_events[-1])
-        self._clear_event_log()
-        before = self.output_mode()
-        new = self.next_mode(t_root, res.y, roots)
-        if new is None:
-            if pr.friction == "regularized" and dae.mode is not Mode.SEPARATED and (
-                roots[EV_LABEL_UP] != 0 or roots[EV_LABEL_DOWN] != 0
-            ):
-                self.label = self.regularized_label(res.y, res.yp, roots)
-                if self.label is not before:
-                    traj.append(t_root, res.y, self.label)
-                    self.record_switch(t_root, before, self.label)
+        physical = roots.copy()
+        physical[[EV_LABEL_UP, EV_LABEL_DOWN, EV_BUDGET]] = 0
+        if not physical.any():  # the step budget of the segment is spent: go on
+            if self.stalled > MAX_STALLED_STEPS:
+                traj.append(t, y, self.output_mode())
+                raise SimulationError(
+                    f"IDA failed at τ = {t:.6g} in mode {dae.mode.label}: no progress in "
+                    f"{MAX_STALLED_STEPS} steps (step size below round-off)", traj)
+            self.restart(t, y, dae.mode)
             return
-        self.nfev_base, self.njev_base = traj.nfev, traj.njev
+        before = self.output_mode()
+        new = self.next_mode(t, y, roots)
+        if physical[EV_SLIP_END] != 0 or physical[EV_REVERSAL] != 0:  # w is 0 at a slip end
+            y = y.copy()
+            y[W] = 0.0
         same = new is dae.mode
-        y = self.restart(t_root, res.y, new)
+        y = self.restart(t, y, new)
         traj.n_restarts += 1
         if same:  # a restart in the same mode (a round-off root): no switch, same label
-            self.book.count_dwell(t_root, self.traj)
+            self.book.count_dwell(t, traj)
             return
         if pr.friction == "regularized" and new is not Mode.SEPARATED:
             self.label = band_label(y[W], pr.eps0)
         after = self.output_mode()
-        traj.append(t_root, y, after)
-        self.record_switch(t_root, before, after)
-
-    def _clear_event_log(self) -> None:
-        """Empty scikit-sundae's per-solver event lists (they grow with every root)."""
-        fn = self.events_fn
-        for name in ("_i", "_t", "_y", "_yp"):
-            getattr(fn, name).clear()
-        fn._i_cnt[:] = 0
+        traj.append(t, y, after)
+        self.record_switch(t, before, after)
 
 
 def integrate_fv(params: Parameters, mesh: RadialMesh | None = None) -> Trajectory:

@@ -90,6 +90,7 @@ from .switching import (
     output_times,
     stick_force,
     stick_test,
+    wear_speed,
 )
 
 __all__ = [
@@ -293,13 +294,8 @@ class _KernelRun:
                 float(friction_branch_slope(w, pr)))
 
     def wear_speed(self, w: float) -> tuple[float, float]:
-        """(v, dv/dw), u̇_z = k_z v p: |w| in slip, 0 in stick and separation."""
-        if self.mode in (Mode.STICK, Mode.SEPARATED):
-            return 0.0, 0.0
-        if self.regularized:
-            return abs(w), math.copysign(1.0, w)
-        s = slip_sign(self.mode)
-        return s * w, float(s)
+        """(v, dv/dw), u̇_z = k_z v p (:func:`shaftpad.switching.wear_speed`)."""
+        return wear_speed(self.mode, w)
 
     def weights(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float]:
         cached = self._cache.get(s)

@@ -17,6 +17,7 @@ Bounded work (documented limits, each a :class:`SimulationError` subclass):
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -85,6 +86,15 @@ def stick_force(params: Parameters, t: float, phi2: float, omega2: float) -> flo
     pr = params
     hm = float(h_M(t, pr.delta))
     return (pr.a_M * pr.m0 * hm + 2.0 * pr.h * omega2 + phi2) / (pr.a_M + pr.epsilon)
+
+
+def wear_speed(mode: Mode, w: float) -> tuple[float, float]:
+    """(v, dv/dw) of the wear law (18), u̇_z = k_z v p: v = |w| in slip (either friction
+    law; so wear never decreases, even where w is a little on the wrong side of its slip
+    direction, inside the solver's error), 0 in stick and separation."""
+    if mode is Mode.STICK or mode is Mode.SEPARATED:
+        return 0.0, 0.0
+    return abs(w), math.copysign(1.0, w)
 
 
 def stick_test(params: Parameters, t: float, phi2: float, omega2: float, p: float) -> Mode:
