@@ -345,9 +345,58 @@ def main(argv=None) -> int:
             summary["kernel_horizon"][t_end] = wall / steps
             print(f"   t_end {t_end:6.0f}: {steps:6d} steps, {wall:6.3f} s, "
                   f"{wall / steps * 1e6:7.1f} us/step")
+    print("\n== the scikit-sundae floor at 40 cells: IDA on y' + y = 0 of the same size")
+    summary["floor"] = ida_floor(base.replace(n_cells=40))
     if args.json:
         print(json.dumps(summary, default=float, indent=1))
     return 0
+
+
+def ida_floor(params: shaftpad.Parameters) -> dict:
+    """Time per step of IDA on a DAE as small as shaftpad's with callbacks that do nothing.
+
+    Same size, dense LU, an analytic Jacobian and as many root functions as the driver
+    uses; the residual is one NumPy call. What this costs per step is what any
+    scikit-sundae model of this size pays (IDA's C work and the Python callbacks'
+    wrapping); the rest of shaftpad's time per step is its own residual, root functions
+    and Jacobian, printed beside it (same process).
+    """
+    from sksundae.ida import IDA
+
+    from shaftpad.hybrid import TERMINAL, integrate_fv
+
+    traj = integrate_fv(params.replace(rtol=1e-6, atol=1e-8, output_step=0.1))
+    shaftpad_step = traj.wall_time / traj.n_steps
+    size = params.n_cells + 8
+    diag = np.arange(size)
+
+    def res(t, y, yp, r):
+        np.add(yp, y, out=r)
+
+    def jac(t, y, yp, r, cj, JJ):
+        JJ[diag, diag] = 1.0 + cj
+
+    def events(t, y, yp, ev):
+        ev[:] = 1.0
+
+    events.terminal = [False] * len(TERMINAL)
+    solver = IDA(res, rtol=1e-9, atol=1e-11, jacfn=jac, eventsfn=events,
+                 num_events=len(TERMINAL), max_num_steps=100_000)
+    y0 = np.ones(size)
+    t_end = 25.0  # about 450 steps at rtol 1e-9: a step count like shaftpad's run
+    walls = []
+    for _ in range(3):
+        start = time.perf_counter()
+        out = solver.solve([0.0, t_end], y0, -y0)
+        walls.append(time.perf_counter() - start)
+    floor = statistics.median(walls) / (out.t.size - 1)
+    print(f"   IDA floor {floor * 1e6:7.1f} us/step ({out.t.size - 1} steps, "
+          f"{out.nfev / (out.t.size - 1):.2f} residual calls a step); shaftpad ida-hybrid "
+          f"{shaftpad_step * 1e6:7.1f} us/step ({traj.n_steps} steps, "
+          f"{traj.nfev / traj.n_steps:.2f} residual calls a step): floor = "
+          f"{floor / shaftpad_step:.0%} of shaftpad's time per step")
+    return dict(floor_per_step=floor, shaftpad_per_step=shaftpad_step,
+                floor_steps=out.t.size - 1, shaftpad_steps=traj.n_steps)
 
 
 def _has_kernel() -> bool:
