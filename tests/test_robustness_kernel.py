@@ -230,6 +230,23 @@ def test_kernel_max_steps_bounds_the_work():
     assert done.attrs["status"] == "completed" and done.attrs["kernel_steps"] > 40
 
 
+def test_kernel_dense_switching_rule(monkeypatch):
+    """The dense-switching rule is the shared one (:class:`shaftpad.switching.SwitchBook`):
+    made strict enough (3 short dwells: every switch within τ_end of the last), the braking
+    start (switches at 0.73, 5.82, 8.65, 14.77) stops on the kernel path with
+    ChatteringError at its fourth switch, data kept; with the default rule the same run
+    completes."""
+    from shaftpad import ChatteringError, switching
+
+    params = Parameters(**BRAKING, t_end=16.0)
+    assert shaftpad.simulate(params, method="kernel").attrs["status"] == "completed"
+    monkeypatch.setattr(switching, "CHATTER_COUNT", 3)
+    monkeypatch.setattr(switching, "CHATTER_DWELL", 1.0)
+    exc = stopped(params, ChatteringError)
+    assert "dense switching" in str(exc)
+    assert exc.dataset.sizes["event"] == 4  # the first switch starts the count
+
+
 def test_kernel_max_events_keeps_the_breaking_switch():
     params = Parameters(**BRAKING, t_end=10.0, max_events=2)
     exc = stopped(params, TooManyEventsError)
