@@ -127,7 +127,12 @@ def test_dense_rates_equal_the_band_form(n_cells):
     rng = np.random.default_rng(n_cells)
     theta = rng.normal(size=n_cells)
     dense = op.rates(theta, 0.37).copy()
+    fused, content = op.rates_and_content(theta, 0.37)
     op._dense = None
     band = op.rates(theta, 0.37)
     scale = np.max(np.abs(band))
     assert np.max(np.abs(dense - band)) <= 1e-13 * scale
+    assert np.max(np.abs(fused - band)) <= 1e-13 * scale
+    assert content == pytest.approx(op.heat_content(theta), rel=1e-14, abs=1e-15)
+    band_fused, band_content = op.rates_and_content(theta, 0.37)
+    assert np.max(np.abs(band_fused - band)) == 0.0 and band_content == op.heat_content(theta)

@@ -102,7 +102,6 @@ class ShaftPadDAE:
         self._n = self.mesh.n_cells
         self.mode = Mode.SLIP_FORWARD
         self._build_pattern()
-        self._theta_rates = np.empty(self.mesh.n_cells)
 
     # --- mode-dependent pieces ---------------------------------------------------------
     def _wear_speed(self, w: float) -> tuple[float, float]:
@@ -132,8 +131,9 @@ class ShaftPadDAE:
         """Fill ``res`` with F(τ, y, ẏ) for the current mode (IDA's ``resfn``).
 
         The hot path (called once or twice per IDA step): the scalars come out as Python
-        floats in three calls, the cell block is one call of the preallocated operator of
-        :mod:`shaftpad.heat`, and the last three rows are written together.
+        floats in three calls, the cell block and Σ V_i θ_i come from one call of the
+        preallocated operator of :mod:`shaftpad.heat`, and the last three rows are written
+        together.
         """
         pr, heat, n = self.params, self.heat, self._n
         _, phi2, omega2, w, uz = y[:THETA0].tolist()
@@ -148,7 +148,7 @@ class ShaftPadDAE:
         q_f = pr.gamma * lam * w
         res[:THETA0] = (d_phi1 - (w + omega2), d_phi2 - omega2, d_omega2 - pad_acc,
                         d_w - (pr.a_M * (pr.m0 * hm - lam) - pad_acc), d_uz - pr.k_z * v * p)
-        rates = heat.rates(theta, q_f - pr.Bi * (ts - ht), out=self._theta_rates)
+        rates, content = heat.rates_and_content(theta, q_f - pr.Bi * (ts - ht))
         np.subtract(yp[THETA0:THETA0 + n], rates, out=res[THETA0:THETA0 + n])
         robin = heat.boundary_residual(th_nm1, th_n, ts, q_f, ht)
         if mode is Mode.SEPARATED:
@@ -160,7 +160,7 @@ class ShaftPadDAE:
             law = lam - p * float(friction_regularized(w, pr))
         else:
             law = lam - p * friction_branch(w, self._sign, pr)
-        res[THETA0 + n:] = (robin, p - (theta @ self.mesh.volumes - uz), law)
+        res[THETA0 + n:] = (robin, p - (content - uz), law)
 
     # --- Jacobian ----------------------------------------------------------------------
     def _build_pattern(self) -> None:
@@ -298,6 +298,25 @@ class ShaftPadDAE:
         if mode.in_contact:
             yp[lay.p] = yp[lay.theta] @ self.mesh.volumes - yp[UZ]
         return y, yp
+
+    def close_friction(self, times: np.ndarray, rows: np.ndarray) -> None:
+        """Set λ in interpolated output rows (``rows`` at ``times``) from its equation.
+
+        Interpolation keeps the linear constraints (p = Σ V_i θ_i − u_z; p = λ = 0 when
+        separated) but not the nonlinear friction law, whose slope is 2F0/ε0 inside the
+        regularised band: λ = F(w) p (slip, either law) or λ = λ_st (stick) is imposed row
+        by row, so that |λ| ≤ F0 p holds in every stick row to round-off.
+        """
+        pr, lay, mode = self.params, self.layout, self._mode
+        w, p = rows[:, W], rows[:, lay.p]
+        if mode is Mode.SEPARATED:
+            return
+        if mode is Mode.STICK:
+            rows[:, lay.lam] = stick_force(pr, times, rows[:, PHI2], rows[:, OMEGA2])
+        elif self.regularized:
+            rows[:, lay.lam] = p * friction_regularized(w, pr)
+        else:
+            rows[:, lay.lam] = p * friction_branch(w, self._sign, pr)
 
     def initial_state(self) -> np.ndarray:
         """y at τ = 0: φ1(0), ω1(0) given; pad at rest; θ = 0; u_z = 0; p = λ = 0."""

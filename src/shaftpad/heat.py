@@ -57,11 +57,15 @@ class HeatOperator:
         self._flux = np.zeros(mesh.n_cells + 1)  # face fluxes; the axis entry stays 0
         #: small grids: the tridiagonal rate operator as one dense matrix (one BLAS call
         #: costs less than the five vector operations of the band form below this size)
+        #: rows 0 … N−1: the operator, row N: the volumes (so one product also gives Σ V_i θ_i)
         self._dense = None
         if mesh.n_cells <= DENSE_RATES_LIMIT:
             lower, diag, upper = self.rate_jacobian_bands()
-            self._dense = np.diag(diag) + np.diag(lower, -1) + np.diag(upper, 1)
+            self._dense = np.vstack([np.diag(diag) + np.diag(lower, -1) + np.diag(upper, 1),
+                                     v])
         self._surface_factor = float(self.rate_factor[-1])
+        self._product = np.empty(mesh.n_cells + 1)
+        self._rates = self._product[:-1]  # a view: the rates part of the product
 
     @property
     def n_cells(self) -> int:
@@ -87,15 +91,36 @@ class HeatOperator:
     ) -> np.ndarray:
         """dθ_i/dτ of every cell for a given flux θ_r(1) entering through r = 1.
 
-        The hot path of the residual: one dense product up to :data:`DENSE_RATES_LIMIT`
-        cells, else the band form with one preallocated face-flux buffer; no temporaries.
+        One dense product up to :data:`DENSE_RATES_LIMIT` cells, else the band form with
+        one preallocated face-flux buffer; no temporaries.
         """
         if out is None:
             out = np.empty_like(theta)
         if self._dense is not None:
-            np.dot(self._dense, theta, out=out)
+            np.dot(self._dense[:-1], theta, out=out)
             out[-1] += self._surface_factor * surface_flux
             return out
+        return self._band_rates(theta, surface_flux, out)
+
+    def rates_and_content(self, theta: np.ndarray, surface_flux: float) -> tuple[np.ndarray, float]:
+        """(:meth:`rates`, :meth:`heat_content`) in one pass: the residual's hot path.
+
+        Up to :data:`DENSE_RATES_LIMIT` cells one dense product gives both (the volumes are
+        the matrix's last row). The rates array is an internal buffer, overwritten by the
+        next call.
+        """
+        if self._dense is None:
+            rates = self._band_rates(theta, surface_flux, self._rates)
+            return rates, float(theta @ self.mesh.volumes)
+        product = self._product
+        np.dot(self._dense, theta, out=product)
+        content = product[-1]
+        rates = self._rates
+        rates[-1] += self._surface_factor * surface_flux
+        return rates, float(content)
+
+    def _band_rates(self, theta: np.ndarray, surface_flux: float, out: np.ndarray) -> np.ndarray:
+        """The band form of :meth:`rates` (one preallocated face-flux buffer)."""
         flux = self._flux
         np.subtract(theta[1:], theta[:-1], out=flux[1:-1])
         flux[1:-1] *= self.conductance

@@ -214,9 +214,6 @@ class _HybridRun:
 
         def events(t, y, yp, ev):
             dae_events(t, y, yp, ev)
-            ev[EV_RUNAWAY] = y[i_p] - RUNAWAY_PRESSURE
-            sign = dae._sign if reversal else 0
-            ev[EV_REVERSAL] = sign * y[W] + reversal if sign else 1.0
             if t > self.front:  # a new furthest time: one step (or the start) checked
                 self.front = t
                 self.calls += 1
@@ -224,7 +221,9 @@ class _HybridRun:
             elif t == self.front:  # a step that did not advance τ (h below round-off)
                 self.stalled += 1
             spent = self.calls > self.budget or self.stalled > MAX_STALLED_STEPS
-            ev[EV_BUDGET] = -1.0 if spent else 1.0
+            sign = dae._sign if reversal else 0
+            ev[N_EVENTS:] = (y[i_p] - RUNAWAY_PRESSURE, -1.0 if spent else 1.0,
+                             sign * y[W] + reversal if sign else 1.0)
 
         events.terminal = TERMINAL
         events.direction = DRIVER_EVENT_DIRECTIONS
@@ -388,6 +387,7 @@ class _HybridRun:
         if j > k:
             times = grid[k:j]
             rows = hermite_rows(seg.t[:last + 1], seg.y[:last + 1], seg.yp[:last + 1], times)
+            self.dae.close_friction(times, rows)
             self.traj.extend(times, rows, self.output_mode())
             self.k = j
 

@@ -21,6 +21,7 @@ import math
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .forcing import h_M
 from .modes import Mode, slip_mode
@@ -81,10 +82,12 @@ class ThermalRunawayError(SimulationError):
     """
 
 
-def stick_force(params: Parameters, t: float, phi2: float, omega2: float) -> float:
-    """λ that keeps ẇ = 0 in stick, from (15)–(16): (a_M m0 h_M + 2hω2 + φ2) / (a_M + ε)."""
+def stick_force(params: Parameters, t: ArrayLike, phi2: ArrayLike,
+                omega2: ArrayLike) -> float | np.ndarray:
+    """λ that keeps ẇ = 0 in stick, from (15)–(16): (a_M m0 h_M + 2hω2 + φ2) / (a_M + ε)
+    (floats, or arrays of output rows)."""
     pr = params
-    hm = float(h_M(t, pr.delta))
+    hm = h_M(t, pr.delta)
     return (pr.a_M * pr.m0 * hm + 2.0 * pr.h * omega2 + phi2) / (pr.a_M + pr.epsilon)
 
 
