@@ -76,3 +76,65 @@ def test_root_functions_per_mode():
     dae.events(2.0, y, yp, ev)
     lam, p = y[dae.layout.lam], y[dae.layout.p]
     assert ev[EV_STICK_FORWARD] == pytest.approx(lam - 0.3 * p)
+
+
+def reference_residual(pr: shaftpad.Parameters, dae: ShaftPadDAE, mode: Mode, t: float,
+                       y: np.ndarray, yp: np.ndarray) -> np.ndarray:
+    """F(τ, y, ẏ) written row by row from the equations of the module docstring, with a
+    loop over the cells: an oracle that shares nothing with the fast residual (which is
+    built from the analytic Jacobian) but the mesh factors."""
+    n, heat = dae.mesh.n_cells, dae.heat
+    phi1, phi2, omega2, w, uz = y[:5]
+    theta, ts, p, lam = y[5:5 + n], y[5 + n], y[6 + n], y[7 + n]
+    hm = 1.0 - np.exp(-pr.delta * t * t)
+    ht = 2.0 * hm
+    s = {Mode.SLIP_FORWARD: 1.0, Mode.SLIP_BACKWARD: -1.0}.get(mode, 0.0)
+    slipping = mode in (Mode.SLIP_FORWARD, Mode.SLIP_BACKWARD)
+    pad = pr.epsilon * lam - 2 * pr.h * omega2 - phi2
+    F = [yp[0] - (w + omega2), yp[1] - omega2, yp[2] - pad,
+         yp[3] - (pr.a_M * (pr.m0 * hm - lam) - pad),
+         yp[4] - pr.k_z * (abs(w) if slipping else 0.0) * p]
+    q = pr.gamma * lam * w
+    for i in range(n):
+        right = (q - pr.Bi * (ts - ht) if i == n - 1
+                 else heat.conductance[i] * (theta[i + 1] - theta[i]))
+        left = 0.0 if i == 0 else heat.conductance[i - 1] * (theta[i] - theta[i - 1])
+        F.append(yp[5 + i] - heat.rate_factor[i] * (right - left))
+    F.append(heat.c_s * ts + heat.c_N * theta[-1] + heat.c_Nm1 * theta[-2]
+             + pr.Bi * (ts - ht) - q)
+    if mode is Mode.SEPARATED:
+        return np.array(F + [p, lam])
+    F.append(p - (np.dot(dae.mesh.volumes, theta) - uz))
+    if mode is Mode.STICK:
+        F.append((pr.a_M + pr.epsilon) * lam
+                 - (pr.a_M * pr.m0 * hm + 2 * pr.h * omega2 + phi2))
+    elif pr.friction == "regularized":
+        sgn = np.sign(w) if abs(w) > pr.eps0 else (2 - abs(w) / pr.eps0) * w / pr.eps0
+        F.append(lam - (pr.F0 * sgn - pr.alpha * w + pr.beta * w**3) * p)
+    else:
+        F.append(lam - (pr.F0 * s - pr.alpha * w + pr.beta * w**3) * p)
+    return np.array(F)
+
+
+@pytest.mark.parametrize("n_cells", [6, 40, 150])  # dense and CSR linear parts
+@pytest.mark.parametrize("friction", ["hybrid", "regularized"])
+def test_residual_against_a_row_by_row_oracle(n_cells, friction):
+    """The fast residual (A_mode y from the Jacobian + scalar terms) equals the equations
+    written out row by row, in every mode, for states inside and outside the regularised
+    band, to round-off (1e-12 of the largest term)."""
+    pr = shaftpad.Parameters(n_cells=n_cells, friction=friction, m0=0.7, k_z=0.05, h=0.1,
+                             gamma=0.8)
+    dae = ShaftPadDAE(pr)
+    modes = [Mode.SLIP_FORWARD, Mode.SEPARATED] if friction == "regularized" else list(Mode)
+    rng = np.random.default_rng(n_cells)
+    res = np.empty(dae.layout.size)
+    for mode in modes:
+        dae.mode = mode
+        for w in (0.37, -0.21, 0.3 * pr.eps0, 0.0):
+            y, yp = random_state(dae, rng), rng.normal(size=dae.layout.size)
+            y[W] = w
+            t = float(rng.uniform(0.0, 3.0))
+            dae.residual(t, y, yp, res)
+            ref = reference_residual(pr, dae, mode, t, y, yp)
+            scale = max(1.0, np.max(np.abs(ref)))
+            assert np.max(np.abs(res - ref)) <= 1e-12 * scale, (mode, w)

@@ -42,12 +42,25 @@ from .modes import Mode, slip_sign
 from .parameters import Parameters
 from .switching import stick_force, wear_speed
 
-__all__ = ["Layout", "ShaftPadDAE", "N_EVENTS", "EVENT_DIRECTIONS"]
+__all__ = ["Layout", "ShaftPadDAE", "N_EVENTS", "EVENT_DIRECTIONS", "SLIP_END_ATOLS"]
 
 PHI1, PHI2, OMEGA2, W, UZ, THETA0 = 0, 1, 2, 3, 4, 5
 
+#: a slip ends where s·w (s its direction) falls through −SLIP_END_ATOLS · atol, not 0:
+#: below what IDA resolves of w. A slip that starts from w = 0 exactly would otherwise
+#: start its root function at 0, which IDA ignores (so a slip that reverses at once, as
+#: for m0 ~ 1e-313, went unseen); and an implicit step across the unstable slip branch
+#: (friction falling with w) can flip the sign of a w far below atol (−3e-17 seen on a
+#: steep-Stribeck case), which made the slip "end" at once, over and over. The root is
+#: late by SLIP_END_ATOLS · atol / |ẇ| (3e-6 / |ẇ| at the benchmark's atol).
+SLIP_END_ATOLS = 10.0
+
+#: up to this many unknowns the residual's linear part is a dense matrix (one BLAS product;
+#: above, CSR: the dense product grows like the square of the size)
+DENSE_LINEAR_LIMIT = 104
+
 #: root functions, fixed in number and direction so that one IDA object serves all modes:
-#: 0 slip ends (w → 0), 1 stick breaks forward, 2 stick breaks backward,
+#: 0 slip ends (s·w → −SLIP_END_ATOLS·atol), 1 stick breaks forward, 2 stick breaks backward,
 #: 3 separation (p → 0) or re-contact (gap → 0), 4/5 |w| crosses ε0 (regularised labels).
 N_EVENTS = 6
 EVENT_DIRECTIONS = [-1, 1, 1, -1, 0, 0]
@@ -100,8 +113,14 @@ class ShaftPadDAE:
         self.layout = Layout(self.mesh.n_cells)
         self.regularized = params.friction == "regularized"
         self._n = self.mesh.n_cells
+        self._n_differential = self.layout.size - 3  # θ_s, p, λ are the last three
+        self._A_dense = self.layout.size <= DENSE_LINEAR_LIMIT
+        self._surface_rate_factor = float(self.heat.rate_factor[-1])
+        self._slip_end_margin = SLIP_END_ATOLS * params.atol
         self.mode = Mode.SLIP_FORWARD
         self._build_pattern()
+        self._linear: dict[Mode, np.ndarray | sp.csr_matrix] = {}
+        self.mode = Mode.SLIP_FORWARD  # (builds its A_mode; the others on first use)
 
     # --- mode-dependent pieces ---------------------------------------------------------
     def _wear_speed(self, w: float) -> tuple[float, float]:
@@ -126,41 +145,63 @@ class ShaftPadDAE:
     def mode(self, mode: Mode) -> None:
         self._mode = Mode(mode)
         self._sign = slip_sign(self._mode)
+        linear = self.__dict__.get("_linear")
+        if linear is not None:
+            if self._mode not in linear:
+                linear[self._mode] = self._linear_part(self._mode)
+            self._A = linear[self._mode]
 
     def residual(self, t: float, y: np.ndarray, yp: np.ndarray, res: np.ndarray) -> None:
         """Fill ``res`` with F(τ, y, ẏ) for the current mode (IDA's ``resfn``).
 
-        The hot path (called once or twice per IDA step): the scalars come out as Python
-        floats in three calls, the cell block and Σ V_i θ_i come from one call of the
-        preallocated operator of :mod:`shaftpad.heat`, and the last three rows are written
-        together.
+        F is split as M ẏ + A_mode y + (forcing) + (nonlinear terms): A_mode is the constant
+        part of ∂F/∂y — the analytic Jacobian of :meth:`jacobian_values` at y = 0, cj = 0,
+        one matrix per mode (:meth:`_linear_part`) — and M ẏ is ẏ on the differential
+        unknowns. What is left is a handful of scalars: the forcing h_M(τ) (the shaft
+        moment a_M m0 h_M, the pad temperature h_T = 2 h_M in the Robin condition), the
+        frictional heat γ λ w of (11), the wear k_z |w| p of (18) and the friction law
+        λ − F(w) p beyond its linear part. The hot path: one matrix product (dense up to
+        :data:`DENSE_LINEAR_LIMIT` unknowns, CSR above) and eight scalar updates.
         """
-        pr, heat, n = self.params, self.heat, self._n
-        _, phi2, omega2, w, uz = y[:THETA0].tolist()
-        th_nm1, th_n, ts, p, lam = y[THETA0 + n - 2:].tolist()
-        d_phi1, d_phi2, d_omega2, d_w, d_uz = yp[:THETA0].tolist()
-        theta = y[THETA0:THETA0 + n]
-        hm = h_M(t, pr.delta)
-        ht = 2.0 * hm
-        pad_acc = pr.epsilon * lam - 2.0 * pr.h * omega2 - phi2
-        mode = self._mode
-        v, _ = self._wear_speed(w)
-        q_f = pr.gamma * lam * w
-        res[:THETA0] = (d_phi1 - (w + omega2), d_phi2 - omega2, d_omega2 - pad_acc,
-                        d_w - (pr.a_M * (pr.m0 * hm - lam) - pad_acc), d_uz - pr.k_z * v * p)
-        rates, content = heat.rates_and_content(theta, q_f - pr.Bi * (ts - ht))
-        np.subtract(yp[THETA0:THETA0 + n], rates, out=res[THETA0:THETA0 + n])
-        robin = heat.boundary_residual(th_nm1, th_n, ts, q_f, ht)
-        if mode is Mode.SEPARATED:
-            res[THETA0 + n:] = (robin, p, lam)
-            return
-        if mode is Mode.STICK:  # (a_M + ε)(λ − λ_st) = 0: the stick equation, scaled
-            law = (pr.a_M + pr.epsilon) * (lam - stick_force(pr, t, phi2, omega2))
-        elif self.regularized:
-            law = lam - p * float(friction_regularized(w, pr))
+        pr = self.params
+        A = self._A
+        if self._A_dense:
+            np.dot(A, y, out=res)
         else:
-            law = lam - p * friction_branch(w, self._sign, pr)
-        res[THETA0 + n:] = (robin, p - (content - uz), law)
+            res[:] = A @ y
+        k = self._n_differential
+        res[:k] += yp[:k]
+        w = float(y[W])
+        p, lam = y[k + 1:].tolist()
+        hm = h_M(t, pr.delta)
+        heat = pr.gamma * lam * w + 2.0 * pr.Bi * hm  # γ λ w + Bi h_T: the Robin sources
+        res[W] -= pr.a_M * pr.m0 * hm
+        res[k - 1] -= self._surface_rate_factor * heat
+        res[k] -= heat
+        mode = self._mode
+        if mode is Mode.SEPARATED:
+            return
+        if mode is Mode.STICK:
+            res[k + 2] -= pr.a_M * pr.m0 * hm
+            return
+        res[UZ] -= pr.k_z * abs(w) * p
+        if self.regularized:
+            res[k + 2] -= p * float(friction_regularized(w, pr))
+        else:
+            res[k + 2] -= p * (friction_branch(w, self._sign, pr) - pr.F0 * self._sign)
+
+    def _linear_part(self, mode: Mode) -> np.ndarray | sp.csr_matrix:
+        """A_mode of :meth:`residual`: ∂F/∂y at y = 0 and cj = 0 in ``mode``.
+
+        At y = 0 every state-dependent Jacobian entry vanishes (they carry a factor w, p
+        or λ) except the friction law's −F(0) p, whose F0·sign p is indeed linear; the
+        rest of the law, the wear and the frictional heat are the residual's scalars.
+        """
+        saved = self._mode, self._sign
+        self._mode, self._sign = mode, slip_sign(mode)  # (not the setter: it calls this)
+        A = self.jacobian_matrix(0.0, np.zeros(self.layout.size), 0.0)
+        self._mode, self._sign = saved
+        return A.toarray() if self._A_dense else A.tocsr()
 
     # --- Jacobian ----------------------------------------------------------------------
     def _build_pattern(self) -> None:
@@ -261,7 +302,8 @@ class ShaftPadDAE:
             f0p = self.params.F0 * p
             ev[:N_EVENTS] = (1.0, lam - f0p, -lam - f0p, p, 1.0, 1.0)
         else:
-            ev[:N_EVENTS] = (self._sign * float(y[W]), -1.0, -1.0, p, 1.0, 1.0)
+            ev[:N_EVENTS] = (self._sign * float(y[W]) + self._slip_end_margin, -1.0, -1.0, p,
+                             1.0, 1.0)
 
     # --- consistent states -----------------------------------------------------------------
     def consistent(self, t: float, y: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:

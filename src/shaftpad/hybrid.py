@@ -25,13 +25,8 @@ Switching rules (MODEL.md, "Stick, slip, separation"):
   by the stick test) — unless the gap is not rising there (a tangential touch, found at
   wear-limited contact): then the run restarts separated;
 * a contact event has priority over a simultaneous friction event;
-* a slip velocity :data:`REVERSAL_ATOLS` · ``atol`` against the slip direction (a root
-  function of its own) counts as the slip-end root: a slip that starts from w = 0
-  exactly has its slip-end root function start at 0, which IDA ignores, so a slip that
-  reverses at once (seen for m0 ~ 1e-313, when stick holds after a time below round-off)
-  is found by this one; the margin is above IDA's error in w right after a restart (a
-  few ``atol``: a slow stick break, λ_st − F0 p rising at 3e-5, gave w = −1.2e-8 at
-  atol = 1e-8, a reversal that was only noise). At a slip-end root w is set to 0.
+* a slip ends where s·w falls through −:data:`shaftpad.dae.SLIP_END_ATOLS` · ``atol``
+  (s the slip direction; see :meth:`ShaftPadDAE.events`), and w is set to 0 there.
 
 With ``friction = "regularized"`` the law (23) is smooth and only contact switches restart
 the solver; the crossings |w| = ε0 are non-terminal roots that only relabel the output
@@ -104,18 +99,15 @@ from .switching import (
 __all__ = ["Trajectory", "hermite_rows", "integrate_fv", "segment_step_limit"]
 
 #: the driver's own root functions, after the six of :mod:`shaftpad.dae`:
-#: 6 the pressure reaches :data:`RUNAWAY_PRESSURE`, 7 the segment's step budget is spent,
-#: 8 the slip velocity is :data:`REVERSAL_ATOLS` · atol against the slip direction
-EV_RUNAWAY, EV_BUDGET, EV_REVERSAL = N_EVENTS, N_EVENTS + 1, N_EVENTS + 2
-DRIVER_EVENT_DIRECTIONS = [*EVENT_DIRECTIONS, 1, -1, -1]
+#: 6 the pressure reaches :data:`RUNAWAY_PRESSURE`, 7 the segment's step budget is spent
+EV_RUNAWAY, EV_BUDGET = N_EVENTS, N_EVENTS + 1
+DRIVER_EVENT_DIRECTIONS = [*EVENT_DIRECTIONS, 1, -1]
 #: the regularised-band crossings only relabel the output: the solver call goes on
-TERMINAL = [True] * N_EVENTS + [True, True, True]
+TERMINAL = [True] * N_EVENTS + [True, True]
 TERMINAL[EV_LABEL_UP] = TERMINAL[EV_LABEL_DOWN] = False
 #: steps in a row that do not advance τ before the run counts as stalled (IDA accepts
 #: them: a NaN residual passes its tests, and the step shrinks below round-off)
 MAX_STALLED_STEPS = 10
-#: a slip velocity this many ``atol`` against the slip direction is a reversal
-REVERSAL_ATOLS = 10.0
 #: the step states one solver call may hold (y and ẏ, 8 bytes each): the chunk limit
 SEGMENT_BYTES = 32 * 2**20
 
@@ -210,7 +202,6 @@ class _HybridRun:
         self.front, self.calls, self.budget, self.stalled = -np.inf, 0, self.chunk, 0
         dae, i_p = self.dae, lay.p
         dae_events = dae.events
-        reversal = REVERSAL_ATOLS * params.atol if params.friction == "hybrid" else 0.0
 
         def events(t, y, yp, ev):
             dae_events(t, y, yp, ev)
@@ -221,9 +212,7 @@ class _HybridRun:
             elif t == self.front:  # a step that did not advance τ (h below round-off)
                 self.stalled += 1
             spent = self.calls > self.budget or self.stalled > MAX_STALLED_STEPS
-            sign = dae._sign if reversal else 0
-            ev[N_EVENTS:] = (y[i_p] - RUNAWAY_PRESSURE, -1.0 if spent else 1.0,
-                             sign * y[W] + reversal if sign else 1.0)
+            ev[N_EVENTS:] = (y[i_p] - RUNAWAY_PRESSURE, -1.0 if spent else 1.0)
 
         events.terminal = TERMINAL
         events.direction = DRIVER_EVENT_DIRECTIONS
@@ -276,9 +265,9 @@ class _HybridRun:
             return Mode.SLIP_FORWARD
         if roots[EV_STICK_BACKWARD] != 0 and mode is Mode.STICK:
             return Mode.SLIP_BACKWARD
-        if (roots[EV_SLIP_END] != 0 or roots[EV_REVERSAL] != 0) and mode in (
-                Mode.SLIP_FORWARD, Mode.SLIP_BACKWARD):
-            return stick_test(self.params, t, y[PHI2], y[OMEGA2], y[self.dae.layout.p])
+        if roots[EV_SLIP_END] != 0 and mode in (Mode.SLIP_FORWARD, Mode.SLIP_BACKWARD):
+            # p of the restart state (Σ V_i θ_i − u_z), not IDA's interpolated p
+            return stick_test(self.params, t, y[PHI2], y[OMEGA2], self.dae.gap(y))
         return mode
 
     def output_mode(self) -> Mode:
@@ -426,7 +415,7 @@ class _HybridRun:
             return
         before = self.output_mode()
         new = self.next_mode(t, y, roots)
-        if physical[EV_SLIP_END] != 0 or physical[EV_REVERSAL] != 0:  # w is 0 at a slip end
+        if physical[EV_SLIP_END] != 0:  # w is set to 0 at a slip end
             y = y.copy()
             y[W] = 0.0
         same = new is dae.mode
