@@ -116,23 +116,3 @@ def test_heat_content_is_exact_integral():
     op = HeatOperator(mesh, 0.1, 1.0)
     assert op.heat_content(np.ones(17)) == pytest.approx(0.5, rel=1e-14)
     assert mesh.volumes.sum() == pytest.approx(0.5, rel=1e-14)
-
-
-@pytest.mark.parametrize("n_cells", [5, 40, 96])
-def test_dense_rates_equal_the_band_form(n_cells):
-    """Small grids multiply by a dense copy of the tridiagonal operator; it must give the
-    band form's rates to round-off (the two share nothing but the bands' factors)."""
-    op = HeatOperator(RadialMesh.graded(n_cells), omega_tilde=0.7, Bi=3.0)
-    assert op._dense is not None
-    rng = np.random.default_rng(n_cells)
-    theta = rng.normal(size=n_cells)
-    dense = op.rates(theta, 0.37).copy()
-    fused, content = op.rates_and_content(theta, 0.37)
-    op._dense = None
-    band = op.rates(theta, 0.37)
-    scale = np.max(np.abs(band))
-    assert np.max(np.abs(dense - band)) <= 1e-13 * scale
-    assert np.max(np.abs(fused - band)) <= 1e-13 * scale
-    assert content == pytest.approx(op.heat_content(theta), rel=1e-14, abs=1e-15)
-    band_fused, band_content = op.rates_and_content(theta, 0.37)
-    assert np.max(np.abs(band_fused - band)) == 0.0 and band_content == op.heat_content(theta)

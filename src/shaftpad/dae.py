@@ -117,10 +117,10 @@ class ShaftPadDAE:
         self._A_dense = self.layout.size <= DENSE_LINEAR_LIMIT
         self._surface_rate_factor = float(self.heat.rate_factor[-1])
         self._slip_end_margin = SLIP_END_ATOLS * params.atol
-        self.mode = Mode.SLIP_FORWARD
         self._build_pattern()
+        #: A_mode of :meth:`residual` for each mode used so far (built on first use)
         self._linear: dict[Mode, np.ndarray | sp.csr_matrix] = {}
-        self.mode = Mode.SLIP_FORWARD  # (builds its A_mode; the others on first use)
+        self.mode = Mode.SLIP_FORWARD
 
     # --- mode-dependent pieces ---------------------------------------------------------
     def _wear_speed(self, w: float) -> tuple[float, float]:
@@ -145,11 +145,9 @@ class ShaftPadDAE:
     def mode(self, mode: Mode) -> None:
         self._mode = Mode(mode)
         self._sign = slip_sign(self._mode)
-        linear = self.__dict__.get("_linear")
-        if linear is not None:
-            if self._mode not in linear:
-                linear[self._mode] = self._linear_part(self._mode)
-            self._A = linear[self._mode]
+        if self._mode not in self._linear:
+            self._linear[self._mode] = self._linear_part(self._mode)
+        self._A = self._linear[self._mode]
 
     def residual(self, t: float, y: np.ndarray, yp: np.ndarray, res: np.ndarray) -> None:
         """Fill ``res`` with F(τ, y, ẏ) for the current mode (IDA's ``resfn``).
@@ -184,7 +182,7 @@ class ShaftPadDAE:
         if mode is Mode.STICK:
             res[k + 2] -= pr.a_M * pr.m0 * hm
             return
-        res[UZ] -= pr.k_z * abs(w) * p
+        res[UZ] -= pr.k_z * abs(w) * p  # wear speed |w| in slip (switching.wear_speed)
         if self.regularized:
             res[k + 2] -= p * float(friction_regularized(w, pr))
         else:
@@ -350,9 +348,9 @@ class ShaftPadDAE:
         by row, so that |λ| ≤ F0 p holds in every stick row to round-off.
         """
         pr, lay, mode = self.params, self.layout, self._mode
-        w, p = rows[:, W], rows[:, lay.p]
         if mode is Mode.SEPARATED:
             return
+        w, p = rows[:, W], rows[:, lay.p]
         if mode is Mode.STICK:
             rows[:, lay.lam] = stick_force(pr, times, rows[:, PHI2], rows[:, OMEGA2])
         elif self.regularized:

@@ -28,11 +28,7 @@ import numpy as np
 
 from .mesh import RadialMesh
 
-__all__ = ["DENSE_RATES_LIMIT", "HeatOperator"]
-
-#: up to this many cells :meth:`HeatOperator.rates` multiplies by a dense matrix (measured:
-#: 1.6 µs against 5.2 µs for the band form at 40 cells; equal near 120)
-DENSE_RATES_LIMIT = 96
+__all__ = ["HeatOperator"]
 
 
 class HeatOperator:
@@ -55,17 +51,6 @@ class HeatOperator:
         self.c_N = -d2 / (d1 * (d2 - d1))
         self.c_Nm1 = d1 / (d2 * (d2 - d1))
         self._flux = np.zeros(mesh.n_cells + 1)  # face fluxes; the axis entry stays 0
-        #: small grids: the tridiagonal rate operator as one dense matrix (one BLAS call
-        #: costs less than the five vector operations of the band form below this size)
-        #: rows 0 … N−1: the operator, row N: the volumes (so one product also gives Σ V_i θ_i)
-        self._dense = None
-        if mesh.n_cells <= DENSE_RATES_LIMIT:
-            lower, diag, upper = self.rate_jacobian_bands()
-            self._dense = np.vstack([np.diag(diag) + np.diag(lower, -1) + np.diag(upper, 1),
-                                     v])
-        self._surface_factor = float(self.rate_factor[-1])
-        self._product = np.empty(mesh.n_cells + 1)
-        self._rates = self._product[:-1]  # a view: the rates part of the product
 
     @property
     def n_cells(self) -> int:
@@ -76,12 +61,6 @@ class HeatOperator:
         rhs = self.Bi * hT + q_f - self.c_N * theta[-1] - self.c_Nm1 * theta[-2]
         return rhs / (self.c_s + self.Bi)
 
-    def boundary_residual(self, theta_nm1: float, theta_n: float, theta_s: float, q_f: float,
-                          hT: float) -> float:
-        """c_s θ_s + c_N θ_N + c_{N−1} θ_{N−1} + Bi (θ_s − h_T) − q_f  (zero when (11) holds)."""
-        gradient = self.c_s * theta_s + self.c_N * theta_n + self.c_Nm1 * theta_nm1
-        return gradient + self.Bi * (theta_s - hT) - q_f
-
     def surface_flux(self, theta_s: float, q_f: float, hT: float) -> float:
         """θ_r(1) = q_f − Bi (θ_s − h_T): the heat flux into the shaft, eq. (11)."""
         return q_f - self.Bi * (theta_s - hT)
@@ -91,40 +70,14 @@ class HeatOperator:
     ) -> np.ndarray:
         """dθ_i/dτ of every cell for a given flux θ_r(1) entering through r = 1.
 
-        One dense product up to :data:`DENSE_RATES_LIMIT` cells, else the band form with
-        one preallocated face-flux buffer; no temporaries.
+        One preallocated face-flux buffer, no temporaries.
         """
-        if out is None:
-            out = np.empty_like(theta)
-        if self._dense is not None:
-            np.dot(self._dense[:-1], theta, out=out)
-            out[-1] += self._surface_factor * surface_flux
-            return out
-        return self._band_rates(theta, surface_flux, out)
-
-    def rates_and_content(self, theta: np.ndarray, surface_flux: float) -> tuple[np.ndarray, float]:
-        """(:meth:`rates`, :meth:`heat_content`) in one pass: the residual's hot path.
-
-        Up to :data:`DENSE_RATES_LIMIT` cells one dense product gives both (the volumes are
-        the matrix's last row). The rates array is an internal buffer, overwritten by the
-        next call.
-        """
-        if self._dense is None:
-            rates = self._band_rates(theta, surface_flux, self._rates)
-            return rates, float(theta @ self.mesh.volumes)
-        product = self._product
-        np.dot(self._dense, theta, out=product)
-        content = product[-1]
-        rates = self._rates
-        rates[-1] += self._surface_factor * surface_flux
-        return rates, float(content)
-
-    def _band_rates(self, theta: np.ndarray, surface_flux: float, out: np.ndarray) -> np.ndarray:
-        """The band form of :meth:`rates` (one preallocated face-flux buffer)."""
         flux = self._flux
         np.subtract(theta[1:], theta[:-1], out=flux[1:-1])
         flux[1:-1] *= self.conductance
         flux[-1] = surface_flux  # r = 1 at the surface face
+        if out is None:
+            out = np.empty_like(theta)
         np.subtract(flux[1:], flux[:-1], out=out)
         out *= self.rate_factor
         return out
