@@ -42,7 +42,7 @@ import scipy.sparse as sp
 from scipy.integrate import solve_ivp
 
 import shaftpad
-from shaftpad.mesh import RadialMesh
+from shaftpad.fv.mesh import RadialMesh
 
 CASE = dict(m0=0.5, omega1_0=0.0, k_z=0.01, t_end=60.0)
 RTOLS = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11)
@@ -363,7 +363,7 @@ def ida_floor(params: shaftpad.Parameters) -> dict:
     """
     from sksundae.ida import IDA
 
-    from shaftpad.hybrid import TERMINAL, integrate_fv
+    from shaftpad.fv.driver import TERMINAL, integrate_fv
 
     traj = integrate_fv(params.replace(rtol=1e-6, atol=1e-8, output_step=0.1))
     shaftpad_step = traj.wall_time / traj.n_steps
@@ -401,7 +401,7 @@ def ida_floor(params: shaftpad.Parameters) -> dict:
 
 def _has_kernel() -> bool:
     try:
-        import shaftpad.kernel  # noqa: F401
+        import shaftpad.kernel.stepper  # noqa: F401
     except ImportError:
         return False
     return True

@@ -6,7 +6,7 @@ import numpy as np
 import xarray as xr
 from scipy import integrate
 
-from shaftpad.modes import Mode
+from shaftpad.model.modes import Mode
 
 
 def intervals(ds: xr.Dataset, mode: Mode) -> list[tuple[float, float]]:

@@ -17,7 +17,7 @@ import pytest
 
 import shaftpad
 from analysis_helpers import time_integral
-from shaftpad.forcing import h_M, h_T
+from shaftpad.model.forcing import h_M, h_T
 
 #: horizon and output step per case: braking has a sharp frictional-heating spike at
 #: τ ≈ 0.1 (power ≈ −80 over Δτ ≈ 0.03) that needs a finer grid for the quadrature
@@ -55,7 +55,7 @@ def energy_defect(ds) -> float:
 
 
 def _volumes(ds) -> np.ndarray:
-    from shaftpad.mesh import RadialMesh
+    from shaftpad.fv.mesh import RadialMesh
     return RadialMesh.graded(ds.sizes["r"]).volumes
 
 

@@ -8,7 +8,7 @@ import xarray as xr
 
 import shaftpad
 from shaftpad.cli import main
-from shaftpad.dataset import VARIABLES
+from shaftpad.io.dataset import VARIABLES
 
 
 def test_run_writes_schema(tmp_path, cases_dir, capsys):

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from shaftpad.analysis.compare import COMPARED, compare
 from shaftpad.cli import main
-from shaftpad.compare import COMPARED, compare
-from shaftpad.parameters import load_case
+from shaftpad.model.parameters import load_case
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
 
@@ -41,7 +41,7 @@ def test_paper_cases_agree(case):
 
 
 def test_comparison_dataset_and_table(tmp_path):
-    from shaftpad.dataset import write_netcdf
+    from shaftpad.io.dataset import write_netcdf
 
     result = compare(load_case(CASES / "braking.toml", t_end=1.5, n_cells=20))
     text = result.table()

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import shaftpad
-from shaftpad.dae import EV_CONTACT, EV_SLIP_END, EV_STICK_FORWARD, ShaftPadDAE, W
-from shaftpad.modes import Mode
+from shaftpad.fv.dae import EV_CONTACT, EV_SLIP_END, EV_STICK_FORWARD, ShaftPadDAE, W
+from shaftpad.model.modes import Mode
 
 
 def random_state(dae: ShaftPadDAE, rng) -> np.ndarray:

@@ -16,8 +16,8 @@ import pytest
 from scipy import integrate, optimize, special
 
 import shaftpad
-from shaftpad.heat import HeatOperator
-from shaftpad.mesh import RadialMesh
+from shaftpad.fv.heat import HeatOperator
+from shaftpad.fv.mesh import RadialMesh
 
 
 def robin_roots(Bi: float, M: int) -> np.ndarray:

@@ -7,8 +7,8 @@ import pytest
 
 import shaftpad
 from analysis_helpers import intervals, zero_crossings
-from shaftpad.modes import Mode
-from shaftpad.switching import initial_mode, output_times
+from shaftpad.model.modes import Mode
+from shaftpad.model.switching import initial_mode, output_times
 
 
 def measured_period(ds, start: float, end: float) -> float:
@@ -143,7 +143,7 @@ def test_steep_stribeck_steel_case_completes(tmp_path, cases_dir):
 
 def test_hermite_rows_reproduce_a_cubic():
     """The output interpolant is the cubic Hermite one: exact for cubics, on any steps."""
-    from shaftpad.hybrid import hermite_rows
+    from shaftpad.fv.driver import hermite_rows
 
     t = np.array([0.0, 0.3, 0.35, 1.0, 1.0, 2.5])  # uneven, with a zero-length step
     f = lambda s: np.stack([s**3 - 2 * s, 0.5 * s**2 + 1.0], axis=-1)  # noqa: E731
@@ -158,7 +158,7 @@ def test_segments_cut_into_chunks_give_the_same_run(monkeypatch):
     restarts in the same mode there. Chunks of 40 steps (the braking case: ~30 calls
     instead of 14) must give the same switches within the solver's tolerance: the
     restarts only reset IDA's order and step, so the times may move by a few rtol."""
-    from shaftpad import hybrid
+    from shaftpad.fv import driver as hybrid
 
     params = shaftpad.Parameters(m0=0.0, omega1_0=4.0, k_z=0.01, t_end=12.0)
     calls = []

@@ -15,10 +15,10 @@ import pytest
 from scipy.special import erfcx, j0, j1, jn_zeros
 
 from shaftpad import Parameters, simulate
-from shaftpad.dataset import VARIABLES
-from shaftpad.forcing import h_T
-from shaftpad.kernel import HeatKernel, _KernelRun, characteristic_roots, simulate_kernel
-from shaftpad.mesh import RadialMesh
+from shaftpad.fv.mesh import RadialMesh
+from shaftpad.io.dataset import VARIABLES
+from shaftpad.kernel.stepper import HeatKernel, _KernelRun, characteristic_roots, simulate_kernel
+from shaftpad.model.forcing import h_T
 
 HEAT = dict(gamma=0.0, k_z=0.0, m0=0.0, omega1_0=1.0, t_end=1.0)
 
@@ -86,7 +86,7 @@ def test_roots_separated_and_none_skipped(Bi):
 
 
 def test_roots_reject_bad_biot():
-    from shaftpad.parameters import ParameterError
+    from shaftpad.model.parameters import ParameterError
 
     with pytest.raises(ParameterError, match="Bi"):
         characteristic_roots(-1.0, 3)
@@ -145,8 +145,8 @@ def test_truncation_error_in_modes():
 
 def _fixed_steps(pr: Parameters, n: int, extrapolate: bool) -> float:
     run = _KernelRun(pr, 100, 1.0)
-    from shaftpad.kernel import _State
-    from shaftpad.switching import initial_mode
+    from shaftpad.kernel.stepper import _State
+    from shaftpad.model.switching import initial_mode
 
     y = _State(0.0, 0.0, 0.0, 0.0, pr.omega1_0, 0.0, 0.0, 0.0, 0.0, 0.0, np.zeros(100))
     y = run.consistent(y, initial_mode(pr))
@@ -224,7 +224,7 @@ def test_regularized_friction_runs_and_matches_fv():
 
 
 def test_bad_kernel_settings():
-    from shaftpad.parameters import ParameterError
+    from shaftpad.model.parameters import ParameterError
 
     with pytest.raises(ParameterError, match="n_modes"):
         simulate_kernel(Parameters(t_end=1.0), n_modes=0)

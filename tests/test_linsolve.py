@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import shaftpad
-from shaftpad import linsolve
+from shaftpad.fv import linsolve
 
 
 @pytest.mark.parametrize("friction", ["hybrid", "regularized"])

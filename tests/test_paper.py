@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from analysis_helpers import first_local_max, intervals, zero_crossings
-from shaftpad.modes import Mode
+from shaftpad.model.modes import Mode
 
 
 def close(value: float, paper: float, rel: float) -> bool:

@@ -1,4 +1,4 @@
-"""Figures of shaftpad.plots, shaftpad.paper_figures and ``shaftpad plot``, headless (Agg).
+"""Figures of shaftpad.plots.runs, shaftpad.plots.paper and ``shaftpad plot``, headless (Agg).
 
 Inputs: short simulations (n_cells = 10, a few τ) and one hand-made result built by the
 schema's own builder (exact mode switches and a contact loss, independent of the solver).
@@ -21,12 +21,12 @@ import xarray as xr  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 import shaftpad  # noqa: E402
-from shaftpad import plots  # noqa: E402
 from shaftpad.cli import main  # noqa: E402
-from shaftpad.dataset import build_dataset  # noqa: E402
-from shaftpad.modes import Mode  # noqa: E402
-from shaftpad.paper_figures import load_paper_results, paper_figures  # noqa: E402
-from shaftpad.parameters import ParameterError  # noqa: E402
+from shaftpad.io.dataset import build_dataset  # noqa: E402
+from shaftpad.model.modes import Mode  # noqa: E402
+from shaftpad.model.parameters import ParameterError  # noqa: E402
+from shaftpad.plots import runs as plots  # noqa: E402
+from shaftpad.plots.paper import load_paper_results, paper_figures  # noqa: E402
 
 SIGNATURES = {"png": b"\x89PNG", "pdf": b"%PDF"}
 FAST = {"n_cells": 10, "output_step": 0.05}
@@ -340,7 +340,7 @@ def test_cli_dispatches_sweeps(tmp_path, monkeypatch):
         fig.add_subplot().plot([0, 1], [0, 1])
         return fig
 
-    monkeypatch.setitem(sys.modules, "shaftpad.sweep_plots",
+    monkeypatch.setitem(sys.modules, "shaftpad.plots.sweep",
                         types.SimpleNamespace(plot_sweep=plot_sweep))
     sweep = xr.Dataset({"x": ("k", np.arange(3.0))}, attrs={"kind": "sweep"})
     path = tmp_path / "sweep.nc"

@@ -40,16 +40,16 @@ from shaftpad import (
     ThermalRunawayError,
     TooManyEventsError,
     TooManyStepsError,
-    switching,
 )
 from shaftpad.cli import main as cli_main
-from shaftpad.dae import OMEGA2, PHI2, ShaftPadDAE, W
-from shaftpad.forcing import h_M, h_T
-from shaftpad.hybrid import _HybridRun, integrate_fv
-from shaftpad.mesh import RadialMesh
-from shaftpad.modes import Mode
+from shaftpad.fv.dae import OMEGA2, PHI2, ShaftPadDAE, W
+from shaftpad.fv.driver import _HybridRun, integrate_fv
+from shaftpad.fv.mesh import RadialMesh
+from shaftpad.model import switching
+from shaftpad.model.forcing import h_M, h_T
+from shaftpad.model.modes import Mode
+from shaftpad.model.switching import CHATTER_COUNT, RUNAWAY_PRESSURE
 from shaftpad.simulation import trajectory_dataset
-from shaftpad.switching import CHATTER_COUNT, RUNAWAY_PRESSURE
 
 # --- hypothesis profiles ----------------------------------------------------------------
 

@@ -44,9 +44,9 @@ from shaftpad import (
     TooManyStepsError,
 )
 from shaftpad.cli import main as cli_main
-from shaftpad.kernel import DEFAULT_MODES, DEFAULT_STEP, _execute, _KernelRun, _State
-from shaftpad.modes import Mode
-from shaftpad.switching import RUNAWAY_PRESSURE
+from shaftpad.kernel.stepper import DEFAULT_MODES, DEFAULT_STEP, _execute, _KernelRun, _State
+from shaftpad.model.modes import Mode
+from shaftpad.model.switching import RUNAWAY_PRESSURE
 from test_robustness import (
     BRAKING,
     DOCUMENTED_STOPS,
@@ -231,12 +231,13 @@ def test_kernel_max_steps_bounds_the_work():
 
 
 def test_kernel_dense_switching_rule(monkeypatch):
-    """The dense-switching rule is the shared one (:class:`shaftpad.switching.SwitchBook`):
+    """The dense-switching rule is the shared one (:class:`shaftpad.model.switching.SwitchBook`):
     made strict enough (3 short dwells: every switch within τ_end of the last), the braking
     start (switches at 0.73, 5.82, 8.65, 14.77) stops on the kernel path with
     ChatteringError at its fourth switch, data kept; with the default rule the same run
     completes."""
-    from shaftpad import ChatteringError, switching
+    from shaftpad import ChatteringError
+    from shaftpad.model import switching
 
     params = Parameters(**BRAKING, t_end=16.0)
     assert shaftpad.simulate(params, method="kernel").attrs["status"] == "completed"

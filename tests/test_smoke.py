@@ -3,7 +3,7 @@
 import numpy as np
 
 import shaftpad
-from shaftpad.dataset import VARIABLES
+from shaftpad.io.dataset import VARIABLES
 
 
 def test_short_run_has_schema():

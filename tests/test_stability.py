@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shaftpad import stability as S
+from shaftpad.analysis import stability as S
 from shaftpad.cli import main
-from shaftpad.dae import W
-from shaftpad.parameters import ParameterError, Parameters
+from shaftpad.fv.dae import W
+from shaftpad.model.parameters import ParameterError, Parameters
 
 PAPER = Parameters(k_z=0.0)  # ε = a_M = Bi = 1, γ = 20, h = 0.05, ω̃ = 0.1, m0 = 0.5
 #: one parameter set per case of the paper's classification (Section 3, after (25))
@@ -57,7 +57,7 @@ def test_states_solve_25_and_none_missed(kw):
     c = pr.gamma * pr.m0 / (2 * pr.Bi)
 
     def g(x):  # (25) times (1 + c ω), with the regularised law (23)
-        from shaftpad.friction import friction_regularized
+        from shaftpad.model.friction import friction_regularized
         return friction_regularized(x, pr) * (1 + c * x) - pr.m0
 
     for st in states:
@@ -267,8 +267,8 @@ def test_cli_table_and_bad_box(capsys, cases_dir):
 
 
 def test_map_small_grid(tmp_path):
-    from shaftpad.dataset import write_netcdf
-    from shaftpad.stability_map import compute_map, map_figure
+    from shaftpad.analysis.stability_map import compute_map, map_figure
+    from shaftpad.io.dataset import write_netcdf
 
     m0 = [CASES[c]["m0"] for c in (3, 2, 1)]
     ds = compute_map(PAPER, m0, [0.1, 20.0])
@@ -294,7 +294,7 @@ def test_map_agrees_with_simulations():
     steady motion where it says the only state is stable — except at (m0, γ) = (0.6, 12):
     there the sliding state is linearly stable (Re s1 = −0.085) but the run from rest is
     caught by a coexisting stick–slip cycle, which a local analysis cannot see."""
-    from shaftpad.stability_map import DEFAULT_CHECKS, VERDICTS, add_checks, compute_map
+    from shaftpad.analysis.stability_map import DEFAULT_CHECKS, VERDICTS, add_checks, compute_map
 
     ds = add_checks(compute_map(PAPER, [0.5], [20.0]), PAPER, DEFAULT_CHECKS)
     for m, g, ok, verdict in zip(ds.check_m0.values, ds.check_gamma.values,

@@ -11,12 +11,8 @@ import pytest
 import xarray as xr
 
 import shaftpad
-from shaftpad import sweep
-from shaftpad.cli import main
-from shaftpad.dataset import build_dataset
-from shaftpad.modes import Mode
-from shaftpad.parameters import ParameterError, Parameters
-from shaftpad.sweep import (
+from shaftpad.analysis import sweep
+from shaftpad.analysis.sweep import (
     Axis,
     evaluate_point,
     merge_axes,
@@ -27,7 +23,11 @@ from shaftpad.sweep import (
     run_sweep,
     stick_intervals,
 )
-from shaftpad.sweep_plots import plot_sweep
+from shaftpad.cli import main
+from shaftpad.io.dataset import build_dataset
+from shaftpad.model.modes import Mode
+from shaftpad.model.parameters import ParameterError, Parameters
+from shaftpad.plots.sweep import plot_sweep
 
 #: a short braking run (stick phases from τ ≈ 0.73 on, three switches by τ = 12)
 BASE = Parameters(m0=0.0, omega1_0=4.0, k_z=0.01, t_end=12.0, n_cells=10)

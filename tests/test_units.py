@@ -13,9 +13,9 @@ from scipy.integrate import solve_ivp
 
 import shaftpad
 from shaftpad.cli import main as cli_main
-from shaftpad.mesh import RadialMesh
-from shaftpad.parameters import ParameterError
-from shaftpad.units import PhysicalParameters, add_dimensional, load_physical
+from shaftpad.fv.mesh import RadialMesh
+from shaftpad.model.parameters import ParameterError
+from shaftpad.model.units import PhysicalParameters, add_dimensional, load_physical
 
 # --- set A: SI values chosen so that every group is the paper's (braking case) ----------------
 # t* = √(B2/k2)/R2 = √(3200π / 20000π) / 0.2 = 0.4 / 0.2 = 2 s   (k2, not K_z)
@@ -256,7 +256,7 @@ def test_scale_invariance():
     a, b = runs
     assert a.sizes["event"] >= 1  # the run includes a stick–slip switch
     # the groups agree to round-off, so the solutions agree to solver noise (1e-7)
-    for name in shaftpad.dataset.VARIABLES:
+    for name in shaftpad.io.dataset.VARIABLES:
         np.testing.assert_allclose(a[name].values, b[name].values, atol=1e-7, err_msg=name)
     np.testing.assert_allclose(b.time_s.values, 3.0 * a.time_s.values, rtol=1e-12)
     np.testing.assert_allclose(b.omega1_si.values, a.omega1_si.values / 3.0, rtol=1e-9,

@@ -9,17 +9,17 @@ after the paper in ``shared/paper`` (equation numbers in the docstrings are the 
 
 __version__ = "0.1.0"
 
-from .dataset import write_netcdf
-from .modes import Mode
-from .parameters import CaseFileError, ParameterError, Parameters, load_case
-from .simulation import simulate
-from .switching import (
+from shaftpad.io.dataset import write_netcdf
+from shaftpad.model.modes import Mode
+from shaftpad.model.parameters import CaseFileError, ParameterError, Parameters, load_case
+from shaftpad.model.switching import (
     ChatteringError,
     SimulationError,
     ThermalRunawayError,
     TooManyEventsError,
     TooManyStepsError,
 )
+from shaftpad.simulation import simulate
 
 __all__ = [
     "__version__",

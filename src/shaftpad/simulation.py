@@ -7,12 +7,12 @@ from typing import Literal
 import numpy as np
 import xarray as xr
 
-from .dae import OMEGA2, PHI1, PHI2, UZ, Layout, W
-from .dataset import build_dataset
-from .hybrid import SimulationError, Trajectory, integrate_fv
-from .linsolve import linear_solver_name
-from .mesh import RadialMesh
-from .parameters import ParameterError, Parameters
+from shaftpad.fv.dae import OMEGA2, PHI1, PHI2, UZ, Layout, W
+from shaftpad.fv.driver import SimulationError, Trajectory, integrate_fv
+from shaftpad.fv.linsolve import linear_solver_name
+from shaftpad.fv.mesh import RadialMesh
+from shaftpad.io.dataset import build_dataset
+from shaftpad.model.parameters import ParameterError, Parameters
 
 __all__ = ["simulate", "METHODS", "trajectory_dataset"]
 
@@ -20,7 +20,7 @@ METHODS = ("fv", "kernel")
 
 
 def trajectory_dataset(traj: Trajectory, params: Parameters, mesh: RadialMesh) -> xr.Dataset:
-    """The result Dataset of a finite-volume run (the schema of :mod:`shaftpad.dataset`)."""
+    """The result Dataset of a finite-volume run (the schema of :mod:`shaftpad.io.dataset`)."""
     lay = Layout(mesh.n_cells)
     if traj.states:
         Y = np.vstack(traj.states)
@@ -92,7 +92,7 @@ def simulate(
             raise
         return trajectory_dataset(traj, params, mesh)
     if method == "kernel":
-        from .kernel import simulate_kernel  # noqa: PLC0415  (optional module)
+        from shaftpad.kernel.stepper import simulate_kernel  # noqa: PLC0415  (optional module)
 
         return simulate_kernel(params)
     raise ParameterError(f"method = {method!r} is not allowed: must be one of {METHODS}")

@@ -15,10 +15,10 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from .. import __version__
-from ..parameters import ParameterError
-from ..switching import SimulationError
-from .common import CommandFailed
+from shaftpad import __version__
+from shaftpad.cli.common import CommandFailed
+from shaftpad.model.parameters import ParameterError
+from shaftpad.model.switching import SimulationError
 
 __all__ = ["main", "COMMANDS"]
 
@@ -66,7 +66,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
 
 
-#: the temporary file that :func:`shaftpad.dataset.write_netcdf` writes beside NAME
+#: the temporary file that :func:`shaftpad.io.dataset.write_netcdf` writes beside NAME
 _TEMPORARY = re.compile(r"^\.(?P<name>.+)\.[^./]+\.tmp$")
 
 

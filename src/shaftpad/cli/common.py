@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..parameters import Parameters, load_case, parse_assignment
+from shaftpad.model.parameters import Parameters, load_case, parse_assignment
 
 __all__ = ["CommandFailed", "add_case_arguments", "parameters_from_args", "default_output"]
 

@@ -4,9 +4,14 @@ from __future__ import annotations
 
 import argparse
 
-from ..compare import DEFAULT_TOLERANCE, STRICT_FACTOR, compare
-from ..dataset import write_netcdf
-from .common import CommandFailed, add_case_arguments, default_output, parameters_from_args
+from shaftpad.analysis.compare import DEFAULT_TOLERANCE, STRICT_FACTOR, compare
+from shaftpad.cli.common import (
+    CommandFailed,
+    add_case_arguments,
+    default_output,
+    parameters_from_args,
+)
+from shaftpad.io.dataset import write_netcdf
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -34,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
     write_netcdf(result.to_dataset(), path)
     print(f"written {path}")
     if not args.no_figure:
-        from ..plots import compare_figure, save_figure  # noqa: PLC0415  (matplotlib)
+        from shaftpad.plots.runs import compare_figure, save_figure  # noqa: PLC0415  (matplotlib)
 
         figure = save_figure(compare_figure(result.fv, result.kernel), path.with_suffix(".png"))
         print(f"written {figure}")

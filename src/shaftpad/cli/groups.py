@@ -6,8 +6,8 @@ import argparse
 import json
 import math
 
-from ..parameters import load_case
-from ..units import GROUP_FORMULAS, SCALE_UNITS, PhysicalParameters, load_physical
+from shaftpad.model.parameters import load_case
+from shaftpad.model.units import GROUP_FORMULAS, SCALE_UNITS, PhysicalParameters, load_physical
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

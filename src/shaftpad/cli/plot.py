@@ -1,10 +1,10 @@
 """``shaftpad plot RESULT.nc [RESULT.nc ...] [--kind KIND] [-o FIGURE]``.
 
-Draws the figures of :mod:`shaftpad.plots` from netCDF results; the format (PNG, PDF, SVG)
+Draws the figures of :mod:`shaftpad.plots.runs` from netCDF results; the format (PNG, PDF, SVG)
 is the output file's suffix. ``--kind paper`` takes one folder holding the four paper
 results and writes the paper's Figs. 2–4 (``fig2.png`` … ``fig4.png``) into the ``-o``
 folder (default: the same folder). A sweep result (global attribute ``kind = "sweep"``) is
-drawn by ``shaftpad.sweep_plots.plot_sweep``.
+drawn by ``shaftpad.plots.sweep.plot_sweep``.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from pathlib import Path
 
 import xarray as xr
 
-from ..parameters import ParameterError
-from ..plots import KINDS, figure_for_kind, figure_format, save_figure
+from shaftpad.model.parameters import ParameterError
+from shaftpad.plots.runs import KINDS, figure_for_kind, figure_format, save_figure
 
 #: every ``--kind``: the figure kinds, the paper's Figs. 2–4, and sweep maps
 CHOICES = (*KINDS, "paper", "sweep")
@@ -52,7 +52,7 @@ def _load(path: str) -> xr.Dataset:
 
 
 def _plot_paper(args: argparse.Namespace) -> int:
-    from ..paper_figures import write_paper_figures
+    from shaftpad.plots.paper import write_paper_figures
 
     if len(args.results) != 1 or not Path(args.results[0]).is_dir():
         raise ParameterError(
@@ -68,11 +68,11 @@ def _plot_paper(args: argparse.Namespace) -> int:
 
 def _plot_sweep(ds: xr.Dataset):
     try:
-        module = importlib.import_module("shaftpad.sweep_plots")
+        module = importlib.import_module("shaftpad.plots.sweep")
     except ModuleNotFoundError as exc:
-        if exc.name == "shaftpad.sweep_plots":
+        if exc.name == "shaftpad.plots.sweep":
             raise ParameterError(
-                "this build has no sweep plots (shaftpad.sweep_plots): cannot draw a sweep "
+                "this build has no sweep plots (shaftpad.plots.sweep): cannot draw a sweep "
                 "result") from exc
         raise
     return module.plot_sweep(ds)

@@ -7,13 +7,13 @@ import argparse
 import numpy as np
 import xarray as xr
 
-from ..dataset import write_netcdf
-from ..files import check_output_path
-from ..modes import Mode
-from ..simulation import METHODS, simulate
-from ..switching import SimulationError
-from ..units import add_dimensional, load_physical
-from .common import add_case_arguments, default_output, parameters_from_args
+from shaftpad.cli.common import add_case_arguments, default_output, parameters_from_args
+from shaftpad.io.dataset import write_netcdf
+from shaftpad.io.files import check_output_path
+from shaftpad.model.modes import Mode
+from shaftpad.model.switching import SimulationError
+from shaftpad.model.units import add_dimensional, load_physical
+from shaftpad.simulation import METHODS, simulate
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -2,7 +2,7 @@
 
 Stationary states (24)–(25), the paper's case, the roots of (26) in the box and the
 stability of each state. With ``--map OUT.nc`` it computes the stability map over (m0, γ)
-instead (see :mod:`shaftpad.stability_map`) and writes OUT.nc and OUT.png.
+instead (see :mod:`shaftpad.analysis.stability_map`) and writes OUT.nc and OUT.png.
 """
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ import argparse
 import json
 from pathlib import Path
 
-from ..stability import DEFAULT_BOX, StabilityReport, analyse, parse_box
-from .common import add_case_arguments, parameters_from_args
+from shaftpad.analysis.stability import DEFAULT_BOX, StabilityReport, analyse, parse_box
+from shaftpad.cli.common import add_case_arguments, parameters_from_args
 
 CASE_TEXT = {
     1: "one sliding state with F' > 0",
@@ -72,7 +72,7 @@ def table(report: StabilityReport, k_z: float = 0.0) -> str:
 def run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     if args.map:
-        from ..stability_map import run_map  # noqa: PLC0415  (matplotlib only when asked)
+        from shaftpad.analysis.stability_map import run_map  # noqa: PLC0415  (matplotlib only when asked)
 
         paths = run_map(params, Path(args.map), args.map_size, args.map_checks)
         for path in paths:

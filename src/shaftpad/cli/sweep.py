@@ -13,10 +13,10 @@ import sys
 
 import numpy as np
 
-from ..parameters import Parameters, parse_assignment
-from ..plots import figure_format, save_figure
-from ..sweep import merge_axes, parse_grid, read_sweep_case, run_sweep
-from .common import default_output
+from shaftpad.analysis.sweep import merge_axes, parse_grid, read_sweep_case, run_sweep
+from shaftpad.cli.common import default_output
+from shaftpad.model.parameters import Parameters, parse_assignment
+from shaftpad.plots.runs import figure_format, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"first failure: {failed.flat[0]}")
     print(f"written {path}")
     if args.figure:
-        from ..sweep_plots import plot_sweep  # noqa: PLC0415  (matplotlib only when asked)
+        from shaftpad.plots.sweep import plot_sweep  # noqa: PLC0415  (matplotlib only when asked)
 
         print(f"written {save_figure(plot_sweep(ds), args.figure)}")
     return 0

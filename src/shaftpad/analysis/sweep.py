@@ -40,17 +40,17 @@ from typing import Any, TextIO
 import numpy as np
 import xarray as xr
 
-from .dataset import VARIABLES, mode_intervals, netcdf_attr, write_netcdf
-from .modes import FLAG_MEANINGS, FLAG_VALUES, Mode
-from .parameters import (
+from shaftpad.io.dataset import VARIABLES, mode_intervals, netcdf_attr, write_netcdf
+from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES, Mode
+from shaftpad.model.parameters import (
     CaseFileError,
     ParameterError,
     Parameters,
     parse_value,
     read_case_toml,
 )
-from .simulation import simulate
-from .switching import SimulationError, output_times
+from shaftpad.model.switching import SimulationError, output_times
+from shaftpad.simulation import simulate
 
 __all__ = [
     "Axis",
@@ -98,7 +98,7 @@ METRICS: dict[str, tuple[str, str]] = {
 #: the time series kept with ``trajectories=True`` (θ(r) is left out: n_cells times larger)
 TRAJECTORY_VARIABLES = tuple(name for name in VARIABLES if name != "theta")
 
-#: a runner: parameters in, a result Dataset of the schema of :mod:`shaftpad.dataset` out
+#: a runner: parameters in, a result Dataset of the schema of :mod:`shaftpad.io.dataset` out
 Runner = Callable[[Parameters], xr.Dataset]
 
 
@@ -241,7 +241,7 @@ def merge_axes(case_axes: Sequence[Axis], cli_axes: Sequence[Axis],
 
 def stick_intervals(ds: xr.Dataset) -> list[tuple[float, float]]:
     """The stick phases (start, end) of a result Dataset, from its event table
-    (:func:`shaftpad.dataset.mode_intervals`)."""
+    (:func:`shaftpad.io.dataset.mode_intervals`)."""
     return [(a, b) for a, b, m in mode_intervals(ds, keep_empty=True) if m is Mode.STICK]
 
 
@@ -384,7 +384,7 @@ class _Table:
         return {s: int(np.count_nonzero(status == s)) for s in (COMPLETED, FAILED, PENDING)}
 
     def dataset(self) -> xr.Dataset:
-        from . import __version__
+        from shaftpad import __version__
 
         dims = tuple(a.name for a in self.axes)
         coords: dict[str, Any] = {
@@ -575,7 +575,7 @@ def _run_pool(tasks: Sequence[Task], job: Job,
     # forkserver: children fork from a clean server (no inherited threads or open files)
     # that has imported shaftpad once, so a worker starts in milliseconds.
     ctx = multiprocessing.get_context("forkserver")
-    ctx.set_forkserver_preload(["shaftpad.sweep"])
+    ctx.set_forkserver_preload(["shaftpad.analysis.sweep"])
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
     try:
         futures = {pool.submit(job, values): index for index, values in tasks}

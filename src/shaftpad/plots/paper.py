@@ -10,7 +10,7 @@ Each figure has the paper's two panels, (a) acceleration (m0 = 0.5, φ̇1(0) = 0
 
 The inputs are the netCDF files ``make run`` writes (``output/acceleration.nc``,
 ``acceleration_wear.nc``, ``braking.nc``, ``braking_wear.nc``); the figures are drawn by
-:mod:`shaftpad.plots` from those Datasets only.
+:mod:`shaftpad.plots.runs` from those Datasets only.
 """
 
 from __future__ import annotations
@@ -23,7 +23,13 @@ import xarray as xr
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from .plots import plot_pressure, plot_velocities, plot_wear, run_labels, save_figure
+from shaftpad.plots.runs import (
+    plot_pressure,
+    plot_velocities,
+    plot_wear,
+    run_labels,
+    save_figure,
+)
 
 __all__ = ["PAPER_CASES", "PAPER_FIGURES", "load_paper_results", "paper_figures",
            "write_paper_figures"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .parameters import Parameters
+from shaftpad.model.parameters import Parameters
 
 __all__ = [
     "friction_branch",

@@ -24,7 +24,7 @@ The stick state of the paper's third case, ω_st ≈ ε0 m0 / (2F0), is a root o
 regularised law (23) inside |ω| < ε0.
 
 The linearised finite-volume DAE (:func:`dae_eigenvalues`) is the pencil (∂F/∂y, ∂F/∂ẏ) of
-:class:`~shaftpad.dae.ShaftPadDAE` at the same state: an exact equilibrium of the discrete
+:class:`~shaftpad.fv.dae.ShaftPadDAE` at the same state: an exact equilibrium of the discrete
 equations for every mesh (uniform θ has zero discrete flux and Σ V_i = 1/2 exactly).
 """
 
@@ -38,15 +38,15 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.special as sc
 
-from .dae import PHI1, PHI2, UZ, ShaftPadDAE, W
-from .friction import (
+from shaftpad.fv.dae import PHI1, PHI2, UZ, ShaftPadDAE, W
+from shaftpad.model.friction import (
     friction_branch,
     friction_branch_slope,
     friction_regularized,
     friction_regularized_slope,
 )
-from .modes import Mode
-from .parameters import ParameterError, Parameters
+from shaftpad.model.modes import Mode
+from shaftpad.model.parameters import ParameterError, Parameters
 
 __all__ = [
     "Box",

@@ -1,7 +1,7 @@
 """The linear algebra of IDA's Newton iterations: dense LU for small grids, sparse LU above.
 
 Each Newton iteration of IDA solves (∂F/∂y + cj ∂F/∂ẏ) δ = −F. The matrix of the
-finite-volume DAE (:mod:`shaftpad.dae`) is tridiagonal in the cells, bordered by the dense
+finite-volume DAE (:mod:`shaftpad.fv.dae`) is tridiagonal in the cells, bordered by the dense
 pressure row p − Σ V_i θ_i + u_z and a few mechanical rows and columns, so
 
 * up to :data:`DENSE_LIMIT` cells IDA's own dense LU with the analytic Jacobian is fastest;
@@ -23,7 +23,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 from sksundae.ida import IDAJacTimes, IDAPrecond
 
-from .dae import ShaftPadDAE
+from shaftpad.fv.dae import ShaftPadDAE
 
 __all__ = [
     "DENSE_LIMIT",

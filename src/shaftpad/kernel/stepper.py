@@ -33,12 +33,12 @@ integrated by the trapezoidal rule, implicitly together with (17) in each step; 
 the step reduces to one scalar Newton iteration for λ_{n+1}. The scheme is of second
 order in the step.
 
-**Modes and events** follow the FV path (:mod:`shaftpad.hybrid`): slip ends at w = 0 (stick
+**Modes and events** follow the FV path (:mod:`shaftpad.fv.driver`): slip ends at w = 0 (stick
 if |λ_st| ≤ F0 p, else slip in the sign of λ_st); stick ends when |λ_st| reaches F0 p;
 separation at p = 0; re-contact when ∫θ r dr − u_z rises through 0. Events are located by
 Brent's method on the step size, to :data:`EVENT_XTOL`.
 
-**Bounded work and failures** follow :mod:`shaftpad.switching` and the FV driver. Every stop
+**Bounded work and failures** follow :mod:`shaftpad.model.switching` and the FV driver. Every stop
 raises a :class:`SimulationError` subclass whose ``partial`` is the run and whose ``dataset``
 holds every row computed so far plus the last state reached, with
 ``status = "failed: <message>"``:
@@ -67,18 +67,18 @@ from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 from scipy.special import j0, j1, jn_zeros
 
-from .dataset import build_dataset
-from .forcing import h_M, h_T
-from .friction import (
+from shaftpad.fv.mesh import RadialMesh  # output grid only: θ is evaluated at the FV cell centres
+from shaftpad.io.dataset import build_dataset
+from shaftpad.model.forcing import h_M, h_T
+from shaftpad.model.friction import (
     friction_branch,
     friction_branch_slope,
     friction_regularized,
     friction_regularized_slope,
 )
-from .mesh import RadialMesh  # output grid only: θ is evaluated at the FV cell centres
-from .modes import Mode, slip_mode, slip_sign
-from .parameters import ParameterError, Parameters
-from .switching import (
+from shaftpad.model.modes import Mode, slip_mode, slip_sign
+from shaftpad.model.parameters import ParameterError, Parameters
+from shaftpad.model.switching import (
     RUNAWAY_PRESSURE,
     SimulationError,
     SwitchBook,
@@ -294,7 +294,7 @@ class _KernelRun:
                 float(friction_branch_slope(w, pr)))
 
     def wear_speed(self, w: float) -> tuple[float, float]:
-        """(v, dv/dw), u̇_z = k_z v p (:func:`shaftpad.switching.wear_speed`)."""
+        """(v, dv/dw), u̇_z = k_z v p (:func:`shaftpad.model.switching.wear_speed`)."""
         return wear_speed(self.mode, w)
 
     def weights(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float]:
@@ -525,7 +525,7 @@ class _KernelRun:
         self.rows.append((y, int(self.label)))
 
     def record_switch(self, t: float, before: Mode, after: Mode) -> None:
-        """Add to the event table; the bounded-work rules of :mod:`shaftpad.switching`."""
+        """Add to the event table; the bounded-work rules of :mod:`shaftpad.model.switching`."""
         self.book.record(t, before, after)
 
     def switch(self, name: str, y: _State) -> _State:

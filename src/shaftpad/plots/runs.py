@@ -1,11 +1,11 @@
 """Figures from result Datasets only: the paper's Figs. 2–4 kinds, θ(r, τ), phase portraits.
 
 Every public ``*_figure`` function takes one or more result Datasets (the schema of
-:mod:`shaftpad.dataset`) and returns a new :class:`matplotlib.figure.Figure`; nothing here
+:mod:`shaftpad.io.dataset`) and returns a new :class:`matplotlib.figure.Figure`; nothing here
 touches pyplot's global state or imports a solver, so the functions work headless (Agg),
 in a notebook (``display(fig)``) and from the CLI (``shaftpad plot``). The ``plot_*``
 functions draw one panel on a given Axes and are the building blocks of the figures and of
-:mod:`shaftpad.paper_figures`.
+:mod:`shaftpad.plots.paper`.
 
 Quantities and symbols (paper, Section 2): τ time, ω1 = φ̇1 shaft speed and ω2 = φ̇2 pad
 speed (15)–(16), w = φ̇1 − φ̇2 slip velocity, p contact pressure (13), u_z wear (14),
@@ -27,10 +27,10 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch, Rectangle
 from matplotlib.transforms import blended_transform_factory
 
-from .dataset import mode_intervals
-from .files import atomic_write
-from .modes import Mode
-from .parameters import ParameterError, Parameters
+from shaftpad.io.dataset import mode_intervals
+from shaftpad.io.files import atomic_write
+from shaftpad.model.modes import Mode
+from shaftpad.model.parameters import ParameterError, Parameters
 
 __all__ = [
     "KINDS",
@@ -109,7 +109,7 @@ def _require(ds: xr.Dataset, names: Sequence[str]) -> None:
     if missing:
         raise ParameterError(
             f"the Dataset has no variable(s) {missing}: not a shaftpad result "
-            "(see shaftpad.dataset.VARIABLES)"
+            "(see shaftpad.io.dataset.VARIABLES)"
         )
 
 

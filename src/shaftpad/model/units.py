@@ -37,7 +37,14 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from .parameters import CaseFileError, ParameterError, Parameters, _finite, _nonnegative, _positive
+from shaftpad.model.parameters import (
+    CaseFileError,
+    ParameterError,
+    Parameters,
+    _finite,
+    _nonnegative,
+    _positive,
+)
 
 __all__ = [
     "DIMENSIONAL_VARIABLES",
@@ -101,7 +108,7 @@ class PhysicalParameters:
     """The SI parameters of the dimensional model, eqs. (5)–(14); every value is validated.
 
     Quantities "per unit length" are per metre of shaft length (the model is plane). A bad
-    value raises :class:`~shaftpad.parameters.ParameterError` naming the parameter, the value
+    value raises :class:`~shaftpad.model.parameters.ParameterError` naming the parameter, the value
     and the allowed range.
     """
 
@@ -286,7 +293,7 @@ def merge_physical(values: Mapping[str, Any], path: str | Path) -> dict[str, Any
 
     The groups derived from the table are merged with the top-level numerical settings; a
     derived (dimensionless physical) parameter given top-level as well is an error. Called by
-    :func:`shaftpad.parameters.load_case`.
+    :func:`shaftpad.model.parameters.load_case`.
     """
     rest = {k: v for k, v in values.items() if k != TABLE}
     clash = sorted(set(rest) & set(PHYSICAL_GROUPS))

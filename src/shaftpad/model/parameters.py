@@ -267,8 +267,8 @@ def load_case(path: str | Path, **overrides: Any) -> Parameters:
     """
     path = Path(path)
     values = read_case_toml(path)
-    if isinstance(values.get("physical"), dict):  # SI values → groups (shaftpad.units)
-        from .units import merge_physical  # noqa: PLC0415  (units imports this module)
+    if isinstance(values.get("physical"), dict):  # SI values → groups (shaftpad.model.units)
+        from shaftpad.model.units import merge_physical  # noqa: PLC0415  (units imports this module)
 
         values = merge_physical(values, path)
     tables = [k for k, v in values.items() if isinstance(v, dict)]

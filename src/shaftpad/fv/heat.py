@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .mesh import RadialMesh
+from shaftpad.fv.mesh import RadialMesh
 
 __all__ = ["HeatOperator"]
 

@@ -2,10 +2,10 @@
 no stationary state (24)–(25) is stable, so that self-excited stick–slip is expected; and a
 check of the map against simulations at a handful of points.
 
-Every grid point is analysed by :mod:`shaftpad.stability`: the states of (25), the case, and
-for each state the number of roots of (26) with Re s > 0 (argument principle). The result is
-a Dataset (coords ``m0``, ``gamma``; CF flags for ``case``) written with
-:func:`shaftpad.dataset.write_netcdf`, and a figure drawn with matplotlib's Agg canvas.
+Every grid point is analysed by :mod:`shaftpad.analysis.stability`: the states of (25), the
+case, and for each state the number of roots of (26) with Re s > 0 (argument principle).
+The result is a Dataset (coords ``m0``, ``gamma``; CF flags for ``case``) written with
+:func:`shaftpad.io.dataset.write_netcdf`, and a figure drawn with matplotlib's Agg canvas.
 """
 
 from __future__ import annotations
@@ -16,13 +16,13 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .dataset import write_netcdf
-from .files import atomic_write
-from .modes import Mode
-from .parameters import ParameterError, Parameters
-from .simulation import simulate
-from .stability import ContourError, classify, stationary_states, unstable_count
-from .switching import SimulationError
+from shaftpad.analysis.stability import ContourError, classify, stationary_states, unstable_count
+from shaftpad.io.dataset import write_netcdf
+from shaftpad.io.files import atomic_write
+from shaftpad.model.modes import Mode
+from shaftpad.model.parameters import ParameterError, Parameters
+from shaftpad.model.switching import SimulationError
+from shaftpad.simulation import simulate
 
 __all__ = ["DEFAULT_CHECKS", "check_point", "compute_map", "map_figure", "run_map"]
 

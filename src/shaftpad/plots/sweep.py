@@ -1,6 +1,6 @@
 """Maps of sweep metrics over two swept parameters (or curves over one), from a sweep Dataset.
 
-:func:`plot_sweep` takes the Dataset of :func:`shaftpad.sweep.run_sweep` (global attribute
+:func:`plot_sweep` takes the Dataset of :func:`shaftpad.analysis.sweep.run_sweep` (global attribute
 ``kind = "sweep"``) and returns a new :class:`matplotlib.figure.Figure` with one panel per
 metric, for example the final wear u_z (18) and the contact-loss time (p → 0 in (8), (10),
 (14)) over (k_z, m0). Cells without a value are drawn in light grey and labelled (no
@@ -18,7 +18,7 @@ import xarray as xr
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from .parameters import ParameterError
+from shaftpad.model.parameters import ParameterError
 
 __all__ = ["DEFAULT_METRICS", "plot_sweep"]
 
@@ -155,7 +155,7 @@ def plot_sweep(
     ds
         A sweep Dataset (``kind = "sweep"``).
     metrics
-        Numeric metric names of :data:`shaftpad.sweep.METRICS` (default: final wear and
+        Numeric metric names of :data:`shaftpad.analysis.sweep.METRICS` (default: final wear and
         contact-loss time).
     x, y
         The swept parameters on the axes (default: the first two, in sweep order).

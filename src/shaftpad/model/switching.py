@@ -1,8 +1,8 @@
 """What both solvers share about the hybrid system: the stick force, the initial mode, the
 output grid, the switch table with its bounded-work rules, and the errors of a run.
 
-Nothing here knows a discretisation: the finite-volume driver (:mod:`shaftpad.hybrid`)
-and the Green's-function solver (:mod:`shaftpad.kernel`) both build on it.
+Nothing here knows a discretisation: the finite-volume driver (:mod:`shaftpad.fv.driver`)
+and the Green's-function solver (:mod:`shaftpad.kernel.stepper`) both build on it.
 
 Bounded work (documented limits, each a :class:`SimulationError` subclass):
 
@@ -23,9 +23,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .forcing import h_M
-from .modes import Mode, slip_mode
-from .parameters import Parameters
+from shaftpad.model.forcing import h_M
+from shaftpad.model.modes import Mode, slip_mode
+from shaftpad.model.parameters import Parameters
 
 __all__ = [
     "CHATTER_COUNT",

@@ -20,9 +20,9 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from .files import atomic_write, check_output_path
-from .modes import FLAG_MEANINGS, FLAG_VALUES, Mode
-from .parameters import Parameters
+from shaftpad.io.files import atomic_write, check_output_path
+from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES, Mode
+from shaftpad.model.parameters import Parameters
 
 __all__ = [
     "EVENT_VARIABLES",
@@ -119,7 +119,7 @@ def build_dataset(
     ``fields["theta"]`` has shape (time, r); the others are 1-D over time. ``events`` holds
     (time, mode before, mode after) triples.
     """
-    from . import __version__
+    from shaftpad import __version__
 
     missing = set(VARIABLES) - set(fields)
     if missing:

@@ -29,18 +29,18 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .forcing import h_M, h_T
-from .friction import (
+from shaftpad.fv.heat import HeatOperator
+from shaftpad.fv.mesh import RadialMesh
+from shaftpad.model.forcing import h_M, h_T
+from shaftpad.model.friction import (
     friction_branch,
     friction_branch_slope,
     friction_regularized,
     friction_regularized_slope,
 )
-from .heat import HeatOperator
-from .mesh import RadialMesh
-from .modes import Mode, slip_sign
-from .parameters import Parameters
-from .switching import stick_force, wear_speed
+from shaftpad.model.modes import Mode, slip_sign
+from shaftpad.model.parameters import Parameters
+from shaftpad.model.switching import stick_force, wear_speed
 
 __all__ = ["Layout", "ShaftPadDAE", "N_EVENTS", "EVENT_DIRECTIONS", "SLIP_END_ATOLS"]
 
@@ -124,11 +124,11 @@ class ShaftPadDAE:
 
     # --- mode-dependent pieces ---------------------------------------------------------
     def _wear_speed(self, w: float) -> tuple[float, float]:
-        """(v, dv/dw) with u̇_z = k_z v p (:func:`shaftpad.switching.wear_speed`)."""
+        """(v, dv/dw) with u̇_z = k_z v p (:func:`shaftpad.model.switching.wear_speed`)."""
         return wear_speed(self._mode, w)
 
     def stick_force(self, t: float, y: np.ndarray) -> float:
-        """λ that keeps ẇ = 0 at state y (:func:`shaftpad.switching.stick_force`)."""
+        """λ that keeps ẇ = 0 at state y (:func:`shaftpad.model.switching.stick_force`)."""
         return stick_force(self.params, t, y[PHI2], y[OMEGA2])
 
     def gap(self, y: np.ndarray) -> float:

@@ -22,11 +22,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import xarray as xr
 
-from .dataset import VARIABLES, netcdf_attr
-from .modes import Mode
-from .parameters import ParameterError, Parameters
-from .simulation import simulate
-from .switching import output_times
+from shaftpad.io.dataset import VARIABLES, netcdf_attr
+from shaftpad.model.modes import Mode
+from shaftpad.model.parameters import ParameterError, Parameters
+from shaftpad.model.switching import output_times
+from shaftpad.simulation import simulate
 
 __all__ = ["COMPARED", "DEFAULT_TOLERANCE", "EARLY_WINDOW", "Comparison", "compare",
            "on_grid"]

@@ -1,6 +1,6 @@
 """The hybrid driver: one IDA solver, restarted at every stick / slip / separation switch.
 
-The finite-volume DAE of :mod:`shaftpad.dae` is integrated by SUNDIALS IDA (through
+The finite-volume DAE of :mod:`shaftpad.fv.dae` is integrated by SUNDIALS IDA (through
 scikit-sundae) one *segment* at a time: a segment is one solver call that runs from a
 restart to the next terminal root (or to τ_end), with IDA's internal steps looped in
 compiled code and every step's (τ, y, ẏ) returned; the output grid is then filled by cubic
@@ -25,7 +25,7 @@ Switching rules (MODEL.md, "Stick, slip, separation"):
   by the stick test) — unless the gap is not rising there (a tangential touch, found at
   wear-limited contact): then the run restarts separated;
 * a contact event has priority over a simultaneous friction event;
-* a slip ends where s·w falls through −:data:`shaftpad.dae.SLIP_END_ATOLS` · ``atol``
+* a slip ends where s·w falls through −:data:`shaftpad.fv.dae.SLIP_END_ATOLS` · ``atol``
   (s the slip direction; see :meth:`ShaftPadDAE.events`), and w is set to 0 there.
 
 With ``friction = "regularized"`` the law (23) is smooth and only contact switches restart
@@ -64,7 +64,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from sksundae.ida import IDA
 
-from .dae import (
+from shaftpad.fv.dae import (
     EV_CONTACT,
     EV_LABEL_DOWN,
     EV_LABEL_UP,
@@ -79,11 +79,11 @@ from .dae import (
     ShaftPadDAE,
     W,
 )
-from .linsolve import linear_solver_options
-from .mesh import RadialMesh
-from .modes import Mode
-from .parameters import Parameters
-from .switching import (
+from shaftpad.fv.linsolve import linear_solver_options
+from shaftpad.fv.mesh import RadialMesh
+from shaftpad.model.modes import Mode
+from shaftpad.model.parameters import Parameters
+from shaftpad.model.switching import (
     RUNAWAY_PRESSURE,
     SimulationError,
     SwitchBook,
@@ -98,7 +98,7 @@ from .switching import (
 
 __all__ = ["Trajectory", "hermite_rows", "integrate_fv", "segment_step_limit"]
 
-#: the driver's own root functions, after the six of :mod:`shaftpad.dae`:
+#: the driver's own root functions, after the six of :mod:`shaftpad.fv.dae`:
 #: 6 the pressure reaches :data:`RUNAWAY_PRESSURE`, 7 the segment's step budget is spent
 EV_RUNAWAY, EV_BUDGET = N_EVENTS, N_EVENTS + 1
 DRIVER_EVENT_DIRECTIONS = [*EVENT_DIRECTIONS, 1, -1]
@@ -235,7 +235,7 @@ class _HybridRun:
 
     # --- mode decisions ------------------------------------------------------------------
     def contact_mode(self, t: float, y: np.ndarray) -> Mode:
-        """The mode on (re-)entering contact (:func:`shaftpad.switching.contact_entry_mode`)."""
+        """The mode on (re-)entering contact (:func:`contact_entry_mode`)."""
         return contact_entry_mode(self.params, t, y[W], y[PHI2], y[OMEGA2], self.dae.gap(y))
 
     def separated_gap_rate(self, t: float, y: np.ndarray) -> float:
@@ -283,7 +283,7 @@ class _HybridRun:
         return y
 
     def record_switch(self, t: float, before: Mode, after: Mode) -> None:
-        """Add a switch to the event table (bounds: :class:`shaftpad.switching.SwitchBook`)."""
+        """Add a switch to the event table (bounds: :class:`SwitchBook`)."""
         self.book.record(t, before, after, self.traj)
 
     def run(self) -> Trajectory:

@@ -1,0 +1,1 @@
+"""Analyses built on the solvers: method comparison, stationary states and stability, sweeps."""

@@ -1,0 +1,1 @@
+"""Files: the result schema, netCDF output and atomic writes."""
