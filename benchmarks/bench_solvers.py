@@ -363,10 +363,12 @@ def ida_floor(params: shaftpad.Parameters) -> dict:
     """
     from sksundae.ida import IDA
 
-    from shaftpad.fv.driver import TERMINAL, integrate_fv
+    from shaftpad.fv.driver import integrate_fv
+    from shaftpad.model.hybrid import SLOTS
 
     traj = integrate_fv(params.replace(rtol=1e-6, atol=1e-8, output_step=0.1))
-    shaftpad_step = traj.wall_time / traj.n_steps
+    n_steps, n_res = traj.counters["n_steps"], traj.counters["n_residual_evals"]
+    shaftpad_step = traj.wall_time / n_steps
     size = params.n_cells + 8
     diag = np.arange(size)
 
@@ -379,9 +381,9 @@ def ida_floor(params: shaftpad.Parameters) -> dict:
     def events(t, y, yp, ev):
         ev[:] = 1.0
 
-    events.terminal = [False] * len(TERMINAL)
+    events.terminal = [False] * (len(SLOTS) + 3)  # the model's slots and the driver's
     solver = IDA(res, rtol=1e-9, atol=1e-11, jacfn=jac, eventsfn=events,
-                 num_events=len(TERMINAL), max_num_steps=100_000)
+                 num_events=len(SLOTS) + 3, max_num_steps=100_000)
     y0 = np.ones(size)
     t_end = 25.0  # about 450 steps at rtol 1e-9: a step count like shaftpad's run
     walls = []
@@ -392,11 +394,11 @@ def ida_floor(params: shaftpad.Parameters) -> dict:
     floor = statistics.median(walls) / (out.t.size - 1)
     print(f"   IDA floor {floor * 1e6:7.1f} us/step ({out.t.size - 1} steps, "
           f"{out.nfev / (out.t.size - 1):.2f} residual calls a step); shaftpad ida-hybrid "
-          f"{shaftpad_step * 1e6:7.1f} us/step ({traj.n_steps} steps, "
-          f"{traj.nfev / traj.n_steps:.2f} residual calls a step): floor = "
+          f"{shaftpad_step * 1e6:7.1f} us/step ({n_steps} steps, "
+          f"{n_res / n_steps:.2f} residual calls a step): floor = "
           f"{floor / shaftpad_step:.0%} of shaftpad's time per step")
     return dict(floor_per_step=floor, shaftpad_per_step=shaftpad_step,
-                floor_steps=out.t.size - 1, shaftpad_steps=traj.n_steps)
+                floor_steps=out.t.size - 1, shaftpad_steps=n_steps)
 
 
 def _has_kernel() -> bool:

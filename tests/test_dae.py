@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 
 import shaftpad
-from shaftpad.fv.dae import EV_CONTACT, EV_SLIP_END, EV_STICK_FORWARD, ShaftPadDAE, W
+from shaftpad.fv.dae import ShaftPadDAE, W
+from shaftpad.model.hybrid import CONTACT, SLIP_END, SLIP_END_ATOLS, STICK_FORWARD
 from shaftpad.model.modes import Mode
+from shaftpad.model.run import HybridState
 
 
 def random_state(dae: ShaftPadDAE, rng) -> np.ndarray:
@@ -63,19 +65,21 @@ def test_consistent_state_solves_the_residual(mode):
 
 
 def test_root_functions_per_mode():
-    dae = ShaftPadDAE(shaftpad.Parameters(n_cells=5))
-    y = dae.initial_state()
+    pr = shaftpad.Parameters(n_cells=5)
+    dae = ShaftPadDAE(pr)
+    y = dae.state_vector(HybridState.at_rest(pr, Mode.SLIP_FORWARD))
     y[dae.layout.theta] = 1.0
     y[W] = 0.3
     ev = np.empty(6)
     dae.mode = Mode.SLIP_FORWARD
     y, yp = dae.consistent(2.0, y, Mode.SLIP_FORWARD)
     dae.events(2.0, y, yp, ev)
-    assert ev[EV_SLIP_END] == pytest.approx(0.3) and ev[EV_CONTACT] == pytest.approx(0.5)
+    assert ev[SLIP_END] == pytest.approx(0.3 + SLIP_END_ATOLS * pr.atol)
+    assert ev[CONTACT] == pytest.approx(0.5)
     y, yp = dae.consistent(2.0, y, Mode.STICK)
     dae.events(2.0, y, yp, ev)
     lam, p = y[dae.layout.lam], y[dae.layout.p]
-    assert ev[EV_STICK_FORWARD] == pytest.approx(lam - 0.3 * p)
+    assert ev[STICK_FORWARD] == pytest.approx(0.3 * p - lam)
 
 
 def reference_residual(pr: shaftpad.Parameters, dae: ShaftPadDAE, mode: Mode, t: float,

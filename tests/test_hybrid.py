@@ -7,8 +7,9 @@ import pytest
 
 import shaftpad
 from analysis_helpers import intervals, zero_crossings
+from shaftpad.model.hybrid import HybridModel
 from shaftpad.model.modes import Mode
-from shaftpad.model.switching import initial_mode, output_times
+from shaftpad.model.run import output_times
 
 
 def measured_period(ds, start: float, end: float) -> float:
@@ -93,11 +94,14 @@ def test_event_table_consistent_with_mode_series(paper_runs):
 
 
 def test_initial_mode_rules():
-    P = shaftpad.Parameters
-    assert initial_mode(P(omega1_0=4.0, m0=0.0)) is Mode.SLIP_FORWARD
-    assert initial_mode(P(omega1_0=-1.0, m0=0.5)) is Mode.SLIP_BACKWARD
-    assert initial_mode(P(omega1_0=0.0, m0=-0.5)) is Mode.SLIP_BACKWARD
-    assert initial_mode(P(omega1_0=0.0, m0=0.0)) is Mode.STICK
+    def initial_mode(**values):
+        return HybridModel(shaftpad.Parameters(**values)).initial_mode(values["omega1_0"])
+
+    assert initial_mode(omega1_0=4.0, m0=0.0) is Mode.SLIP_FORWARD
+    assert initial_mode(omega1_0=-1.0, m0=0.5) is Mode.SLIP_BACKWARD
+    assert initial_mode(omega1_0=0.0, m0=-0.5) is Mode.SLIP_BACKWARD
+    assert initial_mode(omega1_0=0.0, m0=0.0) is Mode.STICK
+    assert initial_mode(omega1_0=0.0, m0=0.0, friction="regularized") is Mode.SLIP_FORWARD
 
 
 def test_backward_runs_mirror_forward():
@@ -159,27 +163,28 @@ def test_segments_cut_into_chunks_give_the_same_run(monkeypatch):
     instead of 14) must give the same switches within the solver's tolerance: the
     restarts only reset IDA's order and step, so the times may move by a few rtol."""
     from shaftpad.fv import driver as hybrid
+    from shaftpad.fv import sundae
 
     params = shaftpad.Parameters(m0=0.0, omega1_0=4.0, k_z=0.01, t_end=12.0)
     calls = []
-    solve = hybrid._HybridRun.solve_segment
+    solve = sundae.SegmentSolver.solve
 
-    def counted(run):
-        calls.append(run.start[0])
-        return solve(run)
+    def counted(solver, t0, *args, **kwargs):
+        calls.append(t0)
+        return solve(solver, t0, *args, **kwargs)
 
-    monkeypatch.setattr(hybrid._HybridRun, "solve_segment", counted)
+    monkeypatch.setattr(sundae.SegmentSolver, "solve", counted)
     whole = hybrid.integrate_fv(params)
     n_whole = len(calls)
     monkeypatch.setattr(hybrid, "segment_step_limit", lambda size: 40)
     chunked = hybrid.integrate_fv(params)
     n_chunked = len(calls) - n_whole
-    assert n_whole == whole.n_restarts + 1
-    assert n_chunked >= chunked.n_steps / 41 > n_whole
+    assert n_whole == whole.counters["n_restarts"] + 1
+    assert n_chunked >= chunked.counters["n_steps"] / 41 > n_whole
     assert chunked.status == whole.status == "completed"
-    assert chunked.n_restarts == whole.n_restarts  # chunk ends are not switches
+    assert chunked.counters["n_restarts"] == whole.counters["n_restarts"]  # not switches
     assert [e[1:] for e in chunked.events] == [e[1:] for e in whole.events]
     t_whole = np.array([e[0] for e in whole.events])
     t_chunked = np.array([e[0] for e in chunked.events])
     assert np.max(np.abs(t_chunked - t_whole)) < 1e-3
-    assert np.allclose(chunked.times, whole.times)
+    assert np.allclose(chunked.time, whole.time)

@@ -14,10 +14,12 @@ import numpy as np
 import pytest
 from scipy.special import erfcx, j0, j1, jn_zeros
 
+import shaftpad
 from shaftpad import Parameters, simulate
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.io.dataset import VARIABLES
-from shaftpad.kernel.stepper import HeatKernel, _KernelRun, characteristic_roots, simulate_kernel
+from shaftpad.kernel import HeatKernel, KernelStepper, characteristic_roots
+from shaftpad.kernel.stepper import KernelState
 from shaftpad.model.forcing import h_T
 
 HEAT = dict(gamma=0.0, k_z=0.0, m0=0.0, omega1_0=1.0, t_end=1.0)
@@ -144,12 +146,9 @@ def test_truncation_error_in_modes():
 
 
 def _fixed_steps(pr: Parameters, n: int, extrapolate: bool) -> float:
-    run = _KernelRun(pr, 100, 1.0)
-    from shaftpad.kernel.stepper import _State
-    from shaftpad.model.switching import initial_mode
-
-    y = _State(0.0, 0.0, 0.0, 0.0, pr.omega1_0, 0.0, 0.0, 0.0, 0.0, 0.0, np.zeros(100))
-    y = run.consistent(y, initial_mode(pr))
+    run = KernelStepper(pr, 100, 1.0)
+    y = KernelState(0.0, 0.0, 0.0, 0.0, pr.omega1_0, 0.0, 0.0, 0.0, 0.0, 0.0, np.zeros(100))
+    y = run.consistent(y, run.model.initial_mode(pr.omega1_0))
     for _ in range(n):
         y = run.advance(y, pr.t_end / n)[0] if extrapolate else run.take_step(y, pr.t_end / n)
     return y.p
@@ -169,7 +168,7 @@ def test_time_step_observed_order():
 
 def test_pure_heat_problem_against_exact_series():
     pr = Parameters(**HEAT, output_step=0.05)
-    ds = simulate_kernel(pr)
+    ds = shaftpad.simulate(pr, method="kernel")
     for tau in (0.3, 1.0):
         i = int(np.argmin(np.abs(ds.time.values - tau)))
         assert abs(float(ds.pressure[i]) - sol_pressure(pr, tau)) < 1e-5 * sol_pressure(pr, tau)
@@ -227,6 +226,6 @@ def test_bad_kernel_settings():
     from shaftpad.model.parameters import ParameterError
 
     with pytest.raises(ParameterError, match="n_modes"):
-        simulate_kernel(Parameters(t_end=1.0), n_modes=0)
+        KernelStepper(Parameters(t_end=1.0), n_modes=0)
     with pytest.raises(ParameterError, match="step"):
-        simulate_kernel(Parameters(t_end=1.0), step=-1.0)
+        KernelStepper(Parameters(t_end=1.0), step=-1.0)

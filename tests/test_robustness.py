@@ -42,14 +42,14 @@ from shaftpad import (
     TooManyStepsError,
 )
 from shaftpad.cli import main as cli_main
-from shaftpad.fv.dae import OMEGA2, PHI2, ShaftPadDAE, W
-from shaftpad.fv.driver import _HybridRun, integrate_fv
+from shaftpad.fv.dae import OMEGA2, PHI2, Layout, ShaftPadDAE, W
+from shaftpad.fv.driver import integrate_fv
 from shaftpad.fv.mesh import RadialMesh
-from shaftpad.model import switching
+from shaftpad.io.dataset import result_dataset
+from shaftpad.model import run as switching
 from shaftpad.model.forcing import h_M, h_T
 from shaftpad.model.modes import Mode
-from shaftpad.model.switching import CHATTER_COUNT, RUNAWAY_PRESSURE
-from shaftpad.simulation import trajectory_dataset
+from shaftpad.model.run import CHATTER_COUNT, RUNAWAY_PRESSURE
 
 # --- hypothesis profiles ----------------------------------------------------------------
 
@@ -96,8 +96,9 @@ parameter_sets = st.builds(
 # --- invariants -------------------------------------------------------------------------
 
 
-class RecordingRun(_HybridRun):
-    """The FV driver, also keeping every state the solver returned (steps, roots, restarts).
+class StateRecorder:
+    """An observer of the FV driver that keeps every state the solver returned (steps,
+    roots, restarts).
 
     The output grid alone cannot resolve the fastest transients (a pressure spike of a few
     thousandths of τ at a hot start); IDA's own steps do, because they are chosen by its
@@ -105,19 +106,11 @@ class RecordingRun(_HybridRun):
     """
 
     def __init__(self, params: Parameters, mesh: RadialMesh) -> None:
-        super().__init__(params, mesh)
+        self.params, self.mesh = params, mesh
         self.points: list[tuple[float, np.ndarray]] = []
 
-    def advance(self, seg):
-        try:
-            super().advance(seg)
-        finally:  # the rows the driver kept (up to a failure, too)
-            self.points.extend(zip(seg.t[:seg.last + 1].tolist(), seg.y, strict=False))
-
-    def restart(self, t, y, mode):
-        y = super().restart(t, y, mode)
-        self.points.append((float(t), np.array(y)))
-        return y
+    def __call__(self, t: np.ndarray, y: np.ndarray) -> None:
+        self.points.extend(zip(t.tolist(), np.array(y), strict=True))
 
 
 def balance_defect(t: np.ndarray, content: np.ndarray, rate: np.ndarray) -> tuple[float, float]:
@@ -134,13 +127,14 @@ def balance_defect(t: np.ndarray, content: np.ndarray, rate: np.ndarray) -> tupl
     return abs(content[-1] - content[0] - th), abs(th - t2h)
 
 
-def check_balances(run: RecordingRun) -> None:
+def check_balances(run: StateRecorder) -> None:
     """The heat and mechanical-energy balances of MODEL.md over the recorded solver states.
 
     Tolerance: IDA's error control, rtol relative to the size of what is integrated with a
     factor 100 for the accumulation over the steps, plus twice the quadrature estimate.
     """
-    pr, lay, mesh = run.params, run.dae.layout, run.dae.mesh
+    pr, mesh = run.params, run.mesh
+    lay = Layout(mesh.n_cells)
     pts = sorted(run.points, key=lambda item: item[0])
     t = np.array([tp for tp, _ in pts])
     keep = np.append(np.diff(t) > 0, True)  # one state per time (a switch: the later)
@@ -235,16 +229,16 @@ def check_common_invariants(ds: xr.Dataset, params: Parameters) -> None:
 def run_checked(params: Parameters) -> str:
     """Simulate; check the invariants on the full or partial result; return the outcome."""
     mesh = RadialMesh.graded(params.n_cells)
-    run = RecordingRun(params, mesh)
+    run = StateRecorder(params, mesh)
     try:
-        traj = run.run()
+        traj = integrate_fv(params, mesh, observer=run)
     except DOCUMENTED_STOPS as exc:
         assert exc.partial is not None, "a stopped run lost its data"
         assert exc.partial.status.startswith("failed:")
-        check_invariants(trajectory_dataset(exc.partial, params, mesh), params)
+        check_invariants(result_dataset(exc.partial, params, mesh.centres), params)
         check_balances(run)
         return type(exc).__name__
-    ds = trajectory_dataset(traj, params, mesh)
+    ds = result_dataset(traj, params, mesh.centres)
     assert ds.attrs["status"] == "completed"
     assert float(ds.time[-1]) == pytest.approx(params.t_end, rel=1e-12)
     check_invariants(ds, params)
@@ -329,11 +323,11 @@ def stopped(params: Parameters, kind: type[SimulationError]) -> SimulationError:
 def test_max_steps_bounds_the_work():
     params = Parameters(**BRAKING, t_end=5.0, max_steps=40)
     exc = stopped(params, TooManyStepsError)
-    assert exc.partial.n_steps == 40
+    assert exc.partial.counters["n_steps"] == 40
     assert "max_steps = 40" in str(exc)
     # the same run with the default bound completes: the bound, not the run, stopped it
     done = integrate_fv(params.replace(max_steps=Parameters().max_steps))
-    assert done.status == "completed" and done.n_steps > 40
+    assert done.status == "completed" and done.counters["n_steps"] > 40
 
 
 def test_max_events_bounds_the_switches():
@@ -427,7 +421,7 @@ def test_hot_start_keeps_contact():
     """Regression: γ = 500 at φ̇1(0) = 5 gave p → 0 roots in round-off (p ~ 1e-27) right
     after τ = 0, a spurious separation, and a re-contact never found (the gap was already
     > 0 at the restart): the run ended separated with the gap open by 0.14. The rule of
-    :meth:`_HybridRun.separated_gap_rate` keeps the contact."""
+    :meth:`ShaftPadDAE.separated_gap_rate` keeps the contact."""
     for friction in ("hybrid", "regularized"):
         params = Parameters(gamma=500.0, omega_tilde=1.0, Bi=0.01, omega1_0=5.0, m0=0.0,
                             a_M=0.1, t_end=2.0, n_cells=10, friction=friction)
@@ -439,8 +433,8 @@ def test_hot_start_keeps_contact():
 def test_dense_switching_rule(monkeypatch):
     """The dense-switching rule stops a run with ChatteringError and keeps its data.
 
-    No parameter set in (or well beyond) the issue's ranges was found to switch 50 times
-    within 1e-9·τ_end (a 150 s search, see the issue note): the switching rules do not
+    No parameter set in (or well beyond) the tested ranges was found to switch 50 times
+    within 1e-9·τ_end (a 150 s search): the switching rules do not
     chatter, and the grazing contact that did is now handled by the tangential-touch rule.
     So the rule is provoked here by widening its dwell: the γ = 5000 hot start makes ~270
     contact/separation switches within τ ≈ 0.01 (round-off roots of p, 2e-5 apart).
@@ -450,5 +444,5 @@ def test_dense_switching_rule(monkeypatch):
     assert integrate_fv(params).status == "completed"  # the control: default rule
     monkeypatch.setattr(switching, "CHATTER_DWELL", 1e-3)
     exc = stopped(params, ChatteringError)
-    assert exc.partial.n_restarts >= CHATTER_COUNT  # switches and same-mode restarts
+    assert exc.partial.counters["n_restarts"] >= CHATTER_COUNT  # switches and same-mode restarts
     assert "dense switching" in str(exc)

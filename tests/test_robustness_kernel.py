@@ -44,9 +44,11 @@ from shaftpad import (
     TooManyStepsError,
 )
 from shaftpad.cli import main as cli_main
-from shaftpad.kernel.stepper import DEFAULT_MODES, DEFAULT_STEP, _execute, _KernelRun, _State
+from shaftpad.fv.mesh import RadialMesh
+from shaftpad.io.dataset import result_dataset
+from shaftpad.kernel.stepper import KernelState, KernelStepper
 from shaftpad.model.modes import Mode
-from shaftpad.model.switching import RUNAWAY_PRESSURE
+from shaftpad.model.run import RUNAWAY_PRESSURE
 from test_robustness import (
     BRAKING,
     DOCUMENTED_STOPS,
@@ -81,32 +83,21 @@ def kernel_parameter_sets(friction: str = "hybrid"):
 # --- a run that keeps every accepted state -------------------------------------------------
 
 
-class RecordingKernelRun(_KernelRun):
-    """The kernel solver, also keeping every accepted and switched state (t, mode, copy).
+class KernelRecorder:
+    """An observer of the kernel stepper that keeps every accepted and switched state.
 
     The output rows are a subset of the steps; the energy balance is integrated over all
     of them (the steps follow the error control, the output grid does not)."""
 
     def __init__(self, params: Parameters) -> None:
-        super().__init__(params, DEFAULT_MODES, DEFAULT_STEP)
-        self.points: list[tuple[_State, Mode]] = []
+        self.params = params
+        self.points: list[tuple[KernelState, Mode]] = []
 
-    def keep(self, y: _State) -> None:
-        copy = _State(**{k: getattr(y, k) for k in y.__dataclass_fields__})
-        self.points.append((copy, self.mode))
-
-    def accept(self, y: _State) -> _State:
-        self.keep(y)
-        return super().accept(y)
-
-    def switch(self, name: str, y: _State) -> _State:
-        try:
-            return super().switch(name, y)
-        finally:
-            self.keep(y)  # after consistent(): the state in the new mode
+    def __call__(self, y: KernelState, mode: Mode) -> None:
+        self.points.append((y, mode))
 
 
-def check_state_invariants(run: RecordingKernelRun) -> None:
+def check_state_invariants(run: KernelRecorder) -> None:
     """The contact conditions on the solver's own states: p = gap in contact (17); gap ≤ 0
     when separated, else a re-contact was missed. Tolerance as in :func:`tol`."""
     pr = run.params
@@ -118,7 +109,7 @@ def check_state_invariants(run: RecordingKernelRun) -> None:
             assert abs(y.p - y.gap) <= slack, f"p differs from the gap at τ = {y.t:.6g}"
 
 
-def check_energy_balance(run: RecordingKernelRun) -> None:
+def check_energy_balance(run: KernelRecorder) -> None:
     """d/dτ [φ̇1²/(2a_M) + (φ̇2² + φ2²)/(2ε)] = m0 h_M φ̇1 − λ w − 2h φ̇2²/ε, from (15)–(16).
 
     Tolerance as for the FV path: the error control is rtol relative to the size of what is
@@ -138,11 +129,12 @@ def check_energy_balance(run: RecordingKernelRun) -> None:
 
 def run_checked(params: Parameters) -> str:
     """Simulate on the kernel path; check the full or partial result; return the outcome."""
-    run = RecordingKernelRun(params)
+    run = KernelRecorder(params)
+    r = RadialMesh.graded(params.n_cells).centres
     try:
-        ds = _execute(run)
+        ds = result_dataset(KernelStepper(params, observer=run).run(r), params, r)
     except DOCUMENTED_STOPS as exc:
-        ds = exc.dataset
+        ds = result_dataset(exc.partial, params, r)
         assert ds is not None, "a stopped run lost its data"
         assert ds.attrs["status"] == f"failed: {exc}"
         check_common_invariants(ds, params)
@@ -224,20 +216,21 @@ def test_kernel_max_steps_bounds_the_work():
     assert exc.dataset.attrs["kernel_steps"] == 40
     assert "max_steps = 40" in str(exc)
     # the last state reached is kept, beyond the last output time
-    assert float(exc.dataset.time[-1]) == pytest.approx(exc.partial.front.t)
+    t_last = float(exc.dataset.time[-1]) / params.output_step
+    assert abs(t_last - round(t_last)) > 1e-6, "the last row is an output time"
     # the same run with the default bound completes: the bound, not the run, stopped it
     done = shaftpad.simulate(params.replace(max_steps=Parameters().max_steps), method="kernel")
     assert done.attrs["status"] == "completed" and done.attrs["kernel_steps"] > 40
 
 
 def test_kernel_dense_switching_rule(monkeypatch):
-    """The dense-switching rule is the shared one (:class:`shaftpad.model.switching.SwitchBook`):
+    """The dense-switching rule is the shared one (:class:`shaftpad.model.run.SwitchBook`):
     made strict enough (3 short dwells: every switch within τ_end of the last), the braking
     start (switches at 0.73, 5.82, 8.65, 14.77) stops on the kernel path with
     ChatteringError at its fourth switch, data kept; with the default rule the same run
     completes."""
     from shaftpad import ChatteringError
-    from shaftpad.model import switching
+    from shaftpad.model import run as switching
 
     params = Parameters(**BRAKING, t_end=16.0)
     assert shaftpad.simulate(params, method="kernel").attrs["status"] == "completed"
@@ -277,7 +270,7 @@ def test_kernel_no_runaway_without_thermal_expansion():
 
 def _poison_after(monkeypatch, t_fail: float) -> None:
     """Every trial step ending after ``t_fail`` returns a NaN pressure (a forced failure)."""
-    original = _KernelRun.take_step
+    original = KernelStepper.take_step
 
     def poisoned(self, y, s):
         y1 = original(self, y, s)
@@ -285,7 +278,7 @@ def _poison_after(monkeypatch, t_fail: float) -> None:
             y1.p = float("nan")
         return y1
 
-    monkeypatch.setattr(_KernelRun, "take_step", poisoned)
+    monkeypatch.setattr(KernelStepper, "take_step", poisoned)
 
 
 def test_kernel_forced_failure_keeps_data(monkeypatch):

@@ -57,8 +57,8 @@ def test_states_solve_25_and_none_missed(kw):
     c = pr.gamma * pr.m0 / (2 * pr.Bi)
 
     def g(x):  # (25) times (1 + c ω), with the regularised law (23)
-        from shaftpad.model.friction import friction_regularized
-        return friction_regularized(x, pr) * (1 + c * x) - pr.m0
+        from shaftpad.model.friction import RegularizedFriction
+        return RegularizedFriction(pr).coefficient(x) * (1 + c * x) - pr.m0
 
     for st in states:
         assert abs(g(st.omega)) < 1e-10

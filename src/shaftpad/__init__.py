@@ -1,7 +1,7 @@
 """shaftpad: thermoelastic frictional contact of a rotating shaft in a braking pad.
 
 Stick–slip vibration, frictional heating, thermal expansion, contact pressure and wear,
-after the paper in ``shared/paper`` (equation numbers in the docstrings are the paper's).
+after the model of ``docs/model.md`` (equation numbers in the docstrings are the paper's).
 
 >>> import shaftpad
 >>> ds = shaftpad.simulate(shaftpad.Parameters(t_end=1.0))   # doctest: +SKIP
@@ -10,20 +10,24 @@ after the paper in ``shared/paper`` (equation numbers in the docstrings are the 
 __version__ = "0.1.0"
 
 from shaftpad.io.dataset import write_netcdf
-from shaftpad.model.modes import Mode
-from shaftpad.model.parameters import CaseFileError, ParameterError, Parameters, load_case
-from shaftpad.model.switching import (
+from shaftpad.model.errors import (
     ChatteringError,
     SimulationError,
     ThermalRunawayError,
     TooManyEventsError,
     TooManyStepsError,
 )
-from shaftpad.simulation import simulate
+from shaftpad.model.modes import Mode
+from shaftpad.model.parameters import CaseFileError, ParameterError, Parameters, load_case
+from shaftpad.model.run import HybridState, Hyperplane, RunResult
+from shaftpad.simulation import integrate, simulate, state_from_dataset
 
 __all__ = [
     "__version__",
     "CaseFileError",
+    "HybridState",
+    "Hyperplane",
+    "RunResult",
     "ChatteringError",
     "Mode",
     "ParameterError",
@@ -32,7 +36,9 @@ __all__ = [
     "ThermalRunawayError",
     "TooManyEventsError",
     "TooManyStepsError",
+    "integrate",
     "load_case",
     "simulate",
+    "state_from_dataset",
     "write_netcdf",
 ]

@@ -1,4 +1,5 @@
-"""The public entry point :func:`simulate`: parameters in, the result Dataset out."""
+"""The public entry points: :func:`simulate` (parameters in, the result Dataset out) and
+:func:`integrate` (the hybrid system from any full state, to a time or an event)."""
 
 from __future__ import annotations
 
@@ -7,52 +8,19 @@ from typing import Literal
 import numpy as np
 import xarray as xr
 
-from shaftpad.fv.dae import OMEGA2, PHI1, PHI2, UZ, Layout, W
-from shaftpad.fv.driver import SimulationError, Trajectory, integrate_fv
-from shaftpad.fv.linsolve import linear_solver_name
+from shaftpad.fv.driver import FVIntegrator
 from shaftpad.fv.mesh import RadialMesh
-from shaftpad.io.dataset import build_dataset
+from shaftpad.io.dataset import result_dataset
+from shaftpad.kernel.stepper import DEFAULT_MODES, DEFAULT_STEP, integrate_kernel
+from shaftpad.model.errors import SimulationError
+from shaftpad.model.hybrid import HybridModel
+from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
+from shaftpad.model.run import HybridState, Hyperplane, RunResult
 
-__all__ = ["simulate", "METHODS", "trajectory_dataset"]
+__all__ = ["METHODS", "integrate", "simulate", "state_from_dataset"]
 
 METHODS = ("fv", "kernel")
-
-
-def trajectory_dataset(traj: Trajectory, params: Parameters, mesh: RadialMesh) -> xr.Dataset:
-    """The result Dataset of a finite-volume run (the schema of :mod:`shaftpad.io.dataset`)."""
-    lay = Layout(mesh.n_cells)
-    if traj.states:
-        Y = np.vstack(traj.states)
-    else:
-        Y = np.zeros((0, lay.size))
-    fields = {
-        "phi1": Y[:, PHI1],
-        "omega1": Y[:, W] + Y[:, OMEGA2],
-        "phi2": Y[:, PHI2],
-        "omega2": Y[:, OMEGA2],
-        "slip_velocity": Y[:, W],
-        "pressure": Y[:, lay.p],
-        "wear": Y[:, UZ],
-        "friction_force": Y[:, lay.lam],
-        "theta": Y[:, lay.theta],
-        "theta_surface": Y[:, lay.theta_s],
-        "mode": np.asarray(traj.modes, dtype=np.int8),
-    }
-    extra = {
-        "status": traj.status,
-        "n_events": len(traj.events),
-        "n_restarts": traj.n_restarts,
-        "n_steps": traj.n_steps,
-        "n_residual_evals": traj.nfev,
-        "n_jacobian_evals": traj.njev,
-        "wall_time": traj.wall_time,
-        "mesh": "graded (sin-mapped faces, refined toward r = 1)",
-        "integrator": "SUNDIALS IDA (scikit-sundae), analytic Jacobian",
-        "linear_solver": linear_solver_name(mesh.n_cells),
-    }
-    return build_dataset(np.asarray(traj.times), mesh.centres, fields, traj.events, params,
-                         method="fv", extra_attrs=extra)
 
 
 def simulate(
@@ -60,7 +28,7 @@ def simulate(
     method: Literal["fv", "kernel"] = "fv",
     **overrides,
 ) -> xr.Dataset:
-    """Simulate the shaft–pad model over [0, ``t_end``] and return the result Dataset.
+    """Simulate the shaft–pad model from rest over [0, ``t_end``]; the result Dataset.
 
     Parameters
     ----------
@@ -69,7 +37,7 @@ def simulate(
     method
         ``"fv"``: the finite-volume DAE (9), (11), (14)–(16), (18) solved by IDA with
         stick / slip / separation events; ``"kernel"``: the Green's-function solution
-        (17)–(21).
+        (17)–(21). Both follow the same hybrid rules (:mod:`shaftpad.model.hybrid`).
     **overrides
         Parameter values replacing those of ``params``.
 
@@ -82,17 +50,67 @@ def simulate(
     params = Parameters() if params is None else params
     if overrides:
         params = params.replace(**overrides)
-    if method == "fv":
-        mesh = RadialMesh.graded(params.n_cells)
-        try:
-            traj = integrate_fv(params, mesh)
-        except SimulationError as exc:
-            if exc.partial is not None:
-                exc.dataset = trajectory_dataset(exc.partial, params, mesh)
-            raise
-        return trajectory_dataset(traj, params, mesh)
-    if method == "kernel":
-        from shaftpad.kernel.stepper import simulate_kernel  # noqa: PLC0415  (optional module)
+    if method not in METHODS:
+        raise ParameterError(f"method = {method!r} is not allowed: must be one of {METHODS}")
+    mesh = RadialMesh.graded(params.n_cells)
+    try:
+        if method == "fv":
+            integ = FVIntegrator(params, mesh)
+            start = HybridState.at_rest(params, integ.model.initial_mode(params.omega1_0))
+            result = integ.run(start)
+        else:
+            result = integrate_kernel(params, mesh.centres, DEFAULT_MODES, DEFAULT_STEP)
+    except SimulationError as exc:
+        if isinstance(exc.partial, RunResult):
+            exc.dataset = result_dataset(exc.partial, params, mesh.centres)
+        raise
+    return result_dataset(result, params, mesh.centres)
 
-        return simulate_kernel(params)
-    raise ParameterError(f"method = {method!r} is not allowed: must be one of {METHODS}")
+
+def integrate(
+    params: Parameters,
+    state: HybridState,
+    t_end: float | None = None,
+    until: str | Hyperplane | None = None,
+) -> RunResult:
+    """Integrate the hybrid system (finite volumes and IDA) from a full ``state`` at
+    ``state.t`` to ``t_end`` (default ``params.t_end``), or until ``until``: ``"stick"``
+    (the next stick onset, slip → stick) or a :class:`~shaftpad.model.run.Hyperplane`
+    crossing, whichever comes first.
+
+    Returns the :class:`~shaftpad.model.run.RunResult`: the rows on the output grid from
+    ``state.t`` and at every switch, the switch table, ``final`` (the state where it
+    stopped) and ``info["stop"]`` (``"t_end"``, ``"stick"`` or ``"section"``). The forcing
+    h_M, h_T is evaluated at the true time, so a start at τ0 > 0 continues a run.
+    """
+    if state.theta.ndim != 1 or state.theta.size != params.n_cells:
+        raise ParameterError(
+            f"state temperature has {state.theta.size} cells: must match "
+            f"parameter 'n_cells' = {params.n_cells}")
+    return FVIntegrator(params).run(state, t_end, until)
+
+
+def state_from_dataset(ds: xr.Dataset, params: Parameters, index: int = -1) -> HybridState:
+    """The full state of row ``index`` of a result Dataset (for ``run --restart-from``).
+
+    The mode is the stored one; for the regularised law, whose label ``stick`` marks the
+    band |w| < ε0 of its one contact mode, any label but ``separated`` is contact.
+    """
+    for name in ("phi1", "phi2", "omega2", "slip_velocity", "wear", "theta", "mode"):
+        if name not in ds.variables:
+            raise ParameterError(f"the result has no variable '{name}': not a shaftpad result")
+    if ds.sizes.get("time", 0) == 0:
+        raise ParameterError("the result has no rows to restart from")
+    row = ds.isel(time=index)
+    theta = np.asarray(row["theta"].values, dtype=float)
+    if theta.size != params.n_cells:
+        raise ParameterError(
+            f"parameter 'n_cells' = {params.n_cells} does not match the {theta.size} cells "
+            "of the result to restart from")
+    label = int(row["mode"].values)
+    if label not in {int(m) for m in Mode}:
+        raise ParameterError(f"the result's 'mode' = {label} is not a contact mode (0-3)")
+    mode = HybridModel(params).mode_of_label(Mode(label))
+    return HybridState(float(row["time"].values), mode, float(row["phi1"].values),
+                       float(row["phi2"].values), float(row["omega2"].values),
+                       float(row["slip_velocity"].values), float(row["wear"].values), theta)

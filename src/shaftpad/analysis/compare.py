@@ -25,7 +25,7 @@ import xarray as xr
 from shaftpad.io.dataset import VARIABLES, netcdf_attr
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
-from shaftpad.model.switching import output_times
+from shaftpad.model.run import output_times
 from shaftpad.simulation import simulate
 
 __all__ = ["COMPARED", "DEFAULT_TOLERANCE", "EARLY_WINDOW", "Comparison", "compare",

@@ -39,12 +39,7 @@ import scipy.linalg as sla
 import scipy.special as sc
 
 from shaftpad.fv.dae import PHI1, PHI2, UZ, ShaftPadDAE, W
-from shaftpad.model.friction import (
-    friction_branch,
-    friction_branch_slope,
-    friction_regularized,
-    friction_regularized_slope,
-)
+from shaftpad.model.friction import RegularizedFriction
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 
@@ -186,31 +181,26 @@ def stationary_states(params: Parameters) -> list[StationaryState]:
     e = pr.eps0
     lin = np.array([c, 1.0])
 
-    def residual_slip(x: float) -> float:
-        return float(friction_branch(x, 1.0, pr) * (1.0 + c * x) - pr.m0)
+    law = RegularizedFriction(pr)  # equal to the forward slip branch of (22) for ω > ε0
 
-    def residual_stick(x: float) -> float:
-        return float(friction_regularized(x, pr) * (1.0 + c * x) - pr.m0)
+    def residual(x: float) -> float:
+        return float(law.coefficient(x) * (1.0 + c * x) - pr.m0)
 
     slip_poly = np.polysub(np.polymul([pr.beta, 0.0, -pr.alpha, pr.F0], lin), [pr.m0])
     stick_poly = np.polysub(
         np.polymul([pr.beta, -pr.F0 / e**2, 2.0 * pr.F0 / e - pr.alpha, 0.0], lin), [pr.m0])
     states = []
-    for x in _real_roots_in(stick_poly, 0.0, e, residual_stick):
+    for x in _real_roots_in(stick_poly, 0.0, e, residual):
         states.append(_state(x, "stick", pr))
-    for x in _real_roots_in(slip_poly, e, math.inf, residual_slip):
+    for x in _real_roots_in(slip_poly, e, math.inf, residual):
         if x > e:
             states.append(_state(x, "slip", pr))
     return states
 
 
 def _state(omega: float, kind: str, pr: Parameters) -> StationaryState:
-    if kind == "stick":
-        F = float(friction_regularized(omega, pr))
-        slope = float(friction_regularized_slope(omega, pr))
-    else:
-        F = float(friction_branch(omega, 1.0, pr))
-        slope = float(friction_branch_slope(omega, pr))
+    law = RegularizedFriction(pr)  # on the forward slip branch of (22) for ω > ε0
+    F, slope = float(law.coefficient(omega)), float(law.slope(omega))
     beta1 = F / omega if omega > 0.0 else slope
     nu = pr.gamma * omega * F / (2.0 * pr.Bi)
     p = 1.0 / (1.0 - nu)

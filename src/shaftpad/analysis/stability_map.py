@@ -19,9 +19,9 @@ import xarray as xr
 from shaftpad.analysis.stability import ContourError, classify, stationary_states, unstable_count
 from shaftpad.io.dataset import write_netcdf
 from shaftpad.io.files import atomic_write
+from shaftpad.model.errors import SimulationError
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
-from shaftpad.model.switching import SimulationError
 from shaftpad.simulation import simulate
 
 __all__ = ["DEFAULT_CHECKS", "check_point", "compute_map", "map_figure", "run_map"]

@@ -41,6 +41,7 @@ import numpy as np
 import xarray as xr
 
 from shaftpad.io.dataset import VARIABLES, mode_intervals, netcdf_attr, write_netcdf
+from shaftpad.model.errors import SimulationError
 from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES, Mode
 from shaftpad.model.parameters import (
     CaseFileError,
@@ -49,7 +50,7 @@ from shaftpad.model.parameters import (
     parse_value,
     read_case_toml,
 )
-from shaftpad.model.switching import SimulationError, output_times
+from shaftpad.model.run import output_times
 from shaftpad.simulation import simulate
 
 __all__ = [

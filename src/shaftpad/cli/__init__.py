@@ -17,8 +17,8 @@ from pathlib import Path
 
 from shaftpad import __version__
 from shaftpad.cli.common import CommandFailed
+from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError
-from shaftpad.model.switching import SimulationError
 
 __all__ = ["main", "COMMANDS"]
 

@@ -10,8 +10,8 @@ import xarray as xr
 from shaftpad.cli.common import add_case_arguments, default_output, parameters_from_args
 from shaftpad.io.dataset import write_netcdf
 from shaftpad.io.files import check_output_path
+from shaftpad.model.errors import SimulationError
 from shaftpad.model.modes import Mode
-from shaftpad.model.switching import SimulationError
 from shaftpad.model.units import add_dimensional, load_physical
 from shaftpad.simulation import METHODS, simulate
 

@@ -32,39 +32,23 @@ import scipy.sparse as sp
 from shaftpad.fv.heat import HeatOperator
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.model.forcing import h_M, h_T
-from shaftpad.model.friction import (
-    friction_branch,
-    friction_branch_slope,
-    friction_regularized,
-    friction_regularized_slope,
-)
+from shaftpad.model.hybrid import DIRECTIONS, SLOTS, HybridModel, SwitchState
 from shaftpad.model.modes import Mode, slip_sign
 from shaftpad.model.parameters import Parameters
-from shaftpad.model.switching import stick_force, wear_speed
+from shaftpad.model.run import HybridState
 
-__all__ = ["Layout", "ShaftPadDAE", "N_EVENTS", "EVENT_DIRECTIONS", "SLIP_END_ATOLS"]
+__all__ = ["Layout", "ShaftPadDAE", "N_EVENTS", "EVENT_DIRECTIONS"]
 
 PHI1, PHI2, OMEGA2, W, UZ, THETA0 = 0, 1, 2, 3, 4, 5
-
-#: a slip ends where s·w (s its direction) falls through −SLIP_END_ATOLS · atol, not 0:
-#: below what IDA resolves of w. A slip that starts from w = 0 exactly would otherwise
-#: start its root function at 0, which IDA ignores (so a slip that reverses at once, as
-#: for m0 ~ 1e-313, went unseen); and an implicit step across the unstable slip branch
-#: (friction falling with w) can flip the sign of a w far below atol (−3e-17 seen on a
-#: steep-Stribeck case), which made the slip "end" at once, over and over. The root is
-#: late by SLIP_END_ATOLS · atol / |ẇ| (3e-6 / |ẇ| at the benchmark's atol).
-SLIP_END_ATOLS = 10.0
 
 #: up to this many unknowns the residual's linear part is a dense matrix (one BLAS product;
 #: above, CSR: the dense product grows like the square of the size)
 DENSE_LINEAR_LIMIT = 104
 
-#: root functions, fixed in number and direction so that one IDA object serves all modes:
-#: 0 slip ends (s·w → −SLIP_END_ATOLS·atol), 1 stick breaks forward, 2 stick breaks backward,
-#: 3 separation (p → 0) or re-contact (gap → 0), 4/5 |w| crosses ε0 (regularised labels).
-N_EVENTS = 6
-EVENT_DIRECTIONS = [-1, 1, 1, -1, 0, 0]
-EV_SLIP_END, EV_STICK_FORWARD, EV_STICK_BACKWARD, EV_CONTACT, EV_LABEL_UP, EV_LABEL_DOWN = range(6)
+#: the root functions are the switching functions of :mod:`shaftpad.model.hybrid`, fixed in
+#: number and direction so that one IDA object serves all modes
+N_EVENTS = len(SLOTS)
+EVENT_DIRECTIONS = list(DIRECTIONS)
 
 
 @dataclass(frozen=True)
@@ -101,36 +85,29 @@ class Layout:
 class ShaftPadDAE:
     """Residual, Jacobian, root functions and consistent states for one parameter set.
 
-    The current mode is the attribute :attr:`mode`; with ``friction = "regularized"`` the
-    only modes used are ``SLIP_FORWARD`` (meaning: in contact, smooth law (23)) and
-    ``SEPARATED``.
+    The mode being integrated is set by the driver (:attr:`mode`); what holds in each mode,
+    the friction law and the switching functions come from the :class:`HybridModel`.
     """
 
-    def __init__(self, params: Parameters, mesh: RadialMesh | None = None) -> None:
+    def __init__(self, params: Parameters, mesh: RadialMesh | None = None,
+                 model: HybridModel | None = None) -> None:
         self.params = params
+        self.model = model if model is not None else HybridModel(params)
+        self.law = self.model.law
         self.mesh = mesh if mesh is not None else RadialMesh.graded(params.n_cells)
         self.heat = HeatOperator(self.mesh, params.omega_tilde, params.Bi)
         self.layout = Layout(self.mesh.n_cells)
-        self.regularized = params.friction == "regularized"
         self._n = self.mesh.n_cells
         self._n_differential = self.layout.size - 3  # θ_s, p, λ are the last three
         self._A_dense = self.layout.size <= DENSE_LINEAR_LIMIT
         self._surface_rate_factor = float(self.heat.rate_factor[-1])
-        self._slip_end_margin = SLIP_END_ATOLS * params.atol
         self._build_pattern()
         #: A_mode of :meth:`residual` for each mode used so far (built on first use)
         self._linear: dict[Mode, np.ndarray | sp.csr_matrix] = {}
+        self._switching = self.model.switching_values
         self.mode = Mode.SLIP_FORWARD
 
     # --- mode-dependent pieces ---------------------------------------------------------
-    def _wear_speed(self, w: float) -> tuple[float, float]:
-        """(v, dv/dw) with u̇_z = k_z v p (:func:`shaftpad.model.switching.wear_speed`)."""
-        return wear_speed(self._mode, w)
-
-    def stick_force(self, t: float, y: np.ndarray) -> float:
-        """λ that keeps ẇ = 0 at state y (:func:`shaftpad.model.switching.stick_force`)."""
-        return stick_force(self.params, t, y[PHI2], y[OMEGA2])
-
     def gap(self, y: np.ndarray) -> float:
         """Σ V_i θ_i − u_z: the pressure the bodies would have in contact."""
         return float(y[self.layout.theta] @ self.mesh.volumes - y[UZ])
@@ -182,11 +159,9 @@ class ShaftPadDAE:
         if mode is Mode.STICK:
             res[k + 2] -= pr.a_M * pr.m0 * hm
             return
-        res[UZ] -= pr.k_z * abs(w) * p  # wear speed |w| in slip (switching.wear_speed)
-        if self.regularized:
-            res[k + 2] -= p * float(friction_regularized(w, pr))
-        else:
-            res[k + 2] -= p * (friction_branch(w, self._sign, pr) - pr.F0 * self._sign)
+        res[UZ] -= pr.k_z * abs(w) * p  # the wear speed |w| of HybridModel.wear_speed
+        law = self.law
+        res[k + 2] -= p * (law.coefficient(w, self._sign) - law.offset(self._sign))
 
     def _linear_part(self, mode: Mode) -> np.ndarray | sp.csr_matrix:
         """A_mode of :meth:`residual`: ∂F/∂y at y = 0 and cj = 0 in ``mode``.
@@ -243,7 +218,7 @@ class ShaftPadDAE:
         """∂F/∂y + cj ∂F/∂ẏ at the pattern entries (``jac_rows``, ``jac_cols``)."""
         pr, lay = self.params, self.layout
         w, p, lam = y[W], y[lay.p], y[lay.lam]
-        v, dv = self._wear_speed(w)
+        v, dv = self.model.wear_speed(self._mode, w)
         J = self._jac_values
         J[self._s_mech] = (cj, -1.0, -1.0, cj, -1.0, cj + 2.0 * pr.h, -pr.epsilon, 1.0,
                            cj, pr.a_M + pr.epsilon, -2.0 * pr.h, -1.0,
@@ -267,12 +242,9 @@ class ShaftPadDAE:
         J[s_p.start + 2:s_p.stop] = -self.mesh.volumes
         if mode is Mode.STICK:
             J[self._s_lam] = (pr.a_M + pr.epsilon, 0.0, 0.0, -2.0 * pr.h, -1.0)
-        elif self.regularized:
-            J[self._s_lam] = (1.0, -friction_regularized(w, pr),
-                              -p * friction_regularized_slope(w, pr), 0.0, 0.0)
         else:
-            J[self._s_lam] = (1.0, -friction_branch(w, slip_sign(mode), pr),
-                              -p * friction_branch_slope(w, pr), 0.0, 0.0)
+            J[self._s_lam] = (1.0, -self.law.coefficient(w, slip_sign(mode)),
+                              -p * self.law.slope(w), 0.0, 0.0)
         return J
 
     def jacobian_dense(self, t, y, yp, res, cj, JJ) -> None:
@@ -287,46 +259,41 @@ class ShaftPadDAE:
 
     # --- root functions ------------------------------------------------------------------
     def events(self, t: float, y: np.ndarray, yp: np.ndarray, ev: np.ndarray) -> None:
-        """IDA ``eventsfn``: the six root functions of :data:`EVENT_DIRECTIONS` for the mode."""
+        """IDA ``eventsfn``: the switching functions of the mode (:mod:`shaftpad.model.hybrid`)."""
         mode, n = self._mode, self._n
-        if mode is Mode.SEPARATED:
-            ev[:N_EVENTS] = (1.0, -1.0, -1.0, -self.gap(y), 1.0, 1.0)
-            return
         p, lam = y[THETA0 + n + 1:].tolist()
-        if self.regularized:
-            w = float(y[W])
-            ev[:N_EVENTS] = (1.0, -1.0, -1.0, p, w - self.params.eps0, w + self.params.eps0)
-        elif mode is Mode.STICK:
-            f0p = self.params.F0 * p
-            ev[:N_EVENTS] = (1.0, lam - f0p, -lam - f0p, p, 1.0, 1.0)
-        else:
-            ev[:N_EVENTS] = (self._sign * float(y[W]) + self._slip_end_margin, -1.0, -1.0, p,
-                             1.0, 1.0)
+        gap = p if mode is not Mode.SEPARATED else self.gap(y)  # p is the gap in contact
+        ev[:N_EVENTS] = self._switching(mode, float(y[W]), p, lam, gap)
+
+    def switch_state(self, t: float, y: np.ndarray) -> SwitchState:
+        """The state view the hybrid rules read, at (t, y)."""
+        lay = self.layout
+        return SwitchState(t, float(y[W]), float(y[lay.p]), float(y[lay.lam]), self.gap(y),
+                           self.separated_gap_rate(t, y), float(y[PHI2]), float(y[OMEGA2]))
+
+    def separated_gap_rate(self, t: float, y: np.ndarray) -> float:
+        """d/dτ (Σ V_i θ_i − u_z) if the bodies were apart at (t, y): −ω̃ Bi (θ_s − h_T)
+        summed through the cells (no frictional heat, no wear)."""
+        mode = self._mode
+        _, yp = self.consistent(t, y, Mode.SEPARATED)
+        self.mode = mode
+        return float(yp[self.layout.theta] @ self.mesh.volumes - yp[UZ])
 
     # --- consistent states -----------------------------------------------------------------
     def consistent(self, t: float, y: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
         """Set the mode and return (y, ẏ) consistent with it at time t.
 
-        The differential unknowns are kept (w is set to 0 in stick); p, λ and θ_s are solved
-        from their algebraic equations in closed form; ẏ of the differential unknowns is
-        F(τ, y, 0) with the sign changed, and ṗ = Σ V_i θ̇_i − u̇_z in contact.
+        The differential unknowns are kept; w, p and λ are those of
+        :meth:`HybridModel.restart` (w = 0 in stick), θ_s is solved from the Robin condition
+        (11) in closed form; ẏ of the differential unknowns is F(τ, y, 0) with the sign
+        changed, and ṗ = Σ V_i θ̇_i − u̇_z in contact.
         """
         pr, lay = self.params, self.layout
         self.mode = mode
         y = np.array(y, dtype=float)
-        if mode is Mode.STICK:
-            y[W] = 0.0
-        if mode is Mode.SEPARATED:
-            y[lay.p] = 0.0
-            y[lay.lam] = 0.0
-        else:
-            y[lay.p] = self.gap(y)
-            if mode is Mode.STICK:
-                y[lay.lam] = self.stick_force(t, y)
-            elif self.regularized:
-                y[lay.lam] = y[lay.p] * friction_regularized(y[W], pr)
-            else:
-                y[lay.lam] = y[lay.p] * friction_branch(y[W], slip_sign(mode), pr)
+        mech = self.model.restart(mode, t, float(y[W]), self.gap(y), float(y[PHI2]),
+                                  float(y[OMEGA2]))
+        y[W], y[lay.p], y[lay.lam] = mech.w, mech.p, mech.lam
         ht = float(h_T(t, pr.delta))
         y[lay.theta_s] = self.heat.surface_temperature(
             y[lay.theta], pr.gamma * y[lay.lam] * y[W], ht
@@ -344,23 +311,27 @@ class ShaftPadDAE:
 
         Interpolation keeps the linear constraints (p = Σ V_i θ_i − u_z; p = λ = 0 when
         separated) but not the nonlinear friction law, whose slope is 2F0/ε0 inside the
-        regularised band: λ = F(w) p (slip, either law) or λ = λ_st (stick) is imposed row
-        by row, so that |λ| ≤ F0 p holds in every stick row to round-off.
+        regularised band: λ of :meth:`HybridModel.friction_force` is imposed row by row, so
+        that |λ| ≤ F0 p holds in every stick row to round-off.
         """
-        pr, lay, mode = self.params, self.layout, self._mode
+        lay, mode = self.layout, self._mode
         if mode is Mode.SEPARATED:
             return
-        w, p = rows[:, W], rows[:, lay.p]
-        if mode is Mode.STICK:
-            rows[:, lay.lam] = stick_force(pr, times, rows[:, PHI2], rows[:, OMEGA2])
-        elif self.regularized:
-            rows[:, lay.lam] = p * friction_regularized(w, pr)
-        else:
-            rows[:, lay.lam] = p * friction_branch(w, self._sign, pr)
+        rows[:, lay.lam] = self.model.friction_force(mode, times, rows[:, W], rows[:, lay.p],
+                                                     rows[:, PHI2], rows[:, OMEGA2])
 
-    def initial_state(self) -> np.ndarray:
-        """y at τ = 0: φ1(0), ω1(0) given; pad at rest; θ = 0; u_z = 0; p = λ = 0."""
+    def state_vector(self, state: HybridState) -> np.ndarray:
+        """y of a full state (its algebraic unknowns are set by :meth:`consistent`)."""
+        if state.theta.shape != (self._n,):
+            raise ValueError(f"the state has {state.theta.size} temperature cells, the mesh "
+                             f"{self._n}")
         y = np.zeros(self.layout.size)
-        y[PHI1] = self.params.phi1_0
-        y[W] = self.params.omega1_0
+        y[[PHI1, PHI2, OMEGA2, W, UZ]] = (state.phi1, state.phi2, state.omega2, state.w,
+                                          state.wear)
+        y[self.layout.theta] = state.theta
         return y
+
+    def hybrid_state(self, t: float, y: np.ndarray, mode: Mode) -> HybridState:
+        """The full state of y at τ = t in ``mode``."""
+        return HybridState(float(t), mode, float(y[PHI1]), float(y[PHI2]), float(y[OMEGA2]),
+                           float(y[W]), float(y[UZ]), np.array(y[self.layout.theta]))

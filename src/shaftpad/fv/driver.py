@@ -1,113 +1,61 @@
-"""The hybrid driver: one IDA solver, restarted at every stick / slip / separation switch.
+"""The finite-volume hybrid integrator: one IDA solver, restarted at every switch.
 
 The finite-volume DAE of :mod:`shaftpad.fv.dae` is integrated by SUNDIALS IDA (through
-scikit-sundae) one *segment* at a time: a segment is one solver call that runs from a
-restart to the next terminal root (or to τ_end), with IDA's internal steps looped in
+:mod:`shaftpad.fv.sundae`) one *segment* at a time: a segment is one solver call from a
+restart to the next terminal root (or the end time), with IDA's internal steps looped in
 compiled code and every step's (τ, y, ẏ) returned; the output grid is then filled by cubic
 Hermite interpolation inside those steps (:func:`hermite_rows`), vectorised over the
-segment. IDA's root finding locates the switches (root functions of
-:meth:`ShaftPadDAE.events`); at a root the driver decides the next mode by the rules
-below, builds consistent y and ẏ in closed form, and re-initialises the *same* solver
-object (a call with an unchanged size runs ``IDAReInit`` and keeps the linear solver), so
-that a restart costs microseconds and no correction step.
+segment. At a root of the mode's switching functions the driver asks the
+:class:`~shaftpad.model.hybrid.HybridModel` what comes next, builds consistent y and ẏ in
+closed form and re-initialises the *same* solver object (a call with an unchanged size runs
+``IDAReInit`` and keeps the linear solver), so that a restart costs microseconds and no
+correction step. The rules themselves are the model's; this module only integrates.
 
-Switching rules (MODEL.md, "Stick, slip, separation"):
-
-* slip, w → 0: stick if the stick force λ_st satisfies |λ_st| ≤ F0 p, else slip in the
-  direction of λ_st;
-* stick, λ − F0 p → 0 (λ + F0 p → 0): forward (backward) slip;
-* contact, p → 0: separation — unless the gap Σ V_i θ_i − u_z is still > 0 and rising
-  with the bodies apart (rate −ω̃ Bi (θ_s − h_T) > 0): then the root is round-off in p
-  (found at hot starts, p ~ 1e-27) and the run restarts in the same mode. (Either way the
-  restart state is safe: contact only with p > 0 and rising, so the next p → 0 is found;
-  separation with a gap ≤ 0, or > 0 and closing, so the re-contact is found.);
-* separated, Σ V_i θ_i − u_z → 0: contact, slipping in the direction of w (or, at w = 0,
-  by the stick test) — unless the gap is not rising there (a tangential touch, found at
-  wear-limited contact): then the run restarts separated;
-* a contact event has priority over a simultaneous friction event;
-* a slip ends where s·w falls through −:data:`shaftpad.fv.dae.SLIP_END_ATOLS` · ``atol``
-  (s the slip direction; see :meth:`ShaftPadDAE.events`), and w is set to 0 there.
-
-With ``friction = "regularized"`` the law (23) is smooth and only contact switches restart
-the solver; the crossings |w| = ε0 are non-terminal roots that only relabel the output
-(``stick`` inside the band).
+Besides the model's switching functions the driver has two root functions of its own: the
+pressure reaching :data:`~shaftpad.model.run.RUNAWAY_PRESSURE` (thermal runaway), and,
+when asked, the crossing of a :class:`~shaftpad.model.run.Hyperplane` where the run stops.
 
 Bounded work and failures (every stop raises a :class:`SimulationError` subclass whose
-``partial`` trajectory — and, through :func:`shaftpad.simulate`, ``dataset`` — holds every
-row computed so far, with ``status = "failed: <message>"``):
+``partial`` result holds every row computed so far, with ``status = "failed: <message>"``):
 
-* at most ``max_events`` switches (:class:`TooManyEventsError`);
+* at most ``max_events`` switches and the dense-switching rule (:class:`SwitchBook`);
 * at most ``max_steps`` IDA steps over the whole run (:class:`TooManyStepsError`); the
-  steps are counted exactly from the states a segment returns. Inside a segment a
-  *work-budget* root function (+1 while the segment's step budget lasts, −1 after) ends
-  the solver call: a segment takes at most ``min(max_steps left, chunk)`` steps, where
-  the chunk (:func:`segment_step_limit`) bounds the memory of one call's states; a
-  segment ended by the chunk limit restarts in the same mode; the same root function
-  ends a call whose steps stop advancing τ (:data:`MAX_STALLED_STEPS`), an IDA failure;
-* dense (Zeno-like) switching: :data:`CHATTER_COUNT` consecutive switches, relabels or
-  same-mode restarts, each less than :data:`CHATTER_DWELL` · max(1, τ_end) after the
-  previous one, stop the run with :class:`ChatteringError`. Before the tangential-touch
-  rule above, grazing contact under strong wear (k_z |w| above the heating) produced
-  exactly this: p → 0 roots some 1e-13 apart; no parameter set found since provokes it;
-* thermal runaway, the frictional thermoelastic instability of the paper's introduction:
-  a root function p − :data:`RUNAWAY_PRESSURE` stops the run where the pressure (scaled
-  by the load, p → 1 for γ = k_z = 0) reaches that bound → :class:`ThermalRunawayError`,
-  not an IDA failure;
-* a non-finite state, or IDA's own failure → :class:`SimulationError`.
+  steps are counted exactly from the states a segment returns, and a segment takes at most
+  ``min(max_steps left, chunk)`` steps (:func:`segment_step_limit` bounds the memory of one
+  call's states); a segment ended by the chunk restarts in the same mode;
+* thermal runaway → :class:`ThermalRunawayError`, not an IDA failure;
+* a non-finite state, a stalled solver, or IDA's own failure → :class:`SimulationError`.
 """
 
 from __future__ import annotations
 
 import time as _time
-from dataclasses import dataclass, field
+from collections.abc import Callable
 
 import numpy as np
-from sksundae.ida import IDA
 
-from shaftpad.fv.dae import (
-    EV_CONTACT,
-    EV_LABEL_DOWN,
-    EV_LABEL_UP,
-    EV_SLIP_END,
-    EV_STICK_BACKWARD,
-    EV_STICK_FORWARD,
-    EVENT_DIRECTIONS,
-    N_EVENTS,
-    OMEGA2,
-    PHI2,
-    UZ,
-    ShaftPadDAE,
-    W,
-)
-from shaftpad.fv.linsolve import linear_solver_options
+from shaftpad.fv.dae import N_EVENTS, OMEGA2, PHI1, PHI2, UZ, ShaftPadDAE, W
+from shaftpad.fv.linsolve import linear_solver_name, linear_solver_options
 from shaftpad.fv.mesh import RadialMesh
+from shaftpad.fv.sundae import Segment, SegmentSolver
+from shaftpad.model.errors import SimulationError, ThermalRunawayError, TooManyStepsError
+from shaftpad.model.hybrid import DIRECTIONS, SLOTS, TERMINAL, HybridModel
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import Parameters
-from shaftpad.model.switching import (
+from shaftpad.model.run import (
     RUNAWAY_PRESSURE,
-    SimulationError,
-    SwitchBook,
-    ThermalRunawayError,
-    TooManyStepsError,
-    band_label,
-    contact_entry_mode,
-    initial_mode,
+    STOP_AT_STICK,
+    HybridState,
+    Hyperplane,
+    RunRecord,
+    RunResult,
     output_times,
-    stick_test,
 )
 
-__all__ = ["Trajectory", "hermite_rows", "integrate_fv", "segment_step_limit"]
+__all__ = ["FVIntegrator", "hermite_rows", "integrate_fv", "segment_step_limit"]
 
-#: the driver's own root functions, after the six of :mod:`shaftpad.fv.dae`:
-#: 6 the pressure reaches :data:`RUNAWAY_PRESSURE`, 7 the segment's step budget is spent
-EV_RUNAWAY, EV_BUDGET = N_EVENTS, N_EVENTS + 1
-DRIVER_EVENT_DIRECTIONS = [*EVENT_DIRECTIONS, 1, -1]
-#: the regularised-band crossings only relabel the output: the solver call goes on
-TERMINAL = [True] * N_EVENTS + [True, True]
-TERMINAL[EV_LABEL_UP] = TERMINAL[EV_LABEL_DOWN] = False
-#: steps in a row that do not advance τ before the run counts as stalled (IDA accepts
-#: them: a NaN residual passes its tests, and the step shrinks below round-off)
-MAX_STALLED_STEPS = 10
+#: the driver's root functions after the model's: the runaway bound, the stopping section
+EV_RUNAWAY, EV_SECTION = N_EVENTS, N_EVENTS + 1
 #: the step states one solver call may hold (y and ẏ, 8 bytes each): the chunk limit
 SEGMENT_BYTES = 32 * 2**20
 
@@ -137,237 +85,211 @@ def hermite_rows(t: np.ndarray, y: np.ndarray, yp: np.ndarray,
             + x2 * (3.0 - 2.0 * x) * yb + x2 * (x - 1.0) * h * pb)
 
 
-@dataclass
-class Trajectory:
-    """The raw result of one run: output rows, their modes, the switch table and statistics."""
+class FVIntegrator:
+    """The FV–IDA integration of one parameter set, from any full state, under the rules of
+    one :class:`HybridModel`."""
 
-    times: list[float] = field(default_factory=list)
-    states: list[np.ndarray] = field(default_factory=list)
-    modes: list[int] = field(default_factory=list)
-    events: list[tuple[float, int, int]] = field(default_factory=list)
-    n_restarts: int = 0
-    n_steps: int = 0
-    nfev: int = 0
-    njev: int = 0
-    status: str = "completed"
-    wall_time: float = 0.0
-
-    def append(self, t: float, y: np.ndarray, mode: int) -> None:
-        """Add an output row; a row at the last time replaces it, one before it is skipped."""
-        if self.times and t <= self.times[-1]:
-            if t == self.times[-1]:
-                self.states[-1] = np.array(y, dtype=float)
-                self.modes[-1] = int(mode)
-            return
-        self.times.append(float(t))
-        self.states.append(np.array(y, dtype=float))
-        self.modes.append(int(mode))
-
-    def extend(self, times: np.ndarray, rows: np.ndarray, mode: int) -> None:
-        """Add output rows at increasing ``times`` (``rows`` is not copied: pass a fresh array)."""
-        if times.size and self.times and times[0] <= self.times[-1]:
-            self.append(float(times[0]), rows[0], mode)
-            times, rows = times[1:], rows[1:]
-        self.times.extend(times.tolist())
-        self.states.extend(rows)
-        self.modes.extend([int(mode)] * times.size)
-
-
-@dataclass
-class Segment:
-    """The states of one solver call: every IDA step (the last row: a root, if ``roots``)."""
-
-    t: np.ndarray
-    y: np.ndarray
-    yp: np.ndarray
-    status: int
-    message: str
-    #: the roots found, in order: (τ, y, ẏ, root info); the last is terminal if status = 2
-    roots: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]]
-    #: the last row taken into the trajectory (set by :meth:`_HybridRun.advance`)
-    last: int = -1
-
-
-class _HybridRun:
-    """State of one run (the DAE, the solver, the bookkeeping); used by :func:`integrate_fv`."""
-
-    def __init__(self, params: Parameters, mesh: RadialMesh | None) -> None:
+    def __init__(self, params: Parameters, mesh: RadialMesh | None = None,
+                 model: HybridModel | None = None,
+                 observer: Callable[[np.ndarray, np.ndarray], None] | None = None) -> None:
+        """``observer(t, y)``, if given, sees every state the solver returns: the steps of
+        each segment (arrays of times and states) and each restart (one row)."""
         self.params = params
-        self.dae = ShaftPadDAE(params, mesh)
-        self.traj = Trajectory()
-        lay = self.dae.layout
-        self.size = lay.size
-        self.chunk = segment_step_limit(self.size)
-        # the step budget of the current segment, read by the budget root function
-        self.front, self.calls, self.budget, self.stalled = -np.inf, 0, self.chunk, 0
-        dae, i_p = self.dae, lay.p
-        dae_events = dae.events
+        self.observer = observer
+        self.model = model if model is not None else HybridModel(params)
+        self.mesh = mesh if mesh is not None else RadialMesh.graded(params.n_cells)
+        self.dae = ShaftPadDAE(params, self.mesh, self.model)
+        self.chunk = segment_step_limit(self.dae.layout.size)
+        self._section: Hyperplane | None = None
+        self._section_row = np.zeros(self.dae.layout.size)
+        dae_events, i_p, row = self.dae.events, self.dae.layout.p, self._section_row
 
         def events(t, y, yp, ev):
             dae_events(t, y, yp, ev)
-            if t > self.front:  # a new furthest time: one step (or the start) checked
-                self.front = t
-                self.calls += 1
-                self.stalled = 0
-            elif t == self.front:  # a step that did not advance τ (h below round-off)
-                self.stalled += 1
-            spent = self.calls > self.budget or self.stalled > MAX_STALLED_STEPS
-            ev[N_EVENTS:] = (y[i_p] - RUNAWAY_PRESSURE, -1.0 if spent else 1.0)
+            ev[EV_RUNAWAY] = y[i_p] - RUNAWAY_PRESSURE
+            ev[EV_SECTION] = row @ y - self._section_offset
 
-        events.terminal = TERMINAL
-        events.direction = DRIVER_EVENT_DIRECTIONS
-        self.events_fn = events
-        options = dict(
-            rtol=params.rtol,
-            atol=params.atol,
-            algebraic_idx=lay.algebraic,
-            eventsfn=events,
-            num_events=len(TERMINAL),
-            calc_initcond=None,
-        )
-        options.update(linear_solver_options(self.dae))
-        self.solver = IDA(self.dae.residual, **options)
-        self.label = Mode.SLIP_FORWARD  # regularised runs: the output label of the mode
-        self.book = SwitchBook(params, self.traj.events)
-        self.grid = output_times(params)
-        self.k = 1  # the next output time to fill
-        self.start = (0.0, None, None)  # (τ, y, ẏ) of the next segment
+        self._section_offset = 0.0
+        self._section_slot_direction = 0
+        self._events = events
+        self._solver: SegmentSolver | None = None
 
-    # --- mode decisions ------------------------------------------------------------------
-    def contact_mode(self, t: float, y: np.ndarray) -> Mode:
-        """The mode on (re-)entering contact (:func:`contact_entry_mode`)."""
-        return contact_entry_mode(self.params, t, y[W], y[PHI2], y[OMEGA2], self.dae.gap(y))
+    def _solver_for(self, section: Hyperplane | None) -> SegmentSolver:
+        """The solver, built once per section direction (IDA's directions are fixed)."""
+        lay = self.dae.layout
+        self._section_row[:] = 0.0
+        self._section_offset = 1.0  # no section: the function is a constant −1 (never fires)
+        direction = 0
+        if section is not None:
+            columns = {"phi1": [PHI1], "omega1": [W, OMEGA2], "phi2": [PHI2],
+                       "omega2": [OMEGA2], "slip_velocity": [W], "wear": [UZ],
+                       "pressure": [lay.p], "theta_surface": [lay.theta_s]}
+            for name, weight in section.weights.items():
+                self._section_row[columns[name]] += weight
+            self._section_offset = section.offset
+            direction = section.direction
+        if self._solver is None or direction != self._section_slot_direction:
+            self._section_slot_direction = direction
+            self._solver = SegmentSolver(
+                self.dae.residual, lay.size, self._events,
+                [*DIRECTIONS, 1, direction], [*TERMINAL, True, True],
+                rtol=self.params.rtol, atol=self.params.atol, algebraic=lay.algebraic,
+                linear_solver=linear_solver_options(self.dae))
+        return self._solver
 
-    def separated_gap_rate(self, t: float, y: np.ndarray) -> float:
-        """d/dτ (Σ V_i θ_i − u_z) if the bodies separated at (t, y): −ω̃ Bi (θ_s − h_T).
+    def run(self, start: HybridState, t_end: float | None = None,
+            until: str | Hyperplane | None = None) -> RunResult:
+        """Integrate from ``start`` to ``t_end`` (default τ_end) or until ``until``: the next
+        stick onset (:data:`~shaftpad.model.run.STOP_AT_STICK`) or a hyperplane crossing.
 
-        At p = 0 this is also ṗ in contact (the frictional heat γ λ w and the wear rate
-        vanish with p), but it does not depend on p itself, whose value IDA resolves only to
-        ``atol``: its sign decides whether a root p → 0 is a true separation.
+        Returns the :class:`RunResult` with output rows on the grid from ``start.t`` plus one
+        at every switch, and ``final`` the state where it stopped; ``info["stop"]`` says why
+        (``"t_end"``, ``"stick"``, ``"section"``). Raises :class:`SimulationError` (its
+        ``partial`` the result so far) when IDA fails, and its subclasses for the bounded-work
+        rules.
         """
-        mode = self.dae.mode
-        _, yp = self.dae.consistent(t, y, Mode.SEPARATED)
-        self.dae.mode = mode
-        return float(yp[self.dae.layout.theta] @ self.dae.mesh.volumes - yp[UZ])
+        t_end = self.params.t_end if t_end is None else float(t_end)
+        run = _Run(self, start, t_end, until)
+        return run.execute()
 
-    def next_mode(self, t: float, y: np.ndarray, roots: np.ndarray) -> Mode:
-        """The mode after the terminal roots ``roots`` (IDA's root info) at (t, y)."""
-        mode = self.dae.mode
-        if roots[EV_CONTACT] != 0:
-            if mode is Mode.SEPARATED:
-                if self.separated_gap_rate(t, y) <= 0.0:
-                    return mode  # a tangential touch: the gap turns back, stay apart
-                return self.contact_mode(t, y)
-            if self.dae.gap(y) > 0.0 and self.separated_gap_rate(t, y) > 0.0:
-                return mode  # p → 0 only in round-off: p > 0 and rising, stay in contact
-            return Mode.SEPARATED
-        if roots[EV_STICK_FORWARD] != 0 and mode is Mode.STICK:
-            return Mode.SLIP_FORWARD
-        if roots[EV_STICK_BACKWARD] != 0 and mode is Mode.STICK:
-            return Mode.SLIP_BACKWARD
-        if roots[EV_SLIP_END] != 0 and mode in (Mode.SLIP_FORWARD, Mode.SLIP_BACKWARD):
-            # p of the restart state (Σ V_i θ_i − u_z), not IDA's interpolated p
-            return stick_test(self.params, t, y[PHI2], y[OMEGA2], self.dae.gap(y))
-        return mode
 
-    def output_mode(self) -> Mode:
-        if self.params.friction == "regularized" and self.dae.mode is not Mode.SEPARATED:
-            return self.label
-        return self.dae.mode
+class _Run:
+    """The bookkeeping of one call of :meth:`FVIntegrator.run`."""
+
+    def __init__(self, integ: FVIntegrator, start: HybridState, t_end: float,
+                 until: str | Hyperplane | None) -> None:
+        self.integ, self.params, self.dae, self.model = (integ, integ.params, integ.dae,
+                                                         integ.model)
+        self.t_end = t_end
+        self.stop_at_stick = until == STOP_AT_STICK
+        if until is not None and not self.stop_at_stick and not isinstance(until, Hyperplane):
+            raise ValueError(f"until = {until!r}: must be None, {STOP_AT_STICK!r} or a Hyperplane")
+        self.solver = integ._solver_for(until if isinstance(until, Hyperplane) else None)
+        self.record = RunRecord(self.params)
+        self.grid = output_times(self.params, start.t, t_end)
+        self.k = 1  # the next output time to fill
+        self.start_state = start
+        self.label = start.mode
+        self.stop = "t_end"
+        self.n_steps = self.n_restarts = self.nfev = self.njev = 0
+        self.start: tuple[float, np.ndarray | None, np.ndarray | None] = (start.t, None, None)
 
     # --- the run ---------------------------------------------------------------------
+    def execute(self) -> RunResult:
+        t0 = _time.perf_counter()
+        start = self.start_state
+        try:
+            y = self.restart(start.t, self.dae.state_vector(start), start.mode)
+            self.label = self.model.label(start.mode, float(y[W]))
+            self.record.append(start.t, y, self.label)
+            while self.start[0] < self.t_end and self.stop == "t_end":
+                self.advance(self.solve_segment())
+        except SimulationError as exc:
+            self.record.status = f"failed: {exc}"
+            self.record.wall_time = _time.perf_counter() - t0
+            exc.partial = self.result()
+            raise
+        self.record.wall_time = _time.perf_counter() - t0
+        return self.result()
+
+    def result(self) -> RunResult:
+        """The rows so far as a :class:`RunResult` (``final``: the last row's state)."""
+        lay, rec = self.dae.layout, self.record
+        Y = np.vstack(rec.rows) if rec.rows else np.zeros((0, lay.size))
+        fields = {
+            "phi1": Y[:, PHI1],
+            "omega1": Y[:, W] + Y[:, OMEGA2],
+            "phi2": Y[:, PHI2],
+            "omega2": Y[:, OMEGA2],
+            "slip_velocity": Y[:, W],
+            "pressure": Y[:, lay.p],
+            "wear": Y[:, UZ],
+            "friction_force": Y[:, lay.lam],
+            "theta": Y[:, lay.theta],
+            "theta_surface": Y[:, lay.theta_s],
+        }
+        counters = {"n_restarts": self.n_restarts, "n_steps": self.n_steps,
+                    "n_residual_evals": self.nfev, "n_jacobian_evals": self.njev}
+        info = {
+            "mesh": "graded (sin-mapped faces, refined toward r = 1)",
+            "integrator": "SUNDIALS IDA (scikit-sundae), analytic Jacobian",
+            "linear_solver": linear_solver_name(self.dae.mesh.n_cells),
+            "stop": self.stop,
+        }
+        final = (self.dae.hybrid_state(rec.times[-1], Y[-1], self.dae.mode)
+                 if rec.rows else None)
+        return rec.finish("fv", fields, counters, info, self.model.set_valued, final)
+
     def restart(self, t: float, y: np.ndarray, mode: Mode) -> np.ndarray:
         """Set the mode and the next segment's start: consistent (y, ẏ) at t; returns y."""
         y, yp = self.dae.consistent(t, y, mode)
         self.start = (t, y, yp)
+        if self.integ.observer is not None:
+            self.integ.observer(np.array([t]), y[None, :])
         return y
 
-    def record_switch(self, t: float, before: Mode, after: Mode) -> None:
-        """Add a switch to the event table (bounds: :class:`SwitchBook`)."""
-        self.book.record(t, before, after, self.traj)
-
-    def run(self) -> Trajectory:
-        """Integrate over the output grid segment by segment, handling every switch."""
-        pr, dae, traj = self.params, self.dae, self.traj
-        t0 = _time.perf_counter()
-        y = self.restart(0.0, dae.initial_state(), initial_mode(pr))
-        if pr.friction == "regularized":
-            self.label = band_label(y[W], pr.eps0)
-        traj.append(0.0, y, self.output_mode())
-        try:
-            while self.start[0] < pr.t_end:
-                self.advance(self.solve_segment())
-        except SimulationError as exc:
-            traj.status = f"failed: {exc}"
-            raise
-        finally:
-            traj.wall_time = _time.perf_counter() - t0
-        return traj
-
     def solve_segment(self) -> Segment:
-        """One solver call from :attr:`start` to the next terminal root, τ_end or failure."""
+        """One solver call from :attr:`start` to the next terminal root, the end or failure."""
         t, y, yp = self.start
-        self.front, self.calls, self.stalled = -np.inf, 0, 0
-        self.budget = min(self.chunk, self.params.max_steps - self.traj.n_steps + 2)
-        try:
-            res = self.solver.solve(np.array([t, self.params.t_end]), y, yp)
-        except KeyError as exc:  # scikit-sundae has no message for this IDA flag
-            raise SimulationError(
-                f"IDA failed at τ = {t:.6g} in mode {self.dae.mode.label}: flag {exc}",
-                self.traj) from None
-        fn = self.events_fn
-        roots = []
-        if fn._i:
-            roots = list(zip(fn._t, fn._y, fn._yp, fn._i, strict=True))
-            for name in ("_i", "_t", "_y", "_yp"):  # scikit-sundae's lists grow otherwise
-                getattr(fn, name).clear()
-            fn._i_cnt[:] = 0
-        self.traj.nfev += res.nfev
-        self.traj.njev += res.njev
-        return Segment(np.asarray(res.t), np.asarray(res.y), np.asarray(res.yp),
-                       int(res.status), str(res.message), roots)
+        budget = min(self.integ.chunk, self.params.max_steps - self.n_steps + 2)
+        seg = self.solver.solve(t, self.t_end, y, yp, budget, f"mode {self.dae.mode.label}")
+        self.nfev += seg.nfev
+        self.njev += seg.njev
+        return seg
 
     def advance(self, seg: Segment) -> None:
-        """Take a segment into the trajectory: its outputs, relabels, and how it ended."""
-        pr, traj = self.params, self.traj
+        """Take a segment into the record: its outputs, relabels, and how it ended."""
+        pr = self.params
         last = seg.t.size - 1  # the last usable row
         error: SimulationError | None = None
-        terminal = seg.roots[-1] if seg.status == 2 else None
+        terminal = None
+        if seg.status == 2 and seg.roots and seg.roots[-1][0] == seg.t[last] and any(
+                i >= N_EVENTS or TERMINAL[i] for i in np.flatnonzero(seg.roots[-1][3])):
+            terminal = seg.roots[-1]
+        chunk_end = seg.status == 2 and terminal is None
         finite = np.isfinite(seg.y).all(axis=1)
         if not finite.all():
             last = int(np.argmin(finite)) - 1
-            terminal = None
+            terminal, chunk_end = None, False
             error = SimulationError(
                 f"non-finite state at τ = {seg.t[last + 1]:.6g} in mode "
-                f"{self.dae.mode.label}", traj)
-        if traj.n_steps + last > pr.max_steps:
-            last, terminal = pr.max_steps - traj.n_steps, None
+                f"{self.dae.mode.label}")
+        if self.n_steps + last > pr.max_steps:
+            last, terminal, chunk_end = pr.max_steps - self.n_steps, None, False
             error = TooManyStepsError(
                 f"more than max_steps = {pr.max_steps} IDA steps by τ = "
-                f"{seg.t[last]:.6g}; raise 'max_steps' or check the parameters", traj)
-        elif error is None and terminal is None and seg.status < 0:
+                f"{seg.t[last]:.6g}; raise 'max_steps' or check the parameters")
+        elif error is None and chunk_end and seg.stalled:
+            error = SimulationError(
+                f"IDA failed at τ = {seg.t[last]:.6g} in mode {self.dae.mode.label}: no "
+                "progress in a row of steps (step size below round-off)")
+        elif error is None and terminal is None and not chunk_end and seg.status < 0:
             error = SimulationError(
                 f"IDA failed at τ = {seg.t[last]:.6g} in mode {self.dae.mode.label}: "
-                f"{seg.message}", traj)
-        traj.n_steps += last
-        seg.last = last
+                f"{seg.message}")
+        self.n_steps += last
+        if self.integ.observer is not None:
+            self.integ.observer(seg.t[:last + 1], seg.y[:last + 1])
         t_end = float(seg.t[last])
         # outputs and relabels (non-terminal roots) up to the end of the usable rows
-        for t_root, y_root, yp_root, info in seg.roots:
+        for t_root, y_root, _, info in seg.roots:
             if t_root > t_end or (terminal is not None and t_root >= t_end):
                 break
             self.fill_outputs(seg, last, t_root, before_root=True)
-            self.relabel(t_root, y_root, yp_root, info)
+            self.relabel(t_root, y_root, info)
         self.fill_outputs(seg, last, t_end, before_root=terminal is not None)
         if error is not None:
-            traj.append(t_end, seg.y[last], self.output_mode())
+            self.record.append(t_end, seg.y[last], self.label)
             raise error
-        if terminal is None:
-            self.start = (t_end, None, None)  # τ_end reached
-            if t_end < pr.t_end:  # (cannot happen: IDA stops at τ_end or at a root)
-                raise SimulationError(f"IDA stopped at τ = {t_end:.6g}", traj)
+        if chunk_end:  # the step budget of the segment is spent: go on in the same mode
+            self.restart(t_end, seg.y[last], self.dae.mode)
             return
-        self.handle_root(*terminal)
+        if terminal is None:
+            self.start = (t_end, None, None)  # the end time reached
+            if t_end < self.t_end:  # (cannot happen: IDA stops at the end or at a root)
+                raise SimulationError(f"IDA stopped at τ = {t_end:.6g}")
+            return
+        self.handle_root(terminal[0], terminal[1], terminal[3])
 
     def fill_outputs(self, seg: Segment, last: int, t: float, before_root: bool) -> None:
         """Append the output rows up to t (before t if a root is there) from the segment."""
@@ -377,64 +299,62 @@ class _HybridRun:
             times = grid[k:j]
             rows = hermite_rows(seg.t[:last + 1], seg.y[:last + 1], seg.yp[:last + 1], times)
             self.dae.close_friction(times, rows)
-            self.traj.extend(times, rows, self.output_mode())
+            self.record.extend(times, rows, self.label)
             self.k = j
 
-    def relabel(self, t: float, y: np.ndarray, yp: np.ndarray, roots: np.ndarray) -> None:
-        """A crossing of |w| = ε0 (regularised law): the output label (stick inside)."""
-        if self.params.friction != "regularized" or self.dae.mode is Mode.SEPARATED:
+    def relabel(self, t: float, y: np.ndarray, info: np.ndarray) -> None:
+        """A non-terminal root: a crossing of |w| = ε0 that changes the output label."""
+        fired = [SLOTS[i] for i in np.flatnonzero(info[:N_EVENTS])]
+        if self.model.set_valued or self.dae.mode is Mode.SEPARATED or not fired:
             return
         before = self.label
-        if roots[EV_LABEL_UP] != 0:
-            self.label = Mode.SLIP_FORWARD if yp[W] > 0 else Mode.STICK
-        elif roots[EV_LABEL_DOWN] != 0:
-            self.label = Mode.SLIP_BACKWARD if yp[W] < 0 else Mode.STICK
+        self.label = self.model.relabel(fired, self.dae.switch_state(t, y))
         if self.label is not before:
-            self.traj.append(t, y, self.label)
-            self.record_switch(t, before, self.label)
+            self.record.append(t, np.array(y), self.label)
+            self.record.switch(t, before, self.label)
 
-    def handle_root(self, t: float, y: np.ndarray, yp: np.ndarray, roots: np.ndarray) -> None:
-        """A terminal root at τ = t: runaway, chunk end, or a switch (restart)."""
-        pr, dae, traj = self.params, self.dae, self.traj
-        lay = dae.layout
-        if roots[EV_RUNAWAY] != 0:
-            traj.append(t, y, self.output_mode())
+    def handle_root(self, t: float, y: np.ndarray, info: np.ndarray) -> None:
+        """A terminal root at τ = t: runaway, the stopping section, or a switch (restart)."""
+        dae, rec = self.dae, self.record
+        if info[EV_RUNAWAY] != 0:
+            rec.append(t, np.array(y), self.label)
             raise ThermalRunawayError(
-                f"thermal runaway at τ = {t:.6g}: pressure p = {y[lay.p]:.4g} reaches "
+                f"thermal runaway at τ = {t:.6g}: pressure p = {y[dae.layout.p]:.4g} reaches "
                 f"{RUNAWAY_PRESSURE:g} (frictional thermoelastic instability; "
-                "reduce 'gamma' or the sliding speed)", traj)
-        physical = roots.copy()
-        physical[[EV_LABEL_UP, EV_LABEL_DOWN, EV_BUDGET]] = 0
-        if not physical.any():  # the step budget of the segment is spent: go on
-            if self.stalled > MAX_STALLED_STEPS:
-                traj.append(t, y, self.output_mode())
-                raise SimulationError(
-                    f"IDA failed at τ = {t:.6g} in mode {dae.mode.label}: no progress in "
-                    f"{MAX_STALLED_STEPS} steps (step size below round-off)", traj)
-            self.restart(t, y, dae.mode)
+                "reduce 'gamma' or the sliding speed)")
+        fired = [SLOTS[i] for i in np.flatnonzero(info[:N_EVENTS]) if TERMINAL[i]]
+        if info[EV_SECTION] != 0 and not fired:
+            rec.append(t, np.array(y), self.label)
+            self.stop = "section"
+            self.start = (t, None, None)
             return
-        before = self.output_mode()
-        new = self.next_mode(t, y, roots)
-        if physical[EV_SLIP_END] != 0:  # w is set to 0 at a slip end
-            y = y.copy()
+        mode = dae.mode
+        step = self.model.transition(mode, fired, dae.switch_state(t, y))
+        if step.zero_slip:
+            y = np.array(y)
             y[W] = 0.0
-        same = new is dae.mode
-        y = self.restart(t, y, new)
-        traj.n_restarts += 1
-        if same:  # a restart in the same mode (a round-off root): no switch, same label
-            self.book.count_dwell(t, traj)
+        before = self.label
+        y = self.restart(t, y, step.mode)
+        self.n_restarts += 1
+        if not step.switched:  # a restart in the same mode (a round-off root): same label
+            rec.book.count_dwell(t)
             return
-        if pr.friction == "regularized" and new is not Mode.SEPARATED:
-            self.label = band_label(y[W], pr.eps0)
-        after = self.output_mode()
-        traj.append(t, y, after)
-        self.record_switch(t, before, after)
+        self.label = self.model.label(step.mode, float(y[W]))
+        rec.append(t, y, self.label)
+        rec.switch(t, before, self.label)
+        if self.stop_at_stick and step.mode is Mode.STICK:
+            self.stop = "stick"
 
 
-def integrate_fv(params: Parameters, mesh: RadialMesh | None = None) -> Trajectory:
-    """Integrate the finite-volume DAE over [0, τ_end] with mode switching.
+def integrate_fv(params: Parameters, mesh: RadialMesh | None = None,
+                 observer: Callable[[np.ndarray, np.ndarray], None] | None = None) -> RunResult:
+    """Integrate the finite-volume DAE from rest over [0, τ_end] with mode switching
+    (``observer``: see :class:`FVIntegrator`).
 
-    Returns the :class:`Trajectory`; raises :class:`SimulationError` (with the partial
-    trajectory) when IDA fails, and its subclasses for the bounded-work rules.
+    Returns the :class:`RunResult`; raises :class:`SimulationError` (with the partial
+    result) when IDA fails, and its subclasses for the bounded-work rules.
     """
-    return _HybridRun(params, mesh).run()
+    integ = FVIntegrator(params, mesh, observer=observer)
+    start = HybridState.at_rest(params, integ.model.initial_mode(params.omega1_0),
+                                integ.mesh.n_cells)
+    return integ.run(start)

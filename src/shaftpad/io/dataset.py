@@ -23,11 +23,13 @@ import xarray as xr
 from shaftpad.io.files import atomic_write, check_output_path
 from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES, Mode
 from shaftpad.model.parameters import Parameters
+from shaftpad.model.run import RunResult
 
 __all__ = [
     "EVENT_VARIABLES",
     "VARIABLES",
     "build_dataset",
+    "result_dataset",
     "check_output_path",
     "mode_intervals",
     "netcdf_attr",
@@ -159,6 +161,17 @@ def build_dataset(
     if extra_attrs:
         attrs.update({k: netcdf_attr(v) for k, v in extra_attrs.items()})
     return xr.Dataset(data_vars=data_vars, coords=coords, attrs=attrs)
+
+
+def result_dataset(result: RunResult, params: Parameters, r: np.ndarray) -> xr.Dataset:
+    """The Dataset of a run of either method: its rows, switch table, status, the counters
+    the method has and its description, on the radii ``r`` (cell centres)."""
+    extra: dict[str, Any] = {"status": result.status, "n_events": len(result.events)}
+    extra.update(result.counters)
+    extra["wall_time"] = result.wall_time
+    extra.update(result.info)
+    return build_dataset(result.time, r, result.fields, result.events, params,
+                         method=result.method, extra_attrs=extra)
 
 
 def write_netcdf(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:

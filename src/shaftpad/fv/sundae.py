@@ -1,0 +1,164 @@
+"""Every contact with scikit-sundae (SUNDIALS IDA): building the solver, one solver call per
+segment with its root functions, the step budget, and the translation of its failures.
+
+scikit-sundae returns all roots of a call in lists kept on the events function object
+(``_i``, ``_t``, ``_y``, ``_yp``, ``_i_cnt``), which it never clears between calls on one
+solver. Restarting the same solver object at every switch is what makes a restart cheap, so
+:class:`SegmentSolver` reads and clears those lists after each call; :func:`check_private_api`
+fails with a clear message if a release of scikit-sundae changes them (the dependency has an
+upper version bound in ``pyproject.toml`` for the same reason).
+
+A *segment* is one solver call from a restart to the next terminal root (or the end time),
+with IDA's steps looped in compiled code and every step's (τ, y, ẏ) returned. Besides the
+caller's root functions, the solver adds one of its own: the **step budget**, +1 while the
+segment's steps last and −1 after ``budget`` steps, or after :data:`MAX_STALLED_STEPS`
+steps in a row that do not advance τ (IDA accepts such steps: a NaN residual passes its
+tests, and the step shrinks below round-off).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from sksundae.ida import IDA, IDAJacTimes, IDAPrecond
+
+from shaftpad.model.errors import SimulationError
+
+__all__ = [
+    "MAX_STALLED_STEPS",
+    "IDAJacTimes",
+    "IDAPrecond",
+    "Segment",
+    "SegmentSolver",
+    "check_private_api",
+    "solve_plain",
+]
+
+#: steps in a row that do not advance τ before a solver call counts as stalled
+MAX_STALLED_STEPS = 10
+#: the private attributes of scikit-sundae's events function that hold a call's roots
+_ROOT_LISTS = ("_i", "_t", "_y", "_yp")
+_ROOT_COUNT = "_i_cnt"
+
+
+@dataclass
+class Segment:
+    """The states of one solver call: every IDA step (the last row: a root, if ``roots``)."""
+
+    t: np.ndarray
+    y: np.ndarray
+    yp: np.ndarray
+    #: IDA's status: 0 end time reached, 2 a terminal root, < 0 a failure
+    status: int
+    message: str
+    #: the roots found, in order: (τ, y, ẏ, root info over the caller's functions)
+    roots: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]]
+    #: the step budget was spent (a root of the budget function ended the call)
+    budget_spent: bool
+    #: the call ended because its steps stopped advancing τ
+    stalled: bool
+    nfev: int
+    njev: int
+
+
+class SegmentSolver:
+    """One IDA object for a whole run, called once per segment.
+
+    ``events(t, y, yp, ev)`` fills the first ``len(directions)`` entries of ``ev``;
+    ``terminal`` says which of them end a call.
+    """
+
+    def __init__(self, residual: Callable, size: int, events: Callable,
+                 directions: Sequence[int], terminal: Sequence[bool], *, rtol: float,
+                 atol: float, algebraic: Sequence[int], linear_solver: dict[str, Any]) -> None:
+        self.n_events = len(directions)
+        self.budget = 0
+        self._front, self._calls, self._stalled = -np.inf, 0, 0
+        n = self.n_events
+        budget_slot = n
+
+        def eventsfn(t, y, yp, ev):
+            events(t, y, yp, ev)
+            if t > self._front:  # a new furthest time: one step (or the start) checked
+                self._front = t
+                self._calls += 1
+                self._stalled = 0
+            elif t == self._front:
+                self._stalled += 1
+            spent = self._calls > self.budget or self._stalled > MAX_STALLED_STEPS
+            ev[budget_slot] = -1.0 if spent else 1.0
+
+        eventsfn.terminal = [*terminal, True]
+        eventsfn.direction = [*directions, -1]
+        self._eventsfn = eventsfn
+        self.solver = IDA(residual, rtol=rtol, atol=atol, algebraic_idx=list(algebraic),
+                          eventsfn=eventsfn, num_events=n + 1, calc_initcond=None,
+                          **linear_solver)
+
+    def solve(self, t0: float, t1: float, y0: np.ndarray, yp0: np.ndarray, budget: int,
+              where: str) -> Segment:
+        """Integrate from (t0, y0, ẏ0) (consistent) to t1, a terminal root, or ``budget``
+        steps; ``where`` describes the mode for error messages."""
+        self._front, self._calls, self._stalled = -np.inf, 0, 0
+        self.budget = budget
+        try:
+            res = self.solver.solve(np.array([t0, t1]), y0, yp0)
+        except KeyError as exc:  # scikit-sundae has no message for this IDA flag
+            raise SimulationError(f"IDA failed at τ = {t0:.6g} in {where}: flag {exc}") from None
+        fn = self._eventsfn
+        roots: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+        spent = False
+        if fn._i:
+            for t, y, yp, info in zip(fn._t, fn._y, fn._yp, fn._i, strict=True):
+                info = np.asarray(info)
+                if info[self.n_events] != 0:
+                    spent = True
+                if info[: self.n_events].any():
+                    roots.append((t, y, yp, info[: self.n_events]))
+            for name in _ROOT_LISTS:
+                getattr(fn, name).clear()
+            getattr(fn, _ROOT_COUNT)[:] = 0
+        return Segment(np.asarray(res.t), np.asarray(res.y), np.asarray(res.yp),
+                       int(res.status), str(res.message), roots, spent,
+                       self._stalled > MAX_STALLED_STEPS, int(res.nfev), int(res.njev))
+
+
+def solve_plain(residual: Callable, times: np.ndarray, y0: np.ndarray, yp0: np.ndarray, *,
+                rtol: float, atol: float, algebraic: Sequence[int],
+                jacobian: Callable | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Integrate an index-1 DAE from consistent (y0, ẏ0) with IDA's dense solver, outputs at
+    ``times``; returns (times, states). SimulationError if IDA fails."""
+    solver = IDA(residual, rtol=rtol, atol=atol, algebraic_idx=list(algebraic),
+                 calc_initcond=None, linsolver="dense", jacfn=jacobian)
+    res = solver.solve(np.asarray(times, dtype=float), y0, yp0)
+    if not res.success:
+        raise SimulationError(f"IDA failed: {res.message}")
+    return np.asarray(res.t), np.asarray(res.y)
+
+
+def check_private_api() -> None:
+    """Raise RuntimeError, naming the attribute, if scikit-sundae no longer keeps a call's
+    roots where :class:`SegmentSolver` reads and clears them."""
+
+    def residual(t, y, yp, res):
+        res[0] = yp[0] - 1.0
+
+    def events(t, y, yp, ev):
+        ev[0] = y[0] - 0.5
+
+    events.terminal = [False]
+    events.direction = [0]
+    solver = IDA(residual, eventsfn=events, num_events=1, calc_initcond=None)
+    solver.solve(np.array([0.0, 1.0]), np.zeros(1), np.ones(1))
+    for name in (*_ROOT_LISTS, _ROOT_COUNT):
+        if not hasattr(events, name):
+            raise RuntimeError(
+                f"scikit-sundae no longer keeps event roots in '{name}' of the events "
+                "function: shaftpad.fv.sundae must be adapted to this release")
+    if len(events._t) != 1 or abs(events._t[0] - 0.5) > 1e-6:
+        raise RuntimeError(
+            "scikit-sundae's event lists no longer hold one root per crossing: "
+            "shaftpad.fv.sundae must be adapted to this release")
