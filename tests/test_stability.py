@@ -9,7 +9,24 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shaftpad.analysis import stability as S
+from shaftpad.analysis.characteristic import (
+    Box,
+    _unscale,
+    characteristic,
+    characteristic_series,
+    count_roots,
+    find_roots,
+    series_check,
+    series_coefficients,
+    unstable_count,
+)
+from shaftpad.analysis.linearised import (
+    T_STATIONARY,
+    dae_eigenvalues,
+    perturbed_run,
+    stationary_dae_state,
+)
+from shaftpad.analysis.stationary import classify, stationary_states
 from shaftpad.cli import main
 from shaftpad.fv.dae import W
 from shaftpad.model.parameters import ParameterError, Parameters
@@ -22,18 +39,18 @@ CASES = {
     3: dict(m0=0.1, gamma=1.0),    # m0 < F_min: the stick state only
     4: dict(m0=0.5, gamma=20.0),   # the paper's case: one state on the falling branch
 }
-BOX = S.Box(-0.5, 1.0, 2.0)
+BOX = Box(-0.5, 1.0, 2.0)
 
 
 @pytest.fixture(scope="module")
 def paper_state():
-    (st,) = S.stationary_states(PAPER)
+    (st,) = stationary_states(PAPER)
     return st
 
 
 @pytest.fixture(scope="module")
 def paper_roots(paper_state):
-    return S.find_roots(paper_state, PAPER, BOX)
+    return find_roots(paper_state, PAPER, BOX)
 
 
 # --- stationary states ---------------------------------------------------------------------
@@ -53,7 +70,7 @@ def test_paper_stationary_state(paper_state):
 def test_states_solve_25_and_none_missed(kw):
     """Each state solves (25); a sign scan of (25) on a fine grid finds no other root."""
     pr = PAPER.replace(**kw)
-    states = S.stationary_states(pr)
+    states = stationary_states(pr)
     c = pr.gamma * pr.m0 / (2 * pr.Bi)
 
     def g(x):  # (25) times (1 + c ω), with the regularised law (23)
@@ -76,7 +93,7 @@ def test_states_solve_25_and_none_missed(kw):
 def test_stick_state_matches_paper_estimate():
     """Third case: ω1 ≈ ε0 m0 / (2F0), F′(ω1) ≈ 2F0/ε0 (paper, after (25))."""
     pr = PAPER.replace(m0=0.05, gamma=1.0)
-    (st,) = S.stationary_states(pr)
+    (st,) = stationary_states(pr)
     estimate = pr.eps0 * pr.m0 / (2 * pr.F0)
     # the estimate drops the |ω|/ε0 term of (23): relative error of order ω/ε0
     assert st.kind == "stick"
@@ -86,8 +103,8 @@ def test_stick_state_matches_paper_estimate():
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_four_cases(case):
-    states = S.stationary_states(PAPER.replace(**CASES[case]))
-    assert S.classify(states) == case
+    states = stationary_states(PAPER.replace(**CASES[case]))
+    assert classify(states) == case
     kinds = [(s.kind, s.slope > 0) for s in states]
     expected = {1: [("slip", True)], 2: [("stick", True), ("slip", False), ("slip", True)],
                 3: [("stick", True)], 4: [("slip", False)]}[case]
@@ -96,7 +113,7 @@ def test_four_cases(case):
 
 def test_negative_m0_refused():
     with pytest.raises(ParameterError, match="'m0'"):
-        S.stationary_states(PAPER.replace(m0=-0.1))
+        stationary_states(PAPER.replace(m0=-0.1))
 
 
 # --- roots of (26) and the series (27) ------------------------------------------------------
@@ -114,14 +131,14 @@ def test_paper_roots_and_period(paper_roots):
 def test_characteristic_derivative_and_series(paper_state):
     """D′ against a central difference; the series (27) against (26) itself."""
     for s0 in (0.3 + 0.4j, -0.2 + 1.5j, 2.0 - 0.3j):
-        D, Dp = S.characteristic(s0, paper_state, PAPER, derivative=True)
+        D, Dp = characteristic(s0, paper_state, PAPER, derivative=True)
         h = 1e-6
-        fd = (S.characteristic(s0 + h, paper_state, PAPER) * S._unscale(s0 + h, 0.1)
-              - S.characteristic(s0 - h, paper_state, PAPER) * S._unscale(s0 - h, 0.1)) / (2 * h)
+        fd = (characteristic(s0 + h, paper_state, PAPER) * _unscale(s0 + h, 0.1)
+              - characteristic(s0 - h, paper_state, PAPER) * _unscale(s0 - h, 0.1)) / (2 * h)
         # central difference error ~ h² |D‴| plus round-off ~ 1e-16 |D| / h
-        assert Dp * S._unscale(s0, 0.1) == pytest.approx(fd, rel=1e-7)
-        unscaled = D * S._unscale(s0, 0.1)
-        assert S.characteristic_series(s0, paper_state, PAPER) == pytest.approx(unscaled,
+        assert Dp * _unscale(s0, 0.1) == pytest.approx(fd, rel=1e-7)
+        unscaled = D * _unscale(s0, 0.1)
+        assert characteristic_series(s0, paper_state, PAPER) == pytest.approx(unscaled,
                                                                                 rel=1e-12)
 
 
@@ -130,7 +147,7 @@ def test_series_coefficients_as_printed(paper_state):
     pr, st = PAPER, paper_state
     Bi, nu, b1, b2, p, w, h, eps, aM = (pr.Bi, st.nu, st.beta1, st.slope, st.p,
                                         pr.omega_tilde, pr.h, pr.epsilon, pr.a_M)
-    b = S.series_coefficients(st, pr, order=4)
+    b = series_coefficients(st, pr, order=4)
     c0 = Bi * (b2 + nu * b1)
     c1 = (2 * (2 + Bi) * b2 + Bi * nu * b1) / 8 + 2 * h * w * Bi * (b2 + nu * b1)
     d0 = Bi * (1 - nu)
@@ -150,19 +167,19 @@ def test_series_coefficients_as_printed(paper_state):
 def test_count_equals_roots_found(case, box):
     """Argument principle count = roots found = eigenvalues of the fine linearised DAE."""
     pr = PAPER.replace(**CASES[case])
-    b = S.Box(*box)
-    for st in S.stationary_states(pr):
-        n = S.count_roots(st, pr, b)
-        roots = S.find_roots(st, pr, b)
+    b = Box(*box)
+    for st in stationary_states(pr):
+        n = count_roots(st, pr, b)
+        roots = find_roots(st, pr, b)
         assert roots.size == n
         for z in roots:
-            D, Dp = S.characteristic(z, st, pr, derivative=True)
+            D, Dp = characteristic(z, st, pr, derivative=True)
             assert abs(D / Dp) < 1e-10 * max(1.0, abs(z))  # a Newton step from z is tiny
         assert np.min(np.abs(np.subtract.outer(roots, roots)) + np.eye(n) * 1e9,
                       initial=1e9) > 1e-8
-        assert S.series_check(st, pr, roots) < 1e-9
+        assert series_check(st, pr, roots) < 1e-9
         # the linearised DAE at 80 cells: its eigenvalues in the box (none on the edge)
-        ev = S.dae_eigenvalues(pr, st, 80)
+        ev = dae_eigenvalues(pr, st, 80)
         inside = (ev.real > b.re_min) & (ev.real < b.re_max) & (np.abs(ev.imag) < b.im_max)
         assert int(inside.sum()) == n
 
@@ -172,30 +189,30 @@ def test_right_half_plane_count_matches_dae(case):
     """Unstable roots of (26) (argument principle on [0, R] × [−R, R]) = eigenvalues of the
     linearised DAE with Re s > 0 (all of them: the DAE pencil is finite)."""
     pr = PAPER.replace(**CASES[case])
-    for st in S.stationary_states(pr):
-        ev = S.dae_eigenvalues(pr, st, 40)
-        assert S.unstable_count(st, pr) == int(np.count_nonzero(ev.real > 0))
+    for st in stationary_states(pr):
+        ev = dae_eigenvalues(pr, st, 40)
+        assert unstable_count(st, pr) == int(np.count_nonzero(ev.real > 0))
 
 
 def test_stick_state_root_is_the_stick_oscillator():
     """β2 = F′ ≈ 2F0/ε0 → ∞ leaves the oscillator of inertia 1 + ε/a_M (MODEL.md: 8.89)."""
     pr = PAPER.replace(**CASES[3])
-    (st,) = S.stationary_states(pr)
-    roots = S.find_roots(st, pr, S.Box(-0.5, 0.5, 1.0))
+    (st,) = stationary_states(pr)
+    roots = find_roots(st, pr, Box(-0.5, 0.5, 1.0))
     z = roots[np.argmax(roots.imag)]
     k = 1 + pr.epsilon / pr.a_M
     exact = complex(-pr.h / k, math.sqrt(1 / k - (pr.h / k) ** 2))
     assert abs(z - exact) < 1e-3  # the O(1/β2) = O(1e-4) correction
-    assert S.unstable_count(st, pr) == 0
+    assert unstable_count(st, pr) == 0
 
 
 # --- the linearised finite-volume DAE ------------------------------------------------------
 
 
 def test_stationary_state_is_exact_equilibrium_of_the_dae(paper_state):
-    dae, y, yp = S.stationary_dae_state(PAPER, paper_state, 20)
+    dae, y, yp = stationary_dae_state(PAPER, paper_state, 20)
     res = np.empty_like(y)
-    dae.residual(S.T_STATIONARY, y, yp, res)
+    dae.residual(T_STATIONARY, y, yp, res)
     heat = dae.heat
     # only round-off: the boundary row sums c_s θ_s + c_N θ_N + c_{N−1} θ_{N−1} (large c's)
     scale = (abs(heat.c_s) + abs(heat.c_N) + abs(heat.c_Nm1) + PAPER.Bi) * paper_state.theta
@@ -206,13 +223,18 @@ def test_dae_eigenvalues_converge_second_order(paper_state, paper_roots):
     targets = paper_roots[paper_roots.imag > 0]
     errors = []
     for n in (10, 20, 40, 80):
-        ev = S.dae_eigenvalues(PAPER, paper_state, n)
-        errors.append(np.abs(S.nearest(ev, targets) - targets))
+        ev = dae_eigenvalues(PAPER, paper_state, n)
+        errors.append(np.abs(nearest(ev, targets) - targets))
     errors = np.array(errors)
     order = np.log2(errors[:-1] / errors[1:])
     # the FV scheme (heat.py) is second order in space: rates near 2 on every doubling
     assert np.all(order > 1.9) and np.all(order < 2.2)
     assert np.all(errors[-1] < 2e-5)
+
+
+def nearest(values: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """For each target, the element of ``values`` closest to it."""
+    return np.array([values[np.argmin(np.abs(values - t))] for t in np.atleast_1d(targets)])
 
 
 def prony_exponents(x: np.ndarray, dt: float) -> np.ndarray:
@@ -228,7 +250,7 @@ def test_perturbed_run_grows_at_re_s1(paper_state, paper_roots):
     the perturbation of w grows at Re s1 and turns at Im s1 (within 5 %)."""
     dt = 0.1
     times = np.arange(0.0, 40.0 + dt / 2, dt)
-    Y = S.perturbed_run(PAPER, paper_state, times, amplitude=1e-6)
+    Y = perturbed_run(PAPER, paper_state, times, amplitude=1e-6)
     assert np.all(Y[:, W] > 0)
     s = prony_exponents(Y[:, W] - paper_state.omega, dt)
     s = s[np.argmax(s.imag)]
@@ -267,22 +289,23 @@ def test_cli_table_and_bad_box(capsys, cases_dir):
 
 
 def test_map_small_grid(tmp_path):
-    from shaftpad.analysis.stability_map import compute_map, map_figure
+    from shaftpad.analysis.stability_map import compute_map
     from shaftpad.io.dataset import write_netcdf
+    from shaftpad.plots.stability_map import map_figure
 
     m0 = [CASES[c]["m0"] for c in (3, 2, 1)]
     ds = compute_map(PAPER, m0, [0.1, 20.0])
     for i, m in enumerate(m0):
         for j, g in enumerate([0.1, 20.0]):
-            states = S.stationary_states(PAPER.replace(m0=m, gamma=g))
-            assert ds.case.values[i, j] == S.classify(states)
+            states = stationary_states(PAPER.replace(m0=m, gamma=g))
+            assert ds.case.values[i, j] == classify(states)
             assert ds.n_states.values[i, j] == len(states)
     assert ds.case.sel(m0=0.5, gamma=20.0) == 4
     assert ds.stick_slip_expected.sel(m0=0.5, gamma=20.0) == 1
     assert ds.stick_slip_expected.sel(m0=0.1, gamma=0.1) == 0
     path = write_netcdf(ds, tmp_path / "map.nc")
     back = xr.load_dataset(path)
-    assert back.case.attrs["flag_meanings"].split()[3] == "one_sliding_state_falling_friction"
+    assert back.case.attrs["flag_meanings"].split()[4] == "one_sliding_state_falling_friction"
     assert back.attrs["Bi"] == PAPER.Bi
     png = map_figure(ds, tmp_path / "map.png")
     assert png.stat().st_size > 1000

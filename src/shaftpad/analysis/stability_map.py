@@ -2,29 +2,28 @@
 no stationary state (24)–(25) is stable, so that self-excited stick–slip is expected; and a
 check of the map against simulations at a handful of points.
 
-Every grid point is analysed by :mod:`shaftpad.analysis.stability`: the states of (25), the
-case, and for each state the number of roots of (26) with Re s > 0 (argument principle).
-The result is a Dataset (coords ``m0``, ``gamma``; CF flags for ``case``) written with
-:func:`shaftpad.io.dataset.write_netcdf`, and a figure drawn with matplotlib's Agg canvas.
+Every grid point is analysed by :mod:`shaftpad.analysis.stationary` (the states of (25) and
+the case) and :mod:`shaftpad.analysis.characteristic` (for each state the number of roots of
+(26) with Re s > 0, argument principle). The result is a Dataset (coords ``m0``, ``gamma``;
+CF flags for ``case``); :mod:`shaftpad.plots.stability_map` draws it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from shaftpad.analysis.stability import ContourError, classify, stationary_states, unstable_count
-from shaftpad.io.dataset import write_netcdf
-from shaftpad.io.files import atomic_write
+from shaftpad.analysis.characteristic import unstable_count
+from shaftpad.analysis.rootfinding import ContourError
+from shaftpad.analysis.stationary import classify, stationary_states
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.switching import SimulationError
 from shaftpad.simulation import simulate
 
-__all__ = ["DEFAULT_CHECKS", "check_point", "compute_map", "map_figure", "run_map"]
+__all__ = ["DEFAULT_CHECKS", "GAMMA_RANGE", "M0_RANGE", "add_checks", "check_point", "compute_map"]
 
 #: default ranges of the map
 M0_RANGE = (0.0, 1.0)
@@ -38,8 +37,8 @@ CHECK_SETTINGS = dict(k_z=0.0, friction="regularized", t_end=120.0, n_cells=16,
 #: a slip phase whose w varies by less than this (relative) over the second half is steady
 STEADY_SPREAD = 0.02
 
-CASE_MEANINGS = ("one_sliding_state_rising_friction three_states stick_state_only "
-                 "one_sliding_state_falling_friction")
+CASE_MEANINGS = ("no_stationary_state one_sliding_state_rising_friction three_states "
+                 "stick_state_only one_sliding_state_falling_friction")
 VERDICTS = ("steady_slip", "steady_stick", "stick_slip", "slip_oscillation", "separation",
             "failed")
 
@@ -53,7 +52,7 @@ def _point(params: Parameters) -> tuple[int, int, int, float, int]:
     for st in states:
         try:
             n = unstable_count(st, params)
-        except ContourError:  # a fold of (25): a root at s = 0 sits on the contour
+        except ContourError:  # undecided: a fold of (25) puts a root at s = 0 on the contour
             n = -1
         unstable += n != 0
         if st.kind == "slip":
@@ -78,7 +77,7 @@ def compute_map(params: Parameters, m0: Sequence[float], gamma: Sequence[float])
             pr = params.replace(m0=float(m), gamma=float(g), k_z=0.0)
             case[i, j], n_states[i, j], n_unstable[i, j], omega[i, j], sliding_stable[i, j] = (
                 _point(pr))
-    expected = (n_unstable == n_states).astype(np.int8)
+    expected = ((n_unstable == n_states) & (n_states > 0)).astype(np.int8)
     attrs = {k: v for k, v in params.as_dict().items() if k not in ("m0", "gamma", "k_z")}
     attrs.update(k_z=0.0, title="stability map of the stationary states (24)-(25)",
                  method="roots of (26) with Re s > 0 counted by the argument principle",
@@ -88,7 +87,7 @@ def compute_map(params: Parameters, m0: Sequence[float], gamma: Sequence[float])
         {
             "case": (("m0", "gamma"), case, {
                 "long_name": "case of the paper's classification (Section 3)",
-                "flag_values": [1, 2, 3, 4], "flag_meanings": CASE_MEANINGS}),
+                "flag_values": [0, 1, 2, 3, 4], "flag_meanings": CASE_MEANINGS}),
             "n_states": (("m0", "gamma"), n_states,
                          {"long_name": "number of stationary states of (25)", **one}),
             "n_unstable_states": (("m0", "gamma"), n_unstable, {
@@ -156,7 +155,7 @@ def add_checks(ds: xr.Dataset, params: Parameters,
     for m, g in points:
         pr = params.replace(m0=float(m), gamma=float(g), k_z=0.0)
         case, n_states, n_unstable, _, _ = _point(pr)
-        exp = int(n_unstable == n_states)
+        exp = int(n_unstable == n_states > 0)
         verdict = check_point(params, m, g)
         steady = verdict in ("steady_slip", "steady_stick")
         ok = verdict != "failed" and (case == 2 or steady != bool(exp))
@@ -177,64 +176,3 @@ def add_checks(ds: xr.Dataset, params: Parameters,
         check_agrees=("check", np.array(agrees, np.int8),
                       {"long_name": "simulation agrees with the map", **one}),
     ).assign_attrs(check_settings=", ".join(f"{k}={v}" for k, v in CHECK_SETTINGS.items()))
-
-
-def map_figure(ds: xr.Dataset, path: str | Path) -> Path:
-    """Draw the map (cases as colours, hatched where stick–slip is expected, check runs as
-    markers: ○ agrees, × disagrees) and save it atomically as PNG."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
-    from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: PLC0415
-    from matplotlib.figure import Figure  # noqa: PLC0415
-
-    path = Path(path)
-    fig = Figure(figsize=(8.5, 5.0), dpi=120, layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    cmap = ListedColormap(["#a6cee3", "#fdbf6f", "#b2df8a", "#fb9a99"])
-    norm = BoundaryNorm([0.5, 1.5, 2.5, 3.5, 4.5], cmap.N)
-    g, m = ds.gamma.values, ds.m0.values
-    mesh = ax.pcolormesh(g, m, ds.case.values, cmap=cmap, norm=norm, shading="nearest")
-    cbar = fig.colorbar(mesh, ax=ax, ticks=[1, 2, 3, 4])
-    cbar.ax.set_yticklabels(["1: one sliding, F'>0", "2: three states", "3: stick only",
-                             "4: one sliding, F'<0"])
-    if ds.stick_slip_expected.values.any() and min(g.size, m.size) > 1:
-        ax.contourf(g, m, ds.stick_slip_expected.values, levels=[0.5, 1.5], colors="none",
-                    hatches=["//"])
-        ax.contour(g, m, ds.stick_slip_expected.values, levels=[0.5], colors="k",
-                   linewidths=1.0)
-    if "check" in ds.dims:
-        for gm, mm, ok in zip(ds.check_gamma.values, ds.check_m0.values,
-                              ds.check_agrees.values, strict=True):
-            ax.plot(gm, mm, "o" if ok else "x", color="k", mfc="none", ms=8)
-    ax.set_xlabel("thermomechanical parameter γ")
-    ax.set_ylabel("applied moment m0")
-    ax.set_title(f"stationary states and stability, Bi = {ds.attrs['Bi']:g} "
-                 "(hatched: no stable state)")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return atomic_write(path, lambda tmp: fig.savefig(tmp, format="png"))
-
-
-def parse_size(text: str) -> tuple[int, int]:
-    """``"N_M0,N_GAMMA"`` → two integers ≥ 2 (ParameterError naming ``--map-size``)."""
-    try:
-        a, b = (int(x) for x in text.split(","))
-    except ValueError:
-        raise ParameterError(f"--map-size expects N_M0,N_GAMMA (two integers), got {text!r}"
-                             ) from None
-    if not (2 <= a <= 1000 and 2 <= b <= 1000):
-        raise ParameterError(f"--map-size {text!r} is out of range: each must be in [2, 1000]")
-    return a, b
-
-
-def run_map(params: Parameters, out: Path, size: str = "41,41",
-            checks: bool = False) -> list[Path]:
-    """Compute the map over M0_RANGE × GAMMA_RANGE, write ``out`` (netCDF) and its PNG."""
-    n_m, n_g = parse_size(size)
-    ds = compute_map(params, np.linspace(*M0_RANGE, n_m), np.linspace(*GAMMA_RANGE, n_g))
-    if checks:
-        ds = add_checks(ds, params)
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    nc = write_netcdf(ds, out)
-    png = map_figure(ds, out.with_suffix(".png"))
-    return [nc, png]

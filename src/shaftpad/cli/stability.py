@@ -11,10 +11,19 @@ import argparse
 import json
 from pathlib import Path
 
-from shaftpad.analysis.stability import DEFAULT_BOX, StabilityReport, analyse, parse_box
-from shaftpad.cli.common import add_case_arguments, parameters_from_args
+import numpy as np
+
+from shaftpad.analysis.characteristic import Box
+from shaftpad.analysis.rootfinding import ContourError
+from shaftpad.analysis.stability import DEFAULT_BOX, StabilityReport, analyse
+from shaftpad.cli.common import CommandFailed, add_case_arguments, parameters_from_args
+from shaftpad.model.parameters import ParameterError, Parameters
+
+#: allowed grid points of ``--map-size`` in each direction
+MAP_SIZE_RANGE = (2, 1000)
 
 CASE_TEXT = {
+    0: "no stationary state (the friction cannot balance m0: the shaft keeps accelerating)",
     1: "one sliding state with F' > 0",
     2: "three stationary states",
     3: "the stick state only",
@@ -51,6 +60,8 @@ def table(report: StabilityReport, k_z: float = 0.0) -> str:
     lines = [f"case {report.case}: {CASE_TEXT[report.case]}"]
     if k_z:
         lines.append(f"(k_z = {k_z:g} of the case is not used: the stationary states need k_z = 0)")
+    if not report.states:
+        return "\n".join(lines)
     lines += [
              f"roots of (26) in {b.re_min:g} <= Re s <= {b.re_max:g}, |Im s| <= {b.im_max:g}",
              f"{'kind':>5} {'omega':>10} {'p':>8} {'theta':>8} {'phi2':>8} {'nu':>8} "
@@ -69,16 +80,66 @@ def table(report: StabilityReport, k_z: float = 0.0) -> str:
     return "\n".join(lines)
 
 
+def parse_box(text: str) -> Box:
+    """``"RE_MIN,RE_MAX,IM_MAX"`` → :class:`Box` (ParameterError naming ``--box``)."""
+    parts = text.split(",")
+    try:
+        values = [float(x) for x in parts]
+    except ValueError:
+        values = []
+    if len(values) != 3:
+        raise ParameterError(f"--box expects RE_MIN,RE_MAX,IM_MAX (three numbers), got {text!r}")
+    return Box(*values)
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``"N_M0,N_GAMMA"`` → two integers in MAP_SIZE_RANGE (ParameterError naming
+    ``--map-size``)."""
+    lo, hi = MAP_SIZE_RANGE
+    try:
+        a, b = (int(x) for x in text.split(","))
+    except ValueError:
+        raise ParameterError(f"--map-size expects N_M0,N_GAMMA (two integers), got {text!r}"
+                             ) from None
+    if not (lo <= a <= hi and lo <= b <= hi):
+        raise ParameterError(f"--map-size {text!r} is out of range: each must be in [{lo}, {hi}]")
+    return a, b
+
+
+def run_map(params: Parameters, out: Path, size: str = "41,41",
+            checks: bool = False) -> list[Path]:
+    """Compute the map over M0_RANGE × GAMMA_RANGE, write ``out`` (netCDF) and its PNG."""
+    from shaftpad.analysis.stability_map import (  # noqa: PLC0415  (simulations only when asked)
+        GAMMA_RANGE,
+        M0_RANGE,
+        add_checks,
+        compute_map,
+    )
+    from shaftpad.io.dataset import write_netcdf  # noqa: PLC0415
+    from shaftpad.plots.stability_map import map_figure  # noqa: PLC0415  (matplotlib when asked)
+
+    n_m, n_g = parse_size(size)
+    ds = compute_map(params, np.linspace(*M0_RANGE, n_m), np.linspace(*GAMMA_RANGE, n_g))
+    if checks:
+        ds = add_checks(ds, params)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    nc = write_netcdf(ds, out)
+    png = map_figure(ds, out.with_suffix(".png"))
+    return [nc, png]
+
+
 def run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     if args.map:
-        from shaftpad.analysis.stability_map import run_map  # noqa: PLC0415  (matplotlib only when asked)
-
-        paths = run_map(params, Path(args.map), args.map_size, args.map_checks)
-        for path in paths:
+        for path in run_map(params, Path(args.map), args.map_size, args.map_checks):
             print(f"written {path}")
         return 0
-    report = analyse(params, parse_box(args.box))
+    box = parse_box(args.box)
+    try:
+        report = analyse(params, box)
+    except ContourError as exc:
+        raise CommandFailed(str(exc)) from None
     if args.json:
         print(json.dumps(report.as_json()))
     else:

@@ -1,0 +1,133 @@
+"""The linearised finite-volume DAE at a stationary state, its generalised eigenvalues, and an
+IDA run of the nonlinear DAE from the perturbed state.
+
+The linearised DAE (:func:`dae_eigenvalues`) is the pencil (∂F/∂y, ∂F/∂ẏ) of
+:class:`~shaftpad.fv.dae.ShaftPadDAE` at the state (24)–(25) of
+:mod:`shaftpad.analysis.stationary`: an exact equilibrium of the discrete equations for every
+mesh (uniform θ has zero discrete flux and Σ V_i = 1/2 exactly). Its eigenvalues converge to
+the roots of (26) as the mesh is refined.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import scipy.linalg as sla
+
+from shaftpad.analysis.stationary import StationaryState
+from shaftpad.fv.dae import PHI1, PHI2, UZ, ShaftPadDAE, W
+from shaftpad.model.modes import Mode
+from shaftpad.model.parameters import Parameters
+
+__all__ = ["T_STATIONARY", "dae_eigenvalues", "perturbed_run", "stationary_dae_state"]
+
+#: time at which the DAE is linearised: exp(−δ τ²) underflows to 0, so h_M = 1, h_T = 2
+T_STATIONARY = 1.0e3
+
+
+def stationary_dae_state(params: Parameters, state: StationaryState,
+                         n_cells: int | None = None) -> tuple[ShaftPadDAE, np.ndarray, np.ndarray]:
+    """The DAE of ``params`` (k_z = 0) and the state y, ẏ of ``state`` at τ = T_STATIONARY.
+
+    The state: φ1 = 0 (it enters no equation), φ2 = ε m0, ω2 = 0, w = ω_st, u_z = 0,
+    θ_i = θ_s = θ_st, p = p_st, λ = m0, in the mode ``SLIP_FORWARD`` (the friction branch +1
+    of (22), or the smooth law (23) for the stick state, which is then linearised with
+    ``friction = "regularized"``). At τ = 10³ the forcing is saturated (h_M = 1, h_T = 2
+    to the last bit), and this y is an exact equilibrium of the discrete equations: the
+    uniform θ has zero interior fluxes, the surface flux γ λ w − Bi (θ_st − 2) vanishes,
+    Σ V_i θ_st = θ_st / 2 = p_st exactly; only φ̇1 = ω_st is non-zero in ẏ.
+    """
+    changes: dict[str, object] = {"k_z": 0.0}
+    if n_cells is not None:
+        changes["n_cells"] = n_cells
+    if state.kind == "stick":
+        changes["friction"] = "regularized"
+    pr = params.replace(**changes)
+    dae = ShaftPadDAE(pr)
+    lay = dae.layout
+    y = np.zeros(lay.size)
+    y[PHI2] = state.phi2
+    y[W] = state.omega
+    y[lay.theta] = state.theta
+    y[lay.theta_s] = state.theta
+    y[lay.p] = state.p
+    y[lay.lam] = state.friction_force
+    dae.mode = Mode.SLIP_FORWARD
+    yp = np.zeros_like(y)
+    yp[PHI1] = state.omega
+    return dae, y, yp
+
+
+def dae_eigenvalues(params: Parameters, state: StationaryState, n_cells: int | None = None,
+                    vectors: bool = False):
+    """Finite generalised eigenvalues s of the pencil: (∂F/∂y + s ∂F/∂ẏ) v = 0.
+
+    ∂F/∂y = J(cj = 0) and ∂F/∂ẏ = J(cj = 1) − J(cj = 0) from
+    :meth:`ShaftPadDAE.jacobian_matrix` (the solver's own Jacobian). The rows and columns
+    of φ1 and u_z are removed: φ1 enters no other equation and, with k_z = 0, u̇_z = 0, so
+    each contributes a 1 × 1 diagonal block s = 0 (rigid rotation, constant wear) that is
+    not a root of (26). The three algebraic unknowns give infinite eigenvalues, dropped.
+    Returns the eigenvalues sorted by decreasing real part (and the eigenvectors in the
+    full layout, with zeros for φ1 and u_z, when ``vectors``).
+    """
+    dae, y, _ = stationary_dae_state(params, state, n_cells)
+    J0 = dae.jacobian_matrix(T_STATIONARY, y, 0.0).toarray()
+    M = dae.jacobian_matrix(T_STATIONARY, y, 1.0).toarray() - J0
+    keep = np.array([k for k in range(y.size) if k not in (PHI1, UZ)])
+    A, B = J0[np.ix_(keep, keep)], -M[np.ix_(keep, keep)]
+    if vectors:
+        (alpha, beta), V = sla.eig(A, B, homogeneous_eigvals=True)
+    else:
+        alpha, beta = sla.eigvals(A, B, homogeneous_eigvals=True)
+    finite = np.abs(beta) > 1e-12 * np.abs(alpha)
+    s = alpha[finite] / beta[finite]
+    order = np.lexsort((-s.imag, -s.real))
+    if not vectors:
+        return s[order]
+    full = np.zeros((y.size, order.size), dtype=complex)
+    full[keep] = V[:, finite][:, order]
+    return s[order], full
+
+
+def _integrate_ida(residual: Callable, jacobian: Callable, algebraic: np.ndarray,
+                   times: np.ndarray, y0: np.ndarray, yp0: np.ndarray, rtol: float,
+                   atol: float) -> np.ndarray:
+    """y at ``times`` from scikit-sundae's IDA with a dense linear solver and the analytic
+    Jacobian; RuntimeError naming IDA's message if it fails."""
+    from sksundae.ida import IDA  # noqa: PLC0415  (only needed for this check)
+
+    solver = IDA(residual, rtol=rtol, atol=atol, algebraic_idx=algebraic, calc_initcond=None,
+                 linsolver="dense", jacfn=jacobian, max_num_steps=100_000)
+    res = solver.solve(times, y0, yp0)
+    if not res.success:
+        raise RuntimeError(f"IDA failed from the stationary state: {res.message}")
+    return np.asarray(res.y)
+
+
+def perturbed_run(params: Parameters, state: StationaryState, times: np.ndarray,
+                  amplitude: float = 1e-5, mode: int = 0) -> np.ndarray:
+    """Integrate the nonlinear FV DAE (k_z = 0, slip mode, no switching) from ``state``
+    plus ``amplitude`` times the real part of the eigenvector of eigenvalue number ``mode``
+    of :func:`dae_eigenvalues` (scaled so its largest differential component is 1).
+
+    The algebraic unknowns are made consistent by :meth:`ShaftPadDAE.consistent`; IDA runs
+    with the solver's own residual and analytic Jacobian from τ = T_STATIONARY + times[0].
+    Returns y at ``times`` (shape (len(times), size)); raises RuntimeError if IDA fails or
+    the slip velocity changes sign (the run left slip).
+    """
+    dae, y_st, _ = stationary_dae_state(params, state)
+    pr = dae.params
+    _, V = dae_eigenvalues(params, state, vectors=True)
+    v = V[:, mode].real
+    diff = np.ones(y_st.size, dtype=bool)
+    diff[dae.layout.algebraic] = False
+    v = v / np.max(np.abs(v[diff]))
+    t0 = T_STATIONARY + float(times[0])
+    y0, yp0 = dae.consistent(t0, y_st + amplitude * v, Mode.SLIP_FORWARD)
+    y = _integrate_ida(dae.residual, dae.jacobian_dense, dae.layout.algebraic,
+                       T_STATIONARY + np.asarray(times, dtype=float), y0, yp0,
+                       rtol=min(pr.rtol, 1e-9), atol=min(pr.atol, 1e-12))
+    if np.any(y[:, W] <= 0.0):
+        raise RuntimeError("the slip velocity reached zero: the run left the slip mode")
+    return y
