@@ -8,7 +8,7 @@ import xarray as xr
 
 from shaftpad.analysis.compare import COMPARED, compare
 from shaftpad.cli import main
-from shaftpad.model.parameters import load_case
+from shaftpad.model.casefile import load_case
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
 

@@ -10,8 +10,9 @@ after the paper in ``shared/paper`` (equation numbers in the docstrings are the 
 __version__ = "0.1.0"
 
 from shaftpad.io.dataset import write_netcdf
+from shaftpad.model.casefile import load_case
 from shaftpad.model.modes import Mode
-from shaftpad.model.parameters import CaseFileError, ParameterError, Parameters, load_case
+from shaftpad.model.parameters import CaseFileError, ParameterError, Parameters
 from shaftpad.model.switching import (
     ChatteringError,
     SimulationError,

@@ -41,13 +41,13 @@ import numpy as np
 import xarray as xr
 
 from shaftpad.io.dataset import VARIABLES, mode_intervals, netcdf_attr, write_netcdf
+from shaftpad.model.casefile import read_case_toml
 from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES, Mode
 from shaftpad.model.parameters import (
     CaseFileError,
     ParameterError,
     Parameters,
     parse_value,
-    read_case_toml,
 )
 from shaftpad.model.switching import SimulationError, output_times
 from shaftpad.simulation import simulate

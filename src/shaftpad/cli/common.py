@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from shaftpad.model.parameters import Parameters, load_case, parse_assignment
+from shaftpad.model.casefile import load_case
+from shaftpad.model.parameters import Parameters, parse_assignment
 
 __all__ = ["CommandFailed", "add_case_arguments", "parameters_from_args", "default_output"]
 

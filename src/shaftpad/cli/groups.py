@@ -6,8 +6,8 @@ import argparse
 import json
 import math
 
-from shaftpad.model.parameters import load_case
-from shaftpad.model.units import GROUP_FORMULAS, SCALE_UNITS, PhysicalParameters, load_physical
+from shaftpad.model.casefile import load_case_and_physical
+from shaftpad.model.units import GROUP_FORMULAS, SCALE_UNITS, PhysicalParameters
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -29,12 +29,9 @@ def report(physical: PhysicalParameters | None, groups: dict[str, float]) -> lis
         lines.append("scales")
         for name, value in s.as_dict().items():
             lines.append(f"  {name:<15} {value:14.6g}  {SCALE_UNITS[name]}")
-        stick_inertia = 1.0 + groups["epsilon"] / groups["a_M"]
-        period = 2 * math.pi * stick_inertia / math.sqrt(stick_inertia - groups["h"] ** 2)
         lines.append("time scales [s]")
         lines.append(f"  {'pad period':<26} {2 * math.pi * s.t_star:12.6g}  2π t*")
-        lines.append(f"  {'stick period':<26} {period * s.t_star:12.6g}  "
-                     "2π(1+ε/a_M)/√(1+ε/a_M−h²) t*")
+        lines.append(_stick_period(groups, s.t_star))
         lines.append(f"  {'heat diffusion R1²/a1':<26} {physical.R1**2 / physical.a1:12.6g}")
         lines.append(f"  {'forcing t_forcing':<26} {physical.t_forcing:12.6g}")
     lines.append("groups")
@@ -45,9 +42,20 @@ def report(physical: PhysicalParameters | None, groups: dict[str, float]) -> lis
     return lines
 
 
+def _stick_period(groups: dict[str, float], t_star: float) -> str:
+    """The report line of the stuck pair's period: shaft and pad move as one, (15) + (16)
+    give k φ̈ + 2h φ̇ + φ = ε m0 with k = 1 + ε/a_M, which oscillates only while h² < k."""
+    k = 1.0 + groups["epsilon"] / groups["a_M"]
+    h = groups["h"]
+    if h * h >= k:
+        return (f"  {'stick period':<26} {'none':>12}  overdamped: h² = {h * h:.4g} >= "
+                f"1+ε/a_M = {k:.4g}")
+    period = 2 * math.pi * k / math.sqrt(k - h * h)
+    return f"  {'stick period':<26} {period * t_star:12.6g}  2π(1+ε/a_M)/√(1+ε/a_M−h²) t*"
+
+
 def run(args: argparse.Namespace) -> int:
-    physical = load_physical(args.case)
-    params = load_case(args.case)  # validates the case as `shaftpad run` would
+    params, physical = load_case_and_physical(args.case)  # validated as `shaftpad run` does
     groups = {name: getattr(params, name) for name in GROUP_FORMULAS}
     if args.json:
         out = {"groups": groups}

@@ -10,9 +10,10 @@ import xarray as xr
 from shaftpad.cli.common import add_case_arguments, default_output, parameters_from_args
 from shaftpad.io.dataset import write_netcdf
 from shaftpad.io.files import check_output_path
+from shaftpad.model.casefile import load_physical
 from shaftpad.model.modes import Mode
 from shaftpad.model.switching import SimulationError
-from shaftpad.model.units import add_dimensional, load_physical
+from shaftpad.model.units import add_dimensional
 from shaftpad.simulation import METHODS, simulate
 
 

@@ -1,30 +1,32 @@
 """The dimensionless parameter set of the shaft–pad model and the case files that give it.
 
-The names are an interface: they are the keys of a case file, the ``NAME`` of
-``--set NAME=VALUE``, the global attributes of every netCDF output and the keyword
-arguments of :class:`Parameters`. Defaults are the paper's (Section 3, "The following
-parameters are fixed"): ε = 1, a_M = 1, Bi = 1, γ = 20, h = 0.05, ω̃ = 0.1, δ = 10,
-F0 = α = β = 0.3, ε0 = 1e-4, and the acceleration case m0 = 0.5, φ̇1(0) = 0.
+The names are an interface: they are the keys of a case file (read by
+:mod:`shaftpad.model.casefile`), the ``NAME`` of ``--set NAME=VALUE``, the global attributes
+of every netCDF output and the keyword arguments of :class:`Parameters`. Defaults are the
+paper's (Section 3, "The following parameters are fixed"): ε = 1, a_M = 1, Bi = 1, γ = 20,
+h = 0.05, ω̃ = 0.1, δ = 10, F0 = α = β = 0.3, ε0 = 1e-4, and the acceleration case m0 = 0.5,
+φ̇1(0) = 0.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
+import sys
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Literal
 
 __all__ = [
     "CaseFileError",
     "ParameterError",
     "Parameters",
-    "load_case",
+    "abbreviate",
     "parse_assignment",
+    "parse_toml",
     "parse_value",
-    "read_case_toml",
 ]
 
 FRICTION_MODELS = ("hybrid", "regularized")
@@ -41,8 +43,13 @@ class CaseFileError(ParameterError):
 # --- validators: each returns the cleaned value or raises ParameterError ------------------
 
 
+def _is_real(value: Any) -> bool:
+    """A Python or numpy real number, but not a bool (numpy's bool is no ``numbers.Real``)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
 def _number(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
+    if not _is_real(value):
         raise ParameterError(
             f"parameter '{name}' = {value!r} has type {type(value).__name__}: must be a number"
         )
@@ -83,13 +90,14 @@ def _rtol(name: str, value: Any) -> float:
 
 def _integer(lo: int, hi: int) -> Callable[[str, Any], int]:
     def check(name: str, value: Any) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            if isinstance(value, float) and value.is_integer():
-                value = int(value)
-            else:
-                raise ParameterError(
-                    f"parameter '{name}' = {value!r} must be an integer in [{lo}, {hi}]"
-                )
+        if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+            value = int(value)
+        elif _is_real(value) and math.isfinite(value) and float(value).is_integer():
+            value = int(value)
+        else:
+            raise ParameterError(
+                f"parameter '{name}' = {value!r} must be an integer in [{lo}, {hi}]"
+            )
         if not lo <= value <= hi:
             raise ParameterError(
                 f"parameter '{name}' = {value!r} is out of range: "
@@ -101,12 +109,12 @@ def _integer(lo: int, hi: int) -> Callable[[str, Any], int]:
 
 
 def _friction(name: str, value: Any) -> str:
-    if value not in FRICTION_MODELS:
+    if not isinstance(value, str) or value not in FRICTION_MODELS:
         allowed = ", ".join(repr(m) for m in FRICTION_MODELS)
         raise ParameterError(
             f"parameter '{name}' = {value!r} is not allowed: must be one of {allowed}"
         )
-    return value
+    return str(value)
 
 
 def _param(default: Any, check: Callable[[str, Any], Any], doc: str, units: str = "1") -> Any:
@@ -215,6 +223,31 @@ class Parameters:
         return {name: getattr(self, name) for name in self.names()}
 
 
+def abbreviate(text: str, keep: int = 24) -> str:
+    """``text`` quoted, or its two ends and its length when it is longer than 2 ``keep``."""
+    if len(text) <= 2 * keep:
+        return repr(text)
+    return f"'{text[:keep]}…{text[-keep:]}' ({len(text)} characters)"
+
+
+def parse_toml(text: str, source: str) -> dict[str, Any]:
+    """``tomllib.loads(text)``, with every way it can fail as one ParameterError naming
+    ``source``; TOMLDecodeError is re-raised for the caller to word."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError:
+        raise
+    except RecursionError:
+        raise ParameterError(
+            f"{source} nests arrays or tables too deeply to parse: parameters are numbers or "
+            "strings, flat 'name = value' pairs") from None
+    except ValueError:  # an integer beyond Python's int-string conversion limit
+        limit = sys.get_int_max_str_digits()
+        raise ParameterError(
+            f"{source} has an integer of more than {limit} digits: integers must have at "
+            f"most {limit} digits") from None
+
+
 def parse_assignment(text: str) -> tuple[str, Any]:
     """Parse ``NAME=VALUE`` from the command line (``--set``).
 
@@ -224,61 +257,18 @@ def parse_assignment(text: str) -> tuple[str, Any]:
     name, sep, raw = text.partition("=")
     name, raw = name.strip(), raw.strip()
     if not sep or not name or not raw:
-        raise ParameterError(f"--set expects NAME=VALUE, got {text!r}")
-    return name, parse_value(raw)
+        raise ParameterError(f"--set expects NAME=VALUE, got {abbreviate(text)}")
+    return name, parse_value(raw, source=f"--set {name}={abbreviate(raw)}")
 
 
-def parse_value(text: str) -> Any:
+def parse_value(text: str, source: str | None = None) -> Any:
     """A command-line value: TOML (``0.1``, ``40``, ``"hybrid"``, ``[1, 2]``), or a bare word
-    that is not valid TOML taken as a string. Nothing is evaluated as Python."""
+    that is not valid TOML taken as a string. Nothing is evaluated as Python.
+
+    ParameterError naming ``source`` (default: the value) if it nests too deeply or holds an
+    integer too long to convert.
+    """
     try:
-        return tomllib.loads(f"v = {text}")["v"]
+        return parse_toml(f"v = {text}", source or f"value {abbreviate(text)}")["v"]
     except tomllib.TOMLDecodeError:
         return text
-
-
-def read_case_toml(path: str | Path) -> dict[str, Any]:
-    """The parsed TOML of a case file; :class:`CaseFileError` naming the file otherwise."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CaseFileError(f"cannot read case file '{path}': {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise CaseFileError(
-            f"case file '{path}' is not UTF-8 text (byte {exc.start}): "
-            "a case file is TOML, flat 'name = value' pairs"
-        ) from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise CaseFileError(f"case file '{path}' is not valid TOML: {exc}") from None
-
-
-def load_case(path: str | Path, **overrides: Any) -> Parameters:
-    """Read a TOML case file (flat ``name = value`` pairs) and apply ``overrides``.
-
-    Raises
-    ------
-    CaseFileError
-        The file is missing or is not valid TOML (the message names the file).
-    ParameterError
-        A key is unknown, or a value has the wrong type or is out of range.
-    """
-    path = Path(path)
-    values = read_case_toml(path)
-    if isinstance(values.get("physical"), dict):  # SI values → groups (shaftpad.model.units)
-        from shaftpad.model.units import merge_physical  # noqa: PLC0415  (units imports this module)
-
-        values = merge_physical(values, path)
-    tables = [k for k, v in values.items() if isinstance(v, dict)]
-    if tables:
-        raise CaseFileError(
-            f"case file '{path}': unexpected table [{tables[0]}]; "
-            "give parameters as top-level 'name = value' pairs"
-        )
-    values.update(overrides)
-    try:
-        return Parameters.from_mapping(values, source=f"case file '{path}'")
-    except ParameterError as exc:
-        raise ParameterError(f"{path}: {exc}") from None

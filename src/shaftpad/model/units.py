@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,7 +37,6 @@ import numpy as np
 import xarray as xr
 
 from shaftpad.model.parameters import (
-    CaseFileError,
     ParameterError,
     Parameters,
     _finite,
@@ -54,7 +52,6 @@ __all__ = [
     "PhysicalParameters",
     "Scales",
     "add_dimensional",
-    "load_physical",
     "merge_physical",
 ]
 
@@ -288,41 +285,22 @@ class Derived:
 # --- case files ----------------------------------------------------------------------------
 
 
-def merge_physical(values: Mapping[str, Any], path: str | Path) -> dict[str, Any]:
-    """The flat name → value mapping of a case file that has a ``[physical]`` table.
+def merge_physical(values: Mapping[str, Any], physical: PhysicalParameters,
+                   path: str | Path) -> dict[str, Any]:
+    """The flat name → value mapping of a case file with a ``[physical]`` table.
 
-    The groups derived from the table are merged with the top-level numerical settings; a
-    derived (dimensionless physical) parameter given top-level as well is an error. Called by
-    :func:`shaftpad.model.parameters.load_case`.
+    ``values`` are the case's top-level values (without the table); the groups derived from
+    ``physical`` are merged with them. A derived (dimensionless physical) parameter given
+    top-level as well is an error. Called by :func:`shaftpad.model.casefile.load_case`.
     """
-    rest = {k: v for k, v in values.items() if k != TABLE}
-    clash = sorted(set(rest) & set(PHYSICAL_GROUPS))
+    clash = sorted(set(values) & set(PHYSICAL_GROUPS))
     if clash:
         raise ParameterError(
             f"case file '{path}': '{clash[0]}' cannot be given beside a [{TABLE}] table: it "
             f"is derived ({clash[0]} = {GROUP_FORMULAS[clash[0]]}); set the SI value in "
             f"[{TABLE}] instead"
         )
-    physical = PhysicalParameters.from_mapping(values[TABLE],
-                                               source=f"[{TABLE}] of case file '{path}'")
-    return {**physical.groups(), **rest}
-
-
-def load_physical(path: str | Path) -> PhysicalParameters | None:
-    """The :class:`PhysicalParameters` of a case file, or None if it has no [physical] table."""
-    path = Path(path)
-    try:
-        values = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise CaseFileError(f"cannot read case file '{path}': {exc.strerror or exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise CaseFileError(f"case file '{path}' is not valid TOML: {exc}") from None
-    table = values.get(TABLE)
-    if table is None:
-        return None
-    if not isinstance(table, dict):
-        raise CaseFileError(f"case file '{path}': '{TABLE}' must be a table [{TABLE}]")
-    return PhysicalParameters.from_mapping(table, source=f"[{TABLE}] of case file '{path}'")
+    return {**physical.groups(), **values}
 
 
 # --- dimensional companions of a result Dataset --------------------------------------------
