@@ -132,7 +132,8 @@ def test_pathological_set_value(command, value, fragment, tmp_path, capsys):
                     encoding="utf-8")
     argv = argv_for(command, case, tmp_path) if command == "run" else [command, case]
     code, err = run_cli(capsys, *argv, "--set", f"n_cells={value}")
-    line = assert_one_line(code, err, "--set n_cells=", f"({len(value.strip())} characters)", fragment)
+    shown = f"({len(value.strip())} characters)"  # --set strips the value first
+    line = assert_one_line(code, err, "--set n_cells=", shown, fragment)
     assert len(line) < 300  # the value is abbreviated, not printed in full
 
 

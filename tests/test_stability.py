@@ -4,18 +4,22 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
 import xarray as xr
 
 from shaftpad.analysis.characteristic import (
+    BOX_LIMIT,
+    RADIUS_LIMIT,
     Box,
     _unscale,
     characteristic,
     characteristic_series,
     count_roots,
     find_roots,
+    right_half_plane_radius,
     series_check,
     series_coefficients,
     unstable_count,
@@ -26,7 +30,8 @@ from shaftpad.analysis.linearised import (
     perturbed_run,
     stationary_dae_state,
 )
-from shaftpad.analysis.stationary import classify, stationary_states
+from shaftpad.analysis.rootfinding import ContourError
+from shaftpad.analysis.stationary import C_MAX, NO_STATE, classify, stationary_states
 from shaftpad.cli import main
 from shaftpad.fv.dae import W
 from shaftpad.model.parameters import ParameterError, Parameters
@@ -326,3 +331,69 @@ def test_map_agrees_with_simulations():
             assert not ok and VERDICTS[verdict] == "stick_slip"
         else:
             assert ok, (m, g, VERDICTS[verdict])
+
+
+# --- answers at the edges of the analysis --------------------------------------------------
+
+
+def test_no_stationary_state_is_a_result(capsys):
+    """F ≡ 0 cannot balance m0 = 0.5 at any speed: case 0, no state, exit 0."""
+    no_friction = dict(F0=0.0, alpha=0.0, beta=0.0)
+    assert stationary_states(PAPER.replace(**no_friction)) == []
+    assert classify([]) == NO_STATE == 0
+    argv = ["stability"] + [a for k in no_friction for a in ("--set", f"{k}=0")]
+    assert main(argv + ["--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == {"case": 0, "stationary": []}
+    assert main(argv) == 0
+    assert capsys.readouterr().out.startswith("case 0: no stationary state")
+    # F ≡ 0 and m0 = 0: every speed is stationary, which the analysis refuses by name
+    with pytest.raises(ParameterError, match="'F0' = 'alpha' = 'beta' = 0 with 'm0' = 0"):
+        stationary_states(PAPER.replace(m0=0.0, **no_friction))
+
+
+def test_gamma_beyond_the_polynomial_range_is_refused(capsys):
+    assert main(["stability", "--set", "gamma=1e300"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "'gamma' = 1e+300" in line and f"<= {C_MAX:g}" in line and "gamma <= 4e+15" in line
+
+
+def test_stick_state_at_the_gamma_limit():
+    """At c = γ m0 / (2Bi) = C_MAX the stick state still solves (25): ω from the leading
+    balance (2F0/ε0 − α) ω · c ω = m0, to within its relative corrections ω/ε0 and 1/(cω)."""
+    pr = PAPER.replace(gamma=2 * PAPER.Bi * C_MAX / PAPER.m0)
+    (st,) = stationary_states(pr)
+    w = math.sqrt(pr.m0 / (C_MAX * (2 * pr.F0 / pr.eps0 - pr.alpha)))
+    assert st.kind == "stick"
+    assert abs(st.omega / w - 1) < 2 * (w / pr.eps0 + 1 / (C_MAX * w))
+    assert st.p * (1 - st.nu) == pytest.approx(1.0)
+
+
+def test_absurd_box_is_refused(capsys):
+    assert main(["stability", "--box=-1e300,1e300,1e300"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "--box" in line and f"[-{BOX_LIMIT:g}, {BOX_LIMIT:g}]" in line
+    Box(-BOX_LIMIT, BOX_LIMIT, BOX_LIMIT)  # the limit itself is allowed
+    with pytest.raises(ParameterError, match="--box"):
+        Box(-0.5, 1.0, BOX_LIMIT * 1.0001)
+
+
+def test_contour_beyond_the_radius_limit_fails_in_one_line(capsys):
+    """γ = 1e11: the stick state's bound R of (26) exceeds RADIUS_LIMIT, so its unstable roots
+    are not counted (at R = 5.2e7 the count came out 2 where the stick oscillator is stable)."""
+    pr = PAPER.replace(gamma=1e11)
+    (st,) = stationary_states(pr)
+    assert right_half_plane_radius(st, pr) > RADIUS_LIMIT
+    with pytest.raises(ContourError, match=re.escape(f"beyond the {RADIUS_LIMIT:g}")):
+        unstable_count(st, pr)
+    assert main(["stability", "--set", "gamma=1e11", "--set", "k_z=0"]) == 1
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("shaftpad stability: failed:") and "stick state" in line
+
+
+def test_map_point_without_state():
+    from shaftpad.analysis.stability_map import compute_map
+
+    ds = compute_map(PAPER.replace(F0=0.0, alpha=0.0, beta=0.0), [0.5], [1.0])
+    assert ds.case.item() == 0 and ds.n_states.item() == 0
+    assert ds.stick_slip_expected.item() == 0  # no state is not a self-excited vibration
+    assert ds.case.attrs["flag_meanings"].split()[0] == "no_stationary_state"
