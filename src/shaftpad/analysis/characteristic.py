@@ -98,7 +98,7 @@ def _bessel_terms(s: np.ndarray, omega_tilde: float, derivative: bool):
 
 
 def characteristic(s: complex | np.ndarray, state: StationaryState, params: Parameters,
-                   derivative: bool = False):
+                   derivative: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """D(s) of (26) times exp(−|Re √(s/ω̃)|) (same zeros, same argument; no overflow).
 
     With ``derivative=True`` returns (D, D′) with the same factor, so D/D′ is exact.
@@ -231,13 +231,17 @@ def right_half_plane_radius(state: StationaryState, params: Parameters) -> float
 def unstable_count(state: StationaryState, params: Parameters) -> int:
     """Number of roots of (26) with Re s > 0: the argument principle on [0, R] × [−R, R].
 
-    ContourError when R exceeds :data:`RADIUS_LIMIT` (the count would not be reliable).
+    ContourError naming the state when R exceeds :data:`RADIUS_LIMIT` (the count would not
+    be reliable) or the contour cannot be sampled.
     """
     R = right_half_plane_radius(state, params)
+    what = (f"cannot count the roots of (26) with Re s > 0 of the {state.kind} state "
+            f"ω = {state.omega:.4g} (p_st = {state.p:.4g}) on [0, R] × [−R, R], R = {R:.3g}")
     if R > RADIUS_LIMIT:
-        raise ContourError(
-            f"the roots of (26) with Re s > 0 of the {state.kind} state ω = {state.omega:.4g} "
-            f"(p_st = {state.p:.4g}) would have to be counted out to |s| = {R:.3g}, beyond "
-            f"the {RADIUS_LIMIT:g} the contour sampling resolves")
-    return winding_number(lambda s: characteristic(s, state, params), rectangle(0.0, R, -R, R),
-                          params.omega_tilde)
+        raise ContourError(f"{what}: R is beyond the {RADIUS_LIMIT:g} the contour sampling "
+                           "resolves")
+    try:
+        return winding_number(lambda s: characteristic(s, state, params),
+                              rectangle(0.0, R, -R, R), params.omega_tilde)
+    except ContourError as exc:
+        raise ContourError(f"{what}: {exc}") from None

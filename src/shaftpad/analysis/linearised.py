@@ -60,7 +60,7 @@ def stationary_dae_state(params: Parameters, state: StationaryState,
 
 
 def dae_eigenvalues(params: Parameters, state: StationaryState, n_cells: int | None = None,
-                    vectors: bool = False):
+                    vectors: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """Finite generalised eigenvalues s of the pencil: (∂F/∂y + s ∂F/∂ẏ) v = 0.
 
     ∂F/∂y = J(cj = 0) and ∂F/∂ẏ = J(cj = 1) − J(cj = 0) from
