@@ -10,6 +10,7 @@ after the model of ``docs/model.md`` (equation numbers in the docstrings are the
 __version__ = "0.1.0"
 
 from shaftpad.io.dataset import write_netcdf
+from shaftpad.model.casefile import load_case
 from shaftpad.model.errors import (
     ChatteringError,
     SimulationError,
@@ -18,7 +19,7 @@ from shaftpad.model.errors import (
     TooManyStepsError,
 )
 from shaftpad.model.modes import Mode
-from shaftpad.model.parameters import CaseFileError, ParameterError, Parameters, load_case
+from shaftpad.model.parameters import CaseFileError, ParameterError, Parameters
 from shaftpad.model.run import HybridState, Hyperplane, RunResult
 from shaftpad.simulation import integrate, simulate, state_from_dataset
 

@@ -41,6 +41,7 @@ import numpy as np
 import xarray as xr
 
 from shaftpad.io.dataset import VARIABLES, mode_intervals, netcdf_attr, write_netcdf
+from shaftpad.model.casefile import read_case_toml
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES, Mode
 from shaftpad.model.parameters import (
@@ -48,7 +49,6 @@ from shaftpad.model.parameters import (
     ParameterError,
     Parameters,
     parse_value,
-    read_case_toml,
 )
 from shaftpad.model.run import output_times
 from shaftpad.simulation import simulate

@@ -132,7 +132,8 @@ def solve_plain(residual: Callable, times: np.ndarray, y0: np.ndarray, yp0: np.n
     """Integrate an index-1 DAE from consistent (y0, ẏ0) with IDA's dense solver, outputs at
     ``times``; returns (times, states). SimulationError if IDA fails."""
     solver = IDA(residual, rtol=rtol, atol=atol, algebraic_idx=list(algebraic),
-                 calc_initcond=None, linsolver="dense", jacfn=jacobian)
+                 calc_initcond=None, linsolver="dense", jacfn=jacobian,
+                 max_num_steps=100_000)
     res = solver.solve(np.asarray(times, dtype=float), y0, yp0)
     if not res.success:
         raise SimulationError(f"IDA failed: {res.message}")
