@@ -12,6 +12,7 @@ global attribute under its own name, with ``method``, ``shaftpad_version`` and
 
 from __future__ import annotations
 
+import errno
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -161,12 +162,22 @@ def build_dataset(
     return xr.Dataset(data_vars=data_vars, coords=coords, attrs=attrs)
 
 
-def write_netcdf(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
+def write_netcdf(ds: xr.Dataset, path: str | os.PathLike[str],
+                 inputs: Sequence[str | os.PathLike[str]] = ()) -> Path:
     """Write ``ds`` to ``path`` atomically: a temporary file in the same folder, renamed.
 
-    A failed write leaves any existing file at ``path`` untouched.
+    A failed write leaves any existing file at ``path`` untouched. ``inputs`` are files the
+    command read, which ``path`` must not be (see :func:`shaftpad.io.files.check_output_path`).
+    The netCDF library reports a failed write (a full disk, say) as a RuntimeError; it is
+    raised as an :class:`OSError` naming ``path``.
     """
     encoding = {name: {"_FillValue": None} for name in ds.variables
                 if ds[name].dtype.kind == "f"}
-    return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4",
-                                                       encoding=encoding))
+
+    def write(tmp: str) -> None:
+        try:
+            ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        except RuntimeError as exc:
+            raise OSError(errno.EIO, f"the netCDF library failed ({exc})", str(path)) from None
+
+    return atomic_write(path, write, inputs)
