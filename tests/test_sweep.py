@@ -329,8 +329,9 @@ def test_progress_bar_counts_and_time_left():
     bar.update(failed=True)
     bar.close()
     text = stream.getvalue()
-    assert "5/10 runs, 2 failed" in text and "left" in text
+    assert "5/10" in text and "failed=2" in text  # tqdm's count and the failures so far
     assert "1 runs computed" in text and "4 taken from the output file" in text
+    assert text.endswith("5/10 done, 2 failed\n")
 
 
 # --- command line and figure -----------------------------------------------------------------

@@ -1,0 +1,237 @@
+"""Where the runs of a sweep execute: this process, a local process pool, or dask.distributed.
+
+Each executor takes the pending tasks ``(index, parameter mapping)`` and a picklable job
+(:func:`~shaftpad.analysis.sweep.metrics.evaluate_point` with its options) and yields
+``(index, outcome)`` as runs finish, in any order; the outcome is the job's record, or the
+exception that the executor got instead of it (a worker killed or out of memory, a lost
+dask worker), which the caller records as a failed run.
+
+Pool workers die with the main process: each one ignores SIGINT (the main process stops
+them), asks Linux to kill it when its parent (the forkserver) ends, and runs a watchdog
+thread that ends it once the main process is gone, however it ended (``kill -9`` included).
+A pool whose worker died is replaced; the runs that were in flight are run again one at a
+time, so the point that kills its worker is recorded as failed and the others are not.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import multiprocessing
+import os
+import signal
+import sys
+import threading
+import time as _time
+import uuid
+from collections import deque
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Any
+
+from shaftpad.model.parameters import ParameterError
+
+__all__ = ["check_scheduler", "check_workers", "run_dask", "run_pool", "run_serial"]
+
+Job = Callable[[Mapping[str, Any]], dict[str, Any]]
+Task = tuple[tuple[int, ...], dict[str, Any]]
+Outcome = Iterator[tuple[tuple[int, ...], "dict[str, Any] | BaseException"]]
+
+#: seconds between two checks of a worker that the main process still runs
+WATCHDOG_INTERVAL = 0.5
+#: seconds that stopped workers get to exit before they are killed
+STOP_TIMEOUT = 2.0
+#: seconds to wait for a dask scheduler to answer
+CONNECT_TIMEOUT = 10.0
+#: prctl option: the signal a Linux process gets when its parent ends
+PR_SET_PDEATHSIG = 1
+
+
+def run_serial(tasks: Sequence[Task], job: Job) -> Outcome:
+    """The runs one after the other in this process."""
+    for index, values in tasks:
+        yield index, job(values)
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` runs: on Linux a zombie (killed, not yet reaped) counts as
+    ended, since its children must not wait for its parent to reap it."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            return f.read().rsplit(b")", 1)[1].split()[0] not in (b"Z", b"X")
+    except FileNotFoundError:
+        return False
+    except OSError:  # no /proc: ask the kernel
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:
+            return True
+        return True
+
+
+def _watch(main_pid: int) -> None:
+    while _alive(main_pid):
+        _time.sleep(WATCHDOG_INTERVAL)
+    os._exit(1)
+
+
+def _worker_start(main_pid: int) -> None:
+    """Initializer of a pool worker: die with the main process (see the module docstring)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        except (OSError, AttributeError):  # no prctl: the watchdog alone does it
+            pass
+    threading.Thread(target=_watch, args=(main_pid,), name="shaftpad-watchdog",
+                     daemon=True).start()
+
+
+def _new_pool(workers: int) -> ProcessPoolExecutor:
+    # forkserver: children fork from a clean server (no inherited threads or open files)
+    # that has imported shaftpad once, so a worker starts in milliseconds.
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["shaftpad.analysis.sweep"])
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                               initializer=_worker_start, initargs=(os.getpid(),))
+
+
+def _stop(pool: ProcessPoolExecutor, now: bool) -> None:
+    """Shut ``pool`` down; ``now`` (an interrupt, a broken pool): terminate its workers
+    instead of waiting for their runs."""
+    # the executor has no public way to end its workers before Python 3.14
+    processes = list((getattr(pool, "_processes", None) or {}).values()) if now else []
+    pool.shutdown(wait=not now, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    deadline = _time.monotonic() + STOP_TIMEOUT
+    for process in processes:
+        process.join(max(0.0, deadline - _time.monotonic()))
+        if process.is_alive():
+            process.kill()
+
+
+def run_pool(tasks: Sequence[Task], job: Job, workers: int) -> Outcome:
+    """The runs on a pool of ``workers`` local processes, at most ``workers`` in flight.
+
+    A worker that dies (killed, out of memory) breaks the pool: the runs then in flight are
+    run again alone on a new pool; one that breaks it again yields the BrokenProcessPool.
+    """
+    todo, suspects = deque(tasks), deque()
+    pool: ProcessPoolExecutor | None = None
+    finished = False
+    try:
+        while todo or suspects:
+            if pool is None:
+                pool = _new_pool(workers)
+            alone = bool(suspects)
+            source, limit = (suspects, 1) if alone else (todo, workers)
+            inflight: dict[Future, Task] = {}
+            broken = False
+            while (source or inflight) and not broken:
+                while source and len(inflight) < limit:
+                    task = source.popleft()
+                    inflight[pool.submit(job, task[1])] = task
+                done, _ = wait(inflight, return_when=FIRST_COMPLETED)
+                for future in done:
+                    task = inflight.pop(future)
+                    try:
+                        yield task[0], future.result()
+                    except BrokenProcessPool as exc:
+                        broken = True
+                        if alone:
+                            yield task[0], BrokenProcessPool(
+                                f"the worker process died while it ran this point "
+                                f"(killed or out of memory): {exc}")
+                        else:
+                            suspects.append(task)
+                    except Exception as exc:  # noqa: BLE001  (e.g. a result not picklable)
+                        yield task[0], exc
+            if broken:
+                suspects.extend(inflight.values())
+                _stop(pool, now=True)
+                pool = None
+        finished = True
+    finally:
+        if pool is not None:
+            _stop(pool, now=not finished)
+
+
+def check_workers(workers: int | None) -> int:
+    """The number of local workers: ``workers``, or one per core when None."""
+    if workers is None:
+        return max(1, os.cpu_count() or 1)
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ParameterError(f"--workers = {workers!r} must be an integer >= 1")
+    return workers
+
+
+def check_scheduler(scheduler: Any) -> Any:
+    """``scheduler`` if it is a ``distributed.Client`` or an address of the form
+    ``[PROTOCOL://]HOST:PORT``; else :class:`ParameterError` naming ``--scheduler``."""
+    if not isinstance(scheduler, str):
+        return scheduler
+    from distributed.comm.addressing import parse_address, parse_host_port  # noqa: PLC0415
+
+    try:
+        protocol, location = parse_address(scheduler.strip())
+        if protocol in ("tcp", "tls", "ws", "wss", "ucx"):
+            host, port = parse_host_port(location)
+            if not host or not port or any(c.isspace() for c in host):
+                raise ValueError(location)
+    except (ValueError, TypeError):
+        raise ParameterError(f"--scheduler = {scheduler!r} is not a scheduler address: give "
+                             "[PROTOCOL://]HOST:PORT, e.g. tcp://10.0.0.5:8786") from None
+    return scheduler
+
+
+def _connect(scheduler: Any) -> Any:
+    from distributed import Client  # noqa: PLC0415  (only when a cluster is asked for)
+
+    if isinstance(scheduler, Client):
+        return scheduler
+    try:
+        return Client(check_scheduler(scheduler), timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ParameterError(f"--scheduler = {scheduler!r}: no scheduler answered within "
+                             f"{CONNECT_TIMEOUT:g} s ({type(exc).__name__})") from None
+
+
+def _dask_bar(futures: list, client: Any) -> None:
+    """dask's own text bar, in a thread (it blocks until the runs end)."""
+    from distributed.diagnostics.progressbar import TextProgressBar  # noqa: PLC0415
+
+    def show() -> None:
+        try:
+            TextProgressBar(futures, scheduler=client.scheduler.address, complete=True)
+        except Exception:  # noqa: BLE001  (a bar must never stop the sweep)
+            pass
+
+    threading.Thread(target=show, name="shaftpad-dask-progress", daemon=True).start()
+
+
+def run_dask(tasks: Sequence[Task], job: Job, scheduler: Any, bar: bool = False) -> Outcome:
+    """The runs on a dask.distributed cluster (an address or a ``Client``); with ``bar``,
+    dask's own progress bar on stdout. A run whose worker was lost yields its exception."""
+    from distributed import as_completed as dask_completed  # noqa: PLC0415
+
+    client = _connect(scheduler)
+    token = uuid.uuid4().hex[:12]
+    keys = [f"shaftpad-sweep-{token}-{n}" for n in range(len(tasks))]
+    index_of = {key: index for key, (index, _) in zip(keys, tasks, strict=True)}
+    futures = client.map(job, [values for _, values in tasks], key=keys, pure=False)
+    if bar:
+        _dask_bar(futures, client)
+    try:
+        for future in dask_completed(futures):
+            try:
+                outcome = future.result()
+            except Exception as exc:  # noqa: BLE001  (KilledWorker, a lost connection, …)
+                outcome = exc
+            yield index_of[future.key], outcome
+    finally:
+        client.cancel(futures)
+        if client is not scheduler:
+            client.close()
