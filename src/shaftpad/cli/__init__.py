@@ -1,9 +1,11 @@
 """The ``shaftpad`` command line: ``shaftpad COMMAND ...`` (argument parsing and printing only).
 
 Exit codes: 0 success; 1 the computation ran but its result is a failure (a simulation
-stopped early — the partial result is still written — or a comparison is worse than its
-tolerance); 2 bad input (usage, case file, parameter value, output path), with a one-line
-message and no traceback.
+stopped early — the partial result is still written — a comparison worse than its
+tolerance, a sweep whose every run failed, or no memory left); 2 bad input (usage, case
+file, parameter value, output path, an output that cannot be written), with a one-line
+message and no traceback; 128 + N after signal N: SIGINT, SIGTERM and SIGHUP all stop a
+command the same way (a sweep writes its final checkpoint, temporary files are removed).
 """
 
 from __future__ import annotations
@@ -11,7 +13,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import re
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -26,6 +30,22 @@ __all__ = ["main", "COMMANDS"]
 COMMANDS = ("run", "compare", "stability", "plot", "groups", "sweep")
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+
+#: signals that stop a command as Ctrl-C (SIGINT) does
+STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP")
+                     if hasattr(signal, name))
+
+
+class Stopped(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised where Python raises KeyboardInterrupt for SIGINT."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _stop(signum: int, frame: object) -> None:
+    raise Stopped(signum)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -53,6 +73,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse has printed its message
         return int(exc.code or 0) and EXIT_USAGE
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = {s: signal.signal(s, _stop) for s in STOP_SIGNALS} if in_main_thread else {}
     try:
         return int(args.func(args) or EXIT_OK)
     except (ParameterError, OSError) as exc:
@@ -61,9 +83,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (SimulationError, CommandFailed) as exc:
         print(f"shaftpad {args.command}: failed: {_one_line(exc)}", file=sys.stderr)
         return EXIT_FAILED
-    except KeyboardInterrupt:
-        print(f"shaftpad {args.command}: interrupted", file=sys.stderr)
-        return 130
+    except MemoryError:
+        print(f"shaftpad {args.command}: failed: out of memory; reduce the output (a larger "
+              "output_step, a shorter t_end, fewer cells or grid values)", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        print(f"shaftpad {args.command}: interrupted ({signal.Signals(signum).name})",
+              file=sys.stderr)
+        return 128 + signum
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 #: the temporary file that :func:`shaftpad.io.dataset.write_netcdf` writes beside NAME

@@ -6,8 +6,10 @@ import argparse
 from pathlib import Path
 
 from shaftpad.model.parameters import Parameters, load_case, parse_assignment
+from shaftpad.model.work import DEFAULT_MAX_OUTPUT, format_size, parse_size
 
-__all__ = ["CommandFailed", "add_case_arguments", "parameters_from_args", "default_output"]
+__all__ = ["CommandFailed", "add_case_arguments", "add_max_output_argument", "case_inputs",
+           "default_output", "max_output", "parameters_from_args"]
 
 
 class CommandFailed(RuntimeError):
@@ -39,3 +41,21 @@ def default_output(args: argparse.Namespace, suffix: str, tag: str = "") -> Path
         return Path(args.output)
     stem = Path(args.case).stem if getattr(args, "case", None) else "default"
     return Path("output") / f"{stem}{tag}{suffix}"
+
+
+def add_max_output_argument(parser: argparse.ArgumentParser) -> None:
+    """``--max-output SIZE``: the limit of the estimated output, checked before any work."""
+    parser.add_argument("--max-output", metavar="SIZE", default=None,
+                        help="refuse a run whose estimated output is larger, e.g. 500MB, "
+                             f"4GB (default {format_size(DEFAULT_MAX_OUTPUT)})")
+
+
+def max_output(args: argparse.Namespace) -> int:
+    """The ``--max-output`` limit in bytes (a ParameterError names a bad SIZE)."""
+    text = getattr(args, "max_output", None)
+    return DEFAULT_MAX_OUTPUT if text is None else parse_size(text)
+
+
+def case_inputs(args: argparse.Namespace) -> list[Path]:
+    """The files a command reads, which none of its outputs may be: the case file."""
+    return [Path(args.case)] if getattr(args, "case", None) else []

@@ -8,10 +8,18 @@ from shaftpad.analysis.compare import DEFAULT_TOLERANCE, STRICT_FACTOR, compare
 from shaftpad.cli.common import (
     CommandFailed,
     add_case_arguments,
+    add_max_output_argument,
+    case_inputs,
     default_output,
+    max_output,
     parameters_from_args,
 )
 from shaftpad.io.dataset import write_netcdf
+from shaftpad.io.files import check_outputs
+from shaftpad.model.work import check_output_size
+
+#: results held at once: both runs, and both again on the common grid with their difference
+COMPARE_COPIES = 5
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -28,20 +36,25 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         f"{DEFAULT_TOLERANCE:g}); the pressure on the early window and the "
                         f"event times are held to {STRICT_FACTOR:g} X")
     p.add_argument("--no-figure", action="store_true", help="do not write the figure")
+    add_max_output_argument(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
+    check_output_size(params, max_output(args), copies=COMPARE_COPIES)
     path = default_output(args, ".nc", "_compare")
+    figure_path = path.with_suffix(".png")
+    inputs = case_inputs(args)
+    check_outputs([path] if args.no_figure else [path, figure_path], inputs)
     result = compare(params, tolerance=args.tolerance)
     print(result.table())
-    write_netcdf(result.to_dataset(), path)
+    write_netcdf(result.to_dataset(), path, inputs)
     print(f"written {path}")
     if not args.no_figure:
         from shaftpad.plots.runs import compare_figure, save_figure  # noqa: PLC0415  (matplotlib)
 
-        figure = save_figure(compare_figure(result.fv, result.kernel), path.with_suffix(".png"))
+        figure = save_figure(compare_figure(result.fv, result.kernel), figure_path)
         print(f"written {figure}")
     if not result.passed:
         raise CommandFailed("fv and kernel disagree: " + "; ".join(result.failures()))

@@ -1,4 +1,10 @@
-"""``shaftpad run CASE.toml [--set NAME=VALUE]... [--method fv|kernel] [-o PATH]``."""
+"""``shaftpad run CASE.toml [--set NAME=VALUE]... [--method fv|kernel] [-o PATH] [--force]``.
+
+A complete result replaces the output file. A run that stops early writes what it computed
+to the output path if nothing is there, else to ``NAME.partial.SUFFIX`` beside it, so that
+an earlier result is never replaced by a partial one; ``--force`` writes it to the output
+path anyway.
+"""
 
 from __future__ import annotations
 
@@ -7,12 +13,20 @@ import argparse
 import numpy as np
 import xarray as xr
 
-from shaftpad.cli.common import add_case_arguments, default_output, parameters_from_args
+from shaftpad.cli.common import (
+    add_case_arguments,
+    add_max_output_argument,
+    case_inputs,
+    default_output,
+    max_output,
+    parameters_from_args,
+)
 from shaftpad.io.dataset import write_netcdf
-from shaftpad.io.files import check_output_path
+from shaftpad.io.files import check_output_path, partial_path
 from shaftpad.model.modes import Mode
 from shaftpad.model.switching import SimulationError
 from shaftpad.model.units import add_dimensional, load_physical
+from shaftpad.model.work import check_output_size
 from shaftpad.simulation import METHODS, simulate
 
 
@@ -25,6 +39,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="fv: finite-volume DAE with IDA (default); kernel: Green's function")
     p.add_argument("-o", "--output", metavar="PATH", help="netCDF file to write")
     p.add_argument("-q", "--quiet", action="store_true", help="print only the output path")
+    p.add_argument("--force", action="store_true",
+                   help="a run that stops early replaces an existing output file (by "
+                        "default its partial result goes to NAME.partial.SUFFIX)")
+    add_max_output_argument(p)
     p.set_defaults(func=run)
 
 
@@ -48,18 +66,25 @@ def summary(ds: xr.Dataset) -> str:
 
 def run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
+    check_output_size(params, max_output(args))
     physical = load_physical(args.case)  # None unless the case has a [physical] table
     path = default_output(args, ".nc", "" if args.method == "fv" else f"_{args.method}")
-    check_output_path(path)  # fail before the run, not after it
+    inputs = case_inputs(args)
+    check_output_path(path, inputs)  # fail before the run, not after it
+    keep = path.exists() and not args.force
+    if keep:
+        check_output_path(partial_path(path), [*inputs, path])
     try:
         ds = simulate(params, method=args.method)
     except SimulationError as exc:
         if exc.dataset is not None:
-            write_netcdf(add_dimensional(exc.dataset, physical), path)
-            print(f"partial result written to {path}")
+            target = partial_path(path) if keep else path
+            write_netcdf(add_dimensional(exc.dataset, physical), target, inputs)
+            print(f"partial result written to {target}"
+                  + (f" ('{path}' kept: --force replaces it)" if keep else ""))
         raise
     ds = add_dimensional(ds, physical)
-    write_netcdf(ds, path)
+    write_netcdf(ds, path, inputs)
     if not args.quiet:
         print(summary(ds))
     print(f"written {path}")

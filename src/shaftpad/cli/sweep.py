@@ -3,7 +3,8 @@
 Runs every combination of the grids (the case file's ``[sweep]`` table, replaced or
 extended by ``--grid``) on a local process pool, in this process (``--workers 1``) or on a
 dask.distributed cluster (``--scheduler ADDRESS``), and writes the sweep Dataset
-(default ``output/<case>.nc``). Running the same command again resumes.
+(default ``output/<case>.nc``). Running the same command again resumes. Exit code 1 when
+every run failed.
 """
 
 from __future__ import annotations
@@ -14,7 +15,14 @@ import sys
 import numpy as np
 
 from shaftpad.analysis.sweep import merge_axes, parse_grid, read_sweep_case, run_sweep
-from shaftpad.cli.common import default_output
+from shaftpad.cli.common import (
+    CommandFailed,
+    add_max_output_argument,
+    case_inputs,
+    default_output,
+    max_output,
+)
+from shaftpad.io.files import check_outputs
 from shaftpad.model.parameters import Parameters, parse_assignment
 from shaftpad.plots.runs import figure_format, save_figure
 
@@ -53,6 +61,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="also draw the maps of final wear and contact-loss time (.png, .pdf, "
                         ".svg); the same as `shaftpad plot PATH -o FIGURE`")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    add_max_output_argument(p)
     p.set_defaults(func=run)
 
 
@@ -62,11 +71,15 @@ def run(args: argparse.Namespace) -> int:
     axes = merge_axes(case_axes, [parse_grid(g) for g in args.grids], fixed=overrides)
     base = Parameters.from_mapping({**flat, **overrides}, source=f"case file '{args.case}'")
     path = default_output(args, ".nc")
+    limit = max_output(args)
     if args.figure:
         figure_format(args.figure)  # refuse a bad suffix before any work
+    inputs = case_inputs(args)
+    check_outputs([path, args.figure] if args.figure else [path], inputs)
     ds = run_sweep(base, axes, path, workers=args.workers, scheduler=args.scheduler,
                    trajectories=args.trajectories, retry_failed=args.retry_failed,
-                   progress=None if args.quiet else sys.stderr)
+                   progress=None if args.quiet else sys.stderr, max_output=limit,
+                   inputs=inputs)
     a = ds.attrs
     shape = " x ".join(f"{d} ({ds.sizes[d]})" for d in a["swept_parameters"].split())
     print(f"sweep over {shape}: {a['n_runs']} runs, {a['n_completed']} completed, "
@@ -80,4 +93,6 @@ def run(args: argparse.Namespace) -> int:
         from shaftpad.plots.sweep import plot_sweep  # noqa: PLC0415  (matplotlib only when asked)
 
         print(f"written {save_figure(plot_sweep(ds), args.figure)}")
+    if a["n_runs"] and a["n_failed"] == a["n_runs"]:
+        raise CommandFailed(f"every one of the {a['n_runs']} runs failed")
     return 0
