@@ -28,6 +28,7 @@ from shaftpad.io.dataset import build_dataset
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.plots.sweep import plot_sweep
+from sweep_runners import killing_runner
 
 #: a short braking run (stick phases from τ ≈ 0.73 on, three switches by τ = 12)
 BASE = Parameters(m0=0.0, omega1_0=4.0, k_z=0.01, t_end=12.0, n_cells=10)
@@ -315,6 +316,35 @@ def test_retry_failed_recomputes_only_failed_runs(tmp_path):
     ds = run_sweep(BASE, axes, out, workers=1, progress=None, runner=counting_runner,
                    retry_failed=True)
     assert [p.k_z for p in CALLS] == [0.1] and (ds.status == "completed").all()
+
+
+def memory_runner(params: Parameters) -> xr.Dataset:
+    if params.k_z == 0.1:
+        raise MemoryError("injected: no memory left")
+    return shaftpad.simulate(params)
+
+
+def test_any_exception_of_a_point_is_recorded_and_the_sweep_goes_on():
+    ds = run_sweep(BASE, [parse_grid("k_z=0,0.1,0.2")], workers=1, progress=None,
+                   runner=memory_runner)
+    assert list(ds.status.values) == ["completed", "failed", "completed"]
+    assert ds.message.sel(k_z=0.1).item() == "MemoryError: injected: no memory left"
+    # a point over the output limit fails before it runs, the others run
+    ds = run_sweep(BASE, [parse_grid("n_cells=10,2000")], workers=1, progress=None,
+                   max_output=2_000_000)  # 1201 rows x 2015 columns x 8 B = 19 MB
+    assert list(ds.status.values) == ["completed", "failed"]
+    assert "estimated 19.4 MB" in ds.message.sel(n_cells=2000).item()
+
+
+def test_a_killed_worker_fails_only_its_own_point(serial_sweep):
+    axes = [parse_grid("k_z=0,0.1,0.2")]
+    ds = run_sweep(BASE, axes, workers=2, progress=None, runner=killing_runner)
+    assert list(ds.status.values) == ["completed", "failed", "completed"]
+    assert ds.message.sel(k_z=0.1).item().startswith("BrokenProcessPool: the worker")
+    for k_z in (0.0, 0.2):  # the others are the runs of an undisturbed simulate
+        single = run_metrics(shaftpad.simulate(BASE.replace(k_z=k_z)))
+        for name in ("n_stick", "p_max", "final_wear", "n_events"):
+            assert ds[name].sel(k_z=k_z).item() == single[name], name
 
 
 def test_evaluate_point_records_parameter_errors():

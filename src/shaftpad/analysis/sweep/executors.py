@@ -6,9 +6,11 @@ Each executor takes the pending tasks ``(index, parameter mapping)`` and a pickl
 exception that the executor got instead of it (a worker killed or out of memory, a lost
 dask worker), which the caller records as a failed run.
 
-Pool workers die with the main process: each one ignores SIGINT (the main process stops
-them), asks Linux to kill it when its parent (the forkserver) ends, and runs a watchdog
-thread that ends it once the main process is gone, however it ended (``kill -9`` included).
+Pool workers die with the main process: each one ignores SIGINT, SIGTERM and SIGHUP (the
+main process handles them, writes its checkpoint and kills the workers), asks Linux to kill
+it when its parent (the forkserver) ends, and runs a watchdog thread that ends it once the
+main process is gone, however it ended (``kill -9`` included).
+
 A pool whose worker died is replaced; the runs that were in flight are run again one at a
 time, so the point that kills its worker is recorded as failed and the others are not.
 """
@@ -31,7 +33,8 @@ from typing import Any
 
 from shaftpad.model.parameters import ParameterError
 
-__all__ = ["check_scheduler", "check_workers", "run_dask", "run_pool", "run_serial"]
+__all__ = ["check_scheduler", "check_workers", "connect", "run_dask", "run_pool",
+           "run_serial"]
 
 Job = Callable[[Mapping[str, Any]], dict[str, Any]]
 Task = tuple[tuple[int, ...], dict[str, Any]]
@@ -39,12 +42,16 @@ Outcome = Iterator[tuple[tuple[int, ...], "dict[str, Any] | BaseException"]]
 
 #: seconds between two checks of a worker that the main process still runs
 WATCHDOG_INTERVAL = 0.5
-#: seconds that stopped workers get to exit before they are killed
+#: seconds to wait for killed workers to be reaped
 STOP_TIMEOUT = 2.0
 #: seconds to wait for a dask scheduler to answer
 CONNECT_TIMEOUT = 10.0
 #: prctl option: the signal a Linux process gets when its parent ends
 PR_SET_PDEATHSIG = 1
+#: signals that stop a sweep: a worker leaves them to the main process, which would
+#: otherwise see its workers die first and record their points as failed
+STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP")
+                     if hasattr(signal, name))
 
 
 def run_serial(tasks: Sequence[Task], job: Job) -> Outcome:
@@ -79,7 +86,8 @@ def _watch(main_pid: int) -> None:
 
 def _worker_start(main_pid: int) -> None:
     """Initializer of a pool worker: die with the main process (see the module docstring)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for signum in STOP_SIGNALS:
+        signal.signal(signum, signal.SIG_IGN)
     if sys.platform.startswith("linux"):
         try:
             ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
@@ -99,18 +107,16 @@ def _new_pool(workers: int) -> ProcessPoolExecutor:
 
 
 def _stop(pool: ProcessPoolExecutor, now: bool) -> None:
-    """Shut ``pool`` down; ``now`` (an interrupt, a broken pool): terminate its workers
-    instead of waiting for their runs."""
+    """Shut ``pool`` down; ``now`` (an interrupt, a broken pool): kill its workers instead
+    of waiting for their runs (they hold no files: results come back to this process)."""
     # the executor has no public way to end its workers before Python 3.14
     processes = list((getattr(pool, "_processes", None) or {}).values()) if now else []
-    pool.shutdown(wait=not now, cancel_futures=True)
     for process in processes:
-        process.terminate()
+        process.kill()
+    pool.shutdown(wait=not now, cancel_futures=True)
     deadline = _time.monotonic() + STOP_TIMEOUT
     for process in processes:
         process.join(max(0.0, deadline - _time.monotonic()))
-        if process.is_alive():
-            process.kill()
 
 
 def run_pool(tasks: Sequence[Task], job: Job, workers: int) -> Outcome:
@@ -187,7 +193,9 @@ def check_scheduler(scheduler: Any) -> Any:
     return scheduler
 
 
-def _connect(scheduler: Any) -> Any:
+def connect(scheduler: Any) -> Any:
+    """A ``distributed.Client`` for ``scheduler`` (itself if it is one); a scheduler that
+    does not answer is a :class:`ParameterError` naming ``--scheduler``."""
     from distributed import Client  # noqa: PLC0415  (only when a cluster is asked for)
 
     if isinstance(scheduler, Client):
@@ -199,7 +207,7 @@ def _connect(scheduler: Any) -> Any:
                              f"{CONNECT_TIMEOUT:g} s ({type(exc).__name__})") from None
 
 
-def _dask_bar(futures: list, client: Any) -> None:
+def _dask_bar(futures: list, client: Any) -> threading.Thread:
     """dask's own text bar, in a thread (it blocks until the runs end)."""
     from distributed.diagnostics.progressbar import TextProgressBar  # noqa: PLC0415
 
@@ -209,21 +217,23 @@ def _dask_bar(futures: list, client: Any) -> None:
         except Exception:  # noqa: BLE001  (a bar must never stop the sweep)
             pass
 
-    threading.Thread(target=show, name="shaftpad-dask-progress", daemon=True).start()
+    thread = threading.Thread(target=show, name="shaftpad-dask-progress", daemon=True)
+    thread.start()
+    return thread
 
 
-def run_dask(tasks: Sequence[Task], job: Job, scheduler: Any, bar: bool = False) -> Outcome:
-    """The runs on a dask.distributed cluster (an address or a ``Client``); with ``bar``,
-    dask's own progress bar on stdout. A run whose worker was lost yields its exception."""
+def run_dask(tasks: Sequence[Task], job: Job, client: Any, bar: bool = False,
+             close: bool = False) -> Outcome:
+    """The runs on the dask.distributed cluster of ``client`` (see :func:`connect`), closed
+    at the end if ``close``; with ``bar``, dask's own progress bar on stdout. A run whose
+    worker was lost yields its exception."""
     from distributed import as_completed as dask_completed  # noqa: PLC0415
 
-    client = _connect(scheduler)
     token = uuid.uuid4().hex[:12]
     keys = [f"shaftpad-sweep-{token}-{n}" for n in range(len(tasks))]
     index_of = {key: index for key, (index, _) in zip(keys, tasks, strict=True)}
     futures = client.map(job, [values for _, values in tasks], key=keys, pure=False)
-    if bar:
-        _dask_bar(futures, client)
+    shown = _dask_bar(futures, client) if bar else None
     try:
         for future in dask_completed(futures):
             try:
@@ -233,5 +243,7 @@ def run_dask(tasks: Sequence[Task], job: Job, scheduler: Any, bar: bool = False)
             yield index_of[future.key], outcome
     finally:
         client.cancel(futures)
-        if client is not scheduler:
+        if shown is not None:  # let the bar close its connection before the client does
+            shown.join(STOP_TIMEOUT)
+        if close:
             client.close()

@@ -24,6 +24,7 @@ import xarray as xr
 from shaftpad.analysis.sweep.executors import (
     check_scheduler,
     check_workers,
+    connect,
     run_dask,
     run_pool,
     run_serial,
@@ -152,13 +153,14 @@ def run_sweep(
              if table.status(index) == PENDING]
     counts = table.counts()
     on_dask = scheduler is not None
+    client = connect(scheduler) if on_dask and tasks else None
     bar = Progress(int(np.prod(table.shape)), counts[COMPLETED] + counts[FAILED],
                    counts[FAILED], progress, bar=not on_dask)
     job = functools.partial(evaluate_point, runner=runner, time_grid=grid,
                             max_output=max_output)
-    if on_dask:
-        results = run_dask(tasks, job, scheduler,
-                           bar=progress is not None and sys.stdout.isatty())
+    if client is not None:
+        results = run_dask(tasks, job, client, bar=progress is not None and sys.stdout.isatty(),
+                           close=client is not scheduler)
     elif n_workers == 1 or len(tasks) <= 1:
         results = run_serial(tasks, job)
     else:
