@@ -46,8 +46,9 @@ def default_output(args: argparse.Namespace, suffix: str, tag: str = "") -> Path
 def add_max_output_argument(parser: argparse.ArgumentParser) -> None:
     """``--max-output SIZE``: the limit of the estimated output, checked before any work."""
     parser.add_argument("--max-output", metavar="SIZE", default=None,
-                        help="refuse a run whose estimated output is larger, e.g. 500MB, "
-                             f"4GB (default {format_size(DEFAULT_MAX_OUTPUT)})")
+                        help="refuse, before any work, a run whose estimated output (for a "
+                             "sweep: its table, or one point) is larger, e.g. 500MB, 4GB "
+                             f"(default {format_size(DEFAULT_MAX_OUTPUT)})")
 
 
 def max_output(args: argparse.Namespace) -> int:

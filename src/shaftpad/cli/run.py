@@ -66,8 +66,9 @@ def summary(ds: xr.Dataset) -> str:
 
 def run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
-    check_output_size(params, max_output(args))
     physical = load_physical(args.case)  # None unless the case has a [physical] table
+    # a [physical] table adds a dimensional copy of the variables, θ(r) included
+    check_output_size(params, max_output(args), copies=1 if physical is None else 2)
     path = default_output(args, ".nc", "" if args.method == "fv" else f"_{args.method}")
     inputs = case_inputs(args)
     check_output_path(path, inputs)  # fail before the run, not after it

@@ -7,6 +7,7 @@ on dask.distributed may show dask's own bar instead (see
 
 from __future__ import annotations
 
+import sys
 import time as _time
 from typing import TextIO
 
@@ -41,9 +42,9 @@ class Progress:
         self.bar.update(1)
 
     def note(self, text: str) -> None:
-        """One line on the stream that does not break the bar (a checkpoint that failed)."""
-        if self.stream is not None:
-            self.bar.write(text, file=self.stream)
+        """One line that does not break the bar (a checkpoint that failed); on stderr when
+        the bar is silent, since a result not saved must never go unnoticed."""
+        self.bar.write(text, file=self.stream if self.stream is not None else sys.stderr)
 
     def close(self) -> None:
         """End the bar with a summary: runs computed now, reused from the file, time."""
