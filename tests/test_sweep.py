@@ -28,6 +28,7 @@ from shaftpad.io.dataset import build_dataset
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.plots.sweep import plot_sweep
+from sweep_runners import killing_runner
 
 #: a short braking run (stick phases from τ ≈ 0.73 on, three switches by τ = 12)
 BASE = Parameters(m0=0.0, omega1_0=4.0, k_z=0.01, t_end=12.0, n_cells=10)
@@ -153,7 +154,7 @@ def test_metrics_stick_at_start_and_end_contact_regained():
 def test_metrics_of_a_real_run_agree_with_its_mode_samples():
     ds = shaftpad.simulate(BASE)
     m = run_metrics(ds)
-    assert m["n_stick"] >= 2  # the braking case sticks from τ ≈ 0.73 (MODEL.md table)
+    assert m["n_stick"] >= 2  # the braking case sticks from τ ≈ 0.73
     # independent estimate from the sampled mode variable: each phase boundary can be off
     # by at most one output step (the rows of the grid plus the switch rows themselves)
     t, mode = ds.time.values, ds.mode.values
@@ -317,6 +318,35 @@ def test_retry_failed_recomputes_only_failed_runs(tmp_path):
     assert [p.k_z for p in CALLS] == [0.1] and (ds.status == "completed").all()
 
 
+def memory_runner(params: Parameters) -> xr.Dataset:
+    if params.k_z == 0.1:
+        raise MemoryError("injected: no memory left")
+    return shaftpad.simulate(params)
+
+
+def test_any_exception_of_a_point_is_recorded_and_the_sweep_goes_on():
+    ds = run_sweep(BASE, [parse_grid("k_z=0,0.1,0.2")], workers=1, progress=None,
+                   runner=memory_runner)
+    assert list(ds.status.values) == ["completed", "failed", "completed"]
+    assert ds.message.sel(k_z=0.1).item() == "MemoryError: injected: no memory left"
+    # a point over the output limit fails before it runs, the others run
+    ds = run_sweep(BASE, [parse_grid("n_cells=10,2000")], workers=1, progress=None,
+                   max_output=2_000_000)  # 1201 rows x 2015 columns x 8 B = 19 MB
+    assert list(ds.status.values) == ["completed", "failed"]
+    assert "estimated 19.4 MB" in ds.message.sel(n_cells=2000).item()
+
+
+def test_a_killed_worker_fails_only_its_own_point(serial_sweep):
+    axes = [parse_grid("k_z=0,0.1,0.2")]
+    ds = run_sweep(BASE, axes, workers=2, progress=None, runner=killing_runner)
+    assert list(ds.status.values) == ["completed", "failed", "completed"]
+    assert ds.message.sel(k_z=0.1).item().startswith("BrokenProcessPool: the worker")
+    for k_z in (0.0, 0.2):  # the others are the runs of an undisturbed simulate
+        single = run_metrics(shaftpad.simulate(BASE.replace(k_z=k_z)))
+        for name in ("n_stick", "p_max", "final_wear", "n_events"):
+            assert ds[name].sel(k_z=k_z).item() == single[name], name
+
+
 def test_evaluate_point_records_parameter_errors():
     record = evaluate_point({"k_z": -1.0})
     assert record["status"] == "failed" and "k_z" in record["message"]
@@ -329,8 +359,9 @@ def test_progress_bar_counts_and_time_left():
     bar.update(failed=True)
     bar.close()
     text = stream.getvalue()
-    assert "5/10 runs, 2 failed" in text and "left" in text
+    assert "5/10" in text and "failed=2" in text  # tqdm's count and the failures so far
     assert "1 runs computed" in text and "4 taken from the output file" in text
+    assert text.endswith("5/10 done, 2 failed\n")
 
 
 # --- command line and figure -----------------------------------------------------------------

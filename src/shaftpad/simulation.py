@@ -17,6 +17,7 @@ from shaftpad.model.hybrid import HybridModel
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import HybridState, Hyperplane, RunResult
+from shaftpad.model.work import DEFAULT_MAX_OUTPUT, check_output_size
 
 __all__ = ["METHODS", "integrate", "simulate", "state_from_dataset"]
 
@@ -26,6 +27,8 @@ METHODS = ("fv", "kernel")
 def simulate(
     params: Parameters | None = None,
     method: Literal["fv", "kernel"] = "fv",
+    *,
+    max_output: float = DEFAULT_MAX_OUTPUT,
     **overrides,
 ) -> xr.Dataset:
     """Simulate the shaft–pad model from rest over [0, ``t_end``]; the result Dataset.
@@ -38,6 +41,9 @@ def simulate(
         ``"fv"``: the finite-volume DAE (9), (11), (14)–(16), (18) solved by IDA with
         stick / slip / separation events; ``"kernel"``: the Green's-function solution
         (17)–(21). Both follow the same hybrid rules (:mod:`shaftpad.model.hybrid`).
+    max_output
+        The largest estimated output in bytes (rows × columns × 8); a larger run is refused
+        with :class:`ParameterError` before any work.
     **overrides
         Parameter values replacing those of ``params``.
 
@@ -52,6 +58,7 @@ def simulate(
         params = params.replace(**overrides)
     if method not in METHODS:
         raise ParameterError(f"method = {method!r} is not allowed: must be one of {METHODS}")
+    check_output_size(params, max_output, option="max_output")
     mesh = RadialMesh.graded(params.n_cells)
     try:
         if method == "fv":
