@@ -23,7 +23,7 @@ from shaftpad.model.switching import SimulationError
 __all__ = ["main", "COMMANDS"]
 
 #: sub-command modules of this package, each with ``add_parser(subparsers)``
-COMMANDS = ("run", "compare", "stability", "plot", "groups", "sweep")
+COMMANDS = ("run", "compare", "stability", "plot", "groups", "sweep", "params")
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 

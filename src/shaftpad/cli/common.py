@@ -20,7 +20,9 @@ def add_case_arguments(parser: argparse.ArgumentParser, case_required: bool = Tr
                         help="case file: flat TOML 'name = value' pairs")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="NAME=VALUE",
-                        help="override a parameter (repeatable), e.g. --set k_z=0.1")
+                        help="override a parameter (repeatable), e.g. --set k_z=0.1; NAME "
+                             "is one of " + ", ".join(Parameters.names())
+                             + " (`shaftpad params` gives defaults, ranges, meanings)")
 
 
 def parameters_from_args(args: argparse.Namespace) -> Parameters:

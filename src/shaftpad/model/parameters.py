@@ -81,6 +81,15 @@ def _rtol(name: str, value: Any) -> float:
     return value
 
 
+#: the allowed range of each validator in words, as `shaftpad params` prints it
+RANGES: dict[Callable[[str, Any], Any], str] = {
+    _positive: "> 0",
+    _nonnegative: ">= 0",
+    _finite: "any finite number",
+    _rtol: "[1e-13, 1e-2]",
+}
+
+
 def _integer(lo: int, hi: int) -> Callable[[str, Any], int]:
     def check(name: str, value: Any) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
@@ -97,6 +106,7 @@ def _integer(lo: int, hi: int) -> Callable[[str, Any], int]:
             )
         return value
 
+    RANGES[check] = f"integer in [{lo}, {hi}]"
     return check
 
 
@@ -109,8 +119,14 @@ def _friction(name: str, value: Any) -> str:
     return value
 
 
-def _param(default: Any, check: Callable[[str, Any], Any], doc: str, units: str = "1") -> Any:
-    return field(default=default, metadata={"check": check, "doc": doc, "units": units})
+RANGES[_friction] = " or ".join(repr(m) for m in FRICTION_MODELS)
+
+
+def _param(default: Any, check: Callable[[str, Any], Any], doc: str, units: str = "1",
+           allowed: str | None = None) -> Any:
+    """A field whose metadata holds its validator, meaning, units and allowed range."""
+    return field(default=default, metadata={"check": check, "doc": doc, "units": units,
+                                            "range": allowed or RANGES[check]})
 
 
 @dataclass(frozen=True, slots=True)
@@ -134,20 +150,22 @@ class Parameters:
     gamma: float = _param(20.0, _nonnegative, "thermomechanical parameter γ, eq. (11)")
     h: float = _param(0.05, _nonnegative, "pad damping ratio h, eq. (15)")
     omega_tilde: float = _param(0.1, _positive, "time-scale ratio ω̃ = t* a1 / R1², eq. (9)")
-    delta: float = _param(10.0, _positive, "forcing rate δ in h_M, h_T = 1 - exp(-δ τ²)")
+    delta: float = _param(10.0, _positive, "forcing rate δ: h_M = 1 - exp(-δ τ²), h_T = 2 h_M")
     m0: float = _param(0.5, _finite, "applied moment m0, eq. (16)")
     k_z: float = _param(0.01, _nonnegative, "wear constant k_z, eq. (18)")
     F0: float = _param(0.3, _nonnegative, "static friction level F0, eq. (22)")
     alpha: float = _param(0.3, _finite, "linear friction coefficient α, eq. (22)")
     beta: float = _param(0.3, _nonnegative, "cubic friction coefficient β, eq. (22)")
-    eps0: float = _param(1e-4, _positive, "regularisation width ε0 of Sgn, eq. (23)")
-    phi1_0: float = _param(0.0, _finite, "initial shaft angle φ1(0)")
-    omega1_0: float = _param(0.0, _finite, "initial shaft speed φ̇1(0)")
+    eps0: float = _param(1e-4, _positive, "regularisation width ε0 of Sgn, eq. (23)",
+                         allowed="(0, 1)")
+    phi1_0: float = _param(0.0, _finite, "initial shaft angle φ1(0), eq. (16)")
+    omega1_0: float = _param(0.0, _finite, "initial shaft speed φ̇1(0), eq. (16)")
     t_end: float = _param(60.0, _positive, "end of the simulated interval τ_end")
     n_cells: int = _param(40, _integer(3, 100_000), "finite-volume cells in r")
     rtol: float = _param(1e-6, _rtol, "relative tolerance of the time integrator")
     atol: float = _param(1e-8, _positive, "absolute tolerance of the time integrator")
-    output_step: float = _param(0.01, _positive, "spacing of the uniform output grid in τ")
+    output_step: float = _param(0.01, _positive, "spacing of the uniform output grid in τ",
+                                allowed="> 0 and <= t_end")
     friction: Literal["hybrid", "regularized"] = _param(
         "hybrid", _friction, "friction model: 'hybrid' (stick/slip modes) or 'regularized' (23)"
     )
