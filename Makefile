@@ -30,18 +30,20 @@ test-slow: $(STAMP)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests cases benchmarks
 
-# the speed benchmark of issue 6 (several minutes; not part of `make test`)
+# the solver speed benchmark (several minutes; not part of `make test`)
 bench: $(STAMP)
 	$(PY) benchmarks/bench_solvers.py
 
-# the sweep case of issue 8 (about a minute on 2 cores; not part of `make run`)
+# the wear / contact-loss sweep (about a minute on 2 cores; not part of `make run`)
 sweep: $(STAMP)
 	@mkdir -p output
 	$(VENV)/bin/shaftpad sweep cases/sweep_wear_contact_loss.toml -o output/sweep_wear_contact_loss.nc --figure output/sweep_wear_contact_loss.png
 
-# regenerate the committed copies of the paper's figures shown in the README
+# regenerate docs/: the paper's figures shown in the README (from the results of `make run`)
+# and the pages written from the code (docs/cli/*.md, docs/parameters.md)
 docs: run
 	$(VENV)/bin/shaftpad plot output --kind paper -o docs
+	$(PY) docs/generate.py
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info
