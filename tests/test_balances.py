@@ -1,4 +1,4 @@
-"""The heat and mechanical-energy balances of MODEL.md, from the output time series.
+"""The heat and mechanical-energy balances of docs/model.md, from the output time series.
 
 Heat:   d/dτ Σ V_i θ_i = ω̃ (γ λ w − Bi (θ_s − h_T))         (γ F w p = γ λ w in every mode)
 Energy: d/dτ [ω1²/(2a_M) + (ω2² + φ2²)/(2ε)] = m0 h_M ω1 − λ w − 2h ω2²/ε

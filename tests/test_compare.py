@@ -1,4 +1,4 @@
-"""FV against kernel (issue 3) and the ``shaftpad compare`` command."""
+"""FV against kernel and the ``shaftpad compare`` command."""
 
 from pathlib import Path
 

@@ -49,7 +49,7 @@ def heat_only(Bi: float, omega_tilde: float, n_cells: int, t_end: float, **kw):
 
 
 def test_robin_roots_tabulated():
-    # MODEL.md: Bi = 1 → 1.2558, 4.0795, 7.1558; Bi = 10 → 2.1795, 5.0332, 7.9569
+    # docs/model.md: Bi = 1 → 1.2558, 4.0795, 7.1558; Bi = 10 → 2.1795, 5.0332, 7.9569
     np.testing.assert_allclose(robin_roots(1.0, 3), [1.2558, 4.0795, 7.1558], atol=1e-4)
     np.testing.assert_allclose(robin_roots(10.0, 3), [2.1795, 5.0332, 7.9569], atol=1e-4)
 

@@ -65,7 +65,7 @@ def sol_surface(params: Parameters, tau: float) -> float:
 
 
 def test_roots_against_tables():
-    # Carslaw & Jaeger, table of the roots of β J1(β) = Bi J0(β) (4 decimals, MODEL.md)
+    # Carslaw & Jaeger, table of the roots of β J1(β) = Bi J0(β) (4 decimals, docs/model.md)
     table = {1.0: [1.2558, 4.0795, 7.1558], 0.1: [0.4417, 3.8577, 7.0298],
              10.0: [2.1795, 5.0332, 7.9569]}
     for Bi, roots in table.items():
@@ -188,7 +188,7 @@ def test_fv_converges_to_the_kernel_on_the_pure_heat_problem():
         errors.append((abs(p - sol_pressure(pr, 0.3)), abs(s - sol_surface(pr, 0.3))))
     e = np.array(errors)
     orders = np.log2(e[:-1] / e[1:])
-    assert np.all(orders > 1.6), orders  # second order in space (MODEL.md), some pre-asymptote
+    assert np.all(orders > 1.6), orders  # second order in space (docs/model.md), some pre-asymptote
 
 
 # --- the full solver ---------------------------------------------------------------------

@@ -1,10 +1,10 @@
-"""The paper's reported numbers (MODEL.md table), reproduced by the hybrid FV–IDA solver.
+"""The paper's reported numbers (table in docs/model.md), reproduced by the hybrid FV–IDA solver.
 
-Tolerances (issue 2): 3 % for values the paper prints or that are clear on its figures,
+Tolerances: 3 % for values the paper prints or that are clear on its figures,
 5 % for the two speed maxima read off Fig. 2a and for the time of the braking pressure
 peak (printed to two digits: 0.26 means anything in [0.255, 0.265), already ±2 %). The
 paper's own numerics (a regularised law and Runge–Kutta) and the reading of its figures
-leave a gap of 1–2 % that does not shrink under refinement (MODEL.md).
+leave a gap of 1–2 % that does not shrink under refinement (docs/model.md).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Robustness of the finite-volume path: property tests, bounded work, failures keep data.
 
-Property tests (hypothesis) draw parameter sets over physically meaningful ranges (issue 9)
-and require that every run either completes with the invariants of MODEL.md holding, or
+Property tests (hypothesis) draw parameter sets over physically meaningful ranges
+and require that every run either completes with the invariants of docs/model.md holding, or
 stops with one of the documented bounded-work exceptions (:class:`TooManyEventsError`,
 :class:`TooManyStepsError`, :class:`ChatteringError`, :class:`ThermalRunawayError`) whose
 partial Dataset satisfies the same invariants. A bare :class:`SimulationError` (an IDA
@@ -73,7 +73,7 @@ def log_uniform(lo: float, hi: float) -> st.SearchStrategy[float]:
     return st.floats(math.log10(lo), math.log10(hi)).map(lambda x: float(10.0**x))
 
 
-#: the ranges of issue 9; short horizons and few cells keep an example near 0.05 s
+#: physically meaningful ranges; short horizons and few cells keep an example near 0.05 s
 parameter_sets = st.builds(
     Parameters,
     epsilon=log_uniform(0.1, 10.0),
@@ -135,7 +135,7 @@ def balance_defect(t: np.ndarray, content: np.ndarray, rate: np.ndarray) -> tupl
 
 
 def check_balances(run: RecordingRun) -> None:
-    """The heat and mechanical-energy balances of MODEL.md over the recorded solver states.
+    """The heat and mechanical-energy balances of docs/model.md over the recorded solver states.
 
     Tolerance: IDA's error control, rtol relative to the size of what is integrated with a
     factor 100 for the accumulation over the steps, plus twice the quadrature estimate.
@@ -171,11 +171,11 @@ def assert_balance(name: str, t, content, rate, pr: Parameters) -> None:
 
 
 def check_invariants(ds: xr.Dataset, params: Parameters) -> None:
-    """The invariants of MODEL.md on an FV result: the common ones and the FV gap."""
+    """The invariants of docs/model.md on an FV result: the common ones and the FV gap."""
     check_common_invariants(ds, params)
     pr, p, uz = params, ds.pressure.values, ds.wear.values
     sep = ds.mode.values == Mode.SEPARATED
-    # contact is one-sided (MODEL.md): p = Σ V_i θ_i − u_z in contact; separated, that gap
+    # contact is one-sided (docs/model.md): p = Σ V_i θ_i − u_z in contact; separated, that gap
     # must not be open to contact (else a re-contact was missed)
     mesh = RadialMesh.graded(pr.n_cells)
     heat = ds.theta.values @ mesh.volumes
@@ -187,7 +187,7 @@ def check_invariants(ds: xr.Dataset, params: Parameters) -> None:
 
 
 def check_common_invariants(ds: xr.Dataset, params: Parameters) -> None:
-    """Assert the invariants of MODEL.md ("Balances that must hold") on a result Dataset
+    """Assert the invariants of docs/model.md ("Balances that must hold") on a result Dataset
     of either method."""
     pr = params
     t = ds.time.values

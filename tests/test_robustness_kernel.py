@@ -1,7 +1,7 @@
-"""Robustness of the Green's-function (kernel) path (17)–(21): the tests of issue 9.
+"""Robustness of the Green's-function (kernel) path (17)–(21).
 
 The property tests draw from the FV tests' strategy (:data:`test_robustness.parameter_sets`,
-the issue's ranges), with the horizon mapped onto τ_end ∈ [0.5, 3], once with the hybrid
+the same ranges), with the horizon mapped onto τ_end ∈ [0.5, 3], once with the hybrid
 law (22) and, in the long profile only, with the regularised law (23). The latter is stiff
 for the kernel's trapezoidal mechanics inside the band |w| < ε0: 40 derandomised examples
 took 57 s (against 13 s for 200 with (22)), beyond the default budget.
@@ -9,7 +9,7 @@ took 57 s (against 13 s for 200 with (22)), beyond the default budget.
 Each run must complete with the invariants that apply to the kernel solver, or stop with
 one of the documented bounded-work exceptions (:data:`test_robustness.DOCUMENTED_STOPS`)
 whose partial Dataset satisfies them too. A bare :class:`SimulationError` (the step size
-fell below MIN_STEP) fails the test. Invariants (MODEL.md, "Balances that must hold"):
+fell below MIN_STEP) fails the test. Invariants (docs/model.md, "Balances that must hold"):
 
 * no NaN; time strictly increasing; p ≥ 0; wear non-decreasing; λ w ≥ 0;
 * in stick w = 0 and |λ| ≤ F0 p; separated p = λ = 0 exactly, and the gap ∫θ r dr − u_z

@@ -40,7 +40,7 @@ def paper_roots(paper_state):
 
 
 def test_paper_stationary_state(paper_state):
-    # the paper prints 4 significant digits (MODEL.md): half a unit of the last digit
+    # reference values to 4 significant digits (docs/model.md): half a unit of the last digit
     assert paper_state.omega == pytest.approx(0.2229, abs=5e-5)
     assert paper_state.p == pytest.approx(2.115, abs=5e-4)
     assert paper_state.theta == pytest.approx(4.229, abs=5e-4)
@@ -105,7 +105,7 @@ def test_negative_m0_refused():
 def test_paper_roots_and_period(paper_roots):
     upper = [z for z in paper_roots if z.imag > 0]
     assert len(paper_roots) == 4 and len(upper) == 2
-    # printed to 4 digits in MODEL.md: within half a unit of the last one
+    # printed to 4 digits in docs/model.md: within half a unit of the last one
     assert upper[0] == pytest.approx(0.2336 + 0.2595j, abs=7e-5)
     assert upper[1] == pytest.approx(0.2112 + 0.8942j, abs=7e-5)
     assert 2 * math.pi / upper[0].imag == pytest.approx(24.2, abs=0.05)
@@ -178,7 +178,7 @@ def test_right_half_plane_count_matches_dae(case):
 
 
 def test_stick_state_root_is_the_stick_oscillator():
-    """β2 = F′ ≈ 2F0/ε0 → ∞ leaves the oscillator of inertia 1 + ε/a_M (MODEL.md: 8.89)."""
+    """β2 = F′ ≈ 2F0/ε0 → ∞ leaves the oscillator of inertia 1 + ε/a_M (docs/model.md: 8.89)."""
     pr = PAPER.replace(**CASES[3])
     (st,) = S.stationary_states(pr)
     roots = S.find_roots(st, pr, S.Box(-0.5, 0.5, 1.0))

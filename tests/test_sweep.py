@@ -153,7 +153,7 @@ def test_metrics_stick_at_start_and_end_contact_regained():
 def test_metrics_of_a_real_run_agree_with_its_mode_samples():
     ds = shaftpad.simulate(BASE)
     m = run_metrics(ds)
-    assert m["n_stick"] >= 2  # the braking case sticks from τ ≈ 0.73 (MODEL.md table)
+    assert m["n_stick"] >= 2  # the braking case sticks from τ ≈ 0.73 (the table of docs/model.md)
     # independent estimate from the sampled mode variable: each phase boundary can be off
     # by at most one output step (the rows of the grid plus the switch rows themselves)
     t, mode = ds.time.values, ds.mode.values

@@ -1,4 +1,4 @@
-"""Physical units (issue 7): scales and groups against hand calculations, the dimensional
+"""Physical units: scales and groups against hand calculations, the dimensional
 equations (5)–(14) integrated directly in SI against the dimensionless solution scaled back,
 scale invariance, case files and the dimensional companions of the output."""
 
@@ -146,7 +146,7 @@ def si_rhs_factory(si: dict, faces: np.ndarray, v_reg: float):
 
 
 N_CELLS = 20
-HORIZON_S = 1.2  # s = 0.6 t*: the braking case slips until τ ≈ 0.75 (MODEL.md)
+HORIZON_S = 1.2  # s = 0.6 t*: the braking case slips until τ ≈ 0.75 (docs/model.md)
 
 
 @pytest.fixture(scope="module")
