@@ -1,9 +1,9 @@
-"""Figures of shaftpad.plots.runs, shaftpad.plots.paper and ``shaftpad plot``, headless (Agg).
+"""Figures of shaftpad.plots (runs, paper, sweep) and ``shaftpad plot``, headless (Agg).
 
-Inputs: short simulations (n_cells = 10, a few τ) and one hand-made result built by the
-schema's own builder (exact mode switches and a contact loss, independent of the solver).
-The assertions are on the Figure objects (axes, lines, their data and labels) and on the
-written files' format signatures.
+Inputs: short simulations (n_cells = 10, a few τ), one hand-made result built by the
+schema's own builder (exact mode switches and a contact loss, independent of the solver)
+and a three-run sweep. The assertions are on the Figure objects (axes, lines, their data,
+labels, limits, colours and font sizes) and on the written files' format signatures.
 """
 
 from __future__ import annotations
@@ -18,7 +18,9 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 import xarray as xr  # noqa: E402
+from matplotlib.colors import to_hex  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.text import Text  # noqa: E402
 
 import shaftpad  # noqa: E402
 from shaftpad.cli import main  # noqa: E402
@@ -27,6 +29,7 @@ from shaftpad.model.modes import Mode  # noqa: E402
 from shaftpad.model.parameters import ParameterError  # noqa: E402
 from shaftpad.plots import runs as plots  # noqa: E402
 from shaftpad.plots.paper import load_paper_results, paper_figures  # noqa: E402
+from shaftpad.plots.sweep import plot_sweep  # noqa: E402
 
 SIGNATURES = {"png": b"\x89PNG", "pdf": b"%PDF"}
 FAST = {"n_cells": 10, "output_step": 0.05}
@@ -144,21 +147,26 @@ def test_velocities_figure(accel_pair, synthetic):
     assert len({ln.get_color() for ln in solid}) == len(runs)
     assert ax.get_xlabel() == plots.LABELS["time"]
     assert r"\omega_1" in ax.get_ylabel() and r"\dot{\varphi}_1" in ax.get_ylabel()
-    # one bar row per run with stick; one bar per stick interval
-    bars = [p for p in ax.patches if p.get_gid() == "stick-bar"]
+    # one bar row per run with stick, in a strip above the panel; one bar per stick interval
+    strip = plots.stick_strip(ax)
+    assert strip is not None and strip.get_position().y0 >= ax.get_position().y1 - 1e-9
+    bars = [p for p in strip.patches if p.get_gid() == "stick-bar"]
     for ds, line in zip(runs, solid, strict=True):
         stick = [(a, b) for a, b, m in plots.mode_intervals(ds) if m is Mode.STICK]
         mine = [p for p in bars if matplotlib.colors.same_color(p.get_facecolor()[:3],
                                                                 line.get_color())]
         got = sorted((p.get_x(), p.get_x() + p.get_width()) for p in mine)
         np.testing.assert_allclose(np.reshape(got, (-1, 2)), np.reshape(stick, (-1, 2)))
+    assert not [p for p in ax.patches if p.get_gid() == "stick-bar"]  # none on the data
     assert len(bars) == sum(1 for ds in runs for *_, m in plots.mode_intervals(ds)
                             if m is Mode.STICK)
     loss = [ln for ln in ax.get_lines() if ln.get_gid() == "contact-loss"]
     assert len(loss) == 1 and loss[0].get_xdata()[0] == 8.05
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
     assert legend[0].startswith("1: ") and "$k_z$ = 0.01" in legend[0]
-    assert "contact lost" in legend and "stick" in legend
+    assert r"contact lost, $\tau_c$ = 8.1" in legend and "stick (bars above)" in legend
+    # the τc label lives in the legend, not over the curves
+    assert not any("tau_c" in t.get_text() for t in ax.texts)
 
 
 @pytest.mark.parametrize("kind, name, symbol", [("pressure", "pressure", "$p$"),
@@ -171,6 +179,18 @@ def test_pressure_and_wear_figures(accel_pair, kind, name, symbol):
     for ds, ln in zip(accel_pair, lines, strict=True):
         np.testing.assert_array_equal(ln.get_ydata(), ds[name].values)
     assert ax.get_ylabel() == symbol and ax.get_xlabel() == r"$\tau$"
+    assert ax.get_ylim()[0] >= 0.0  # p ≥ 0 and u_z ≥ 0: no axis below zero
+
+
+def test_wear_axis_is_logarithmic_when_the_runs_differ_tenfold(accel_pair, synthetic):
+    # k_z = 0.01 against 0.1: on one linear axis the smaller curve would be flat
+    (ax,) = plots.wear_figure(accel_pair).axes
+    finals = [float(ds.wear[-1]) for ds in accel_pair]
+    assert max(finals) / min(finals) > 5
+    assert ax.get_yscale() == "log"
+    assert ax.get_ylim()[0] < 0.1 * min(finals)  # the small curve spans a decade or more
+    (same,) = plots.wear_figure([accel_pair[0], accel_pair[0]]).axes
+    assert same.get_yscale() == "linear" and same.get_ylim()[0] == 0.0
 
 
 def test_temperature_figure(braking_short):
@@ -178,12 +198,23 @@ def test_temperature_figure(braking_short):
     assert len(fig.axes) == 3  # heat map, surface temperature, colour bar
     heat, surface, cbar = fig.axes
     (mesh,) = heat.collections
-    # r up, τ across: rows are radii
-    assert mesh.get_array().shape == (braking_short.sizes["r"], braking_short.sizes["time"])
-    assert heat.get_ylabel() == "$r$"
+    # r up, τ across: rows are radii; the rows of τ = 0 (θ = 0) are left out of the log axis
+    t = braking_short.time.values
     (line,) = _data_lines(surface)
-    np.testing.assert_array_equal(line.get_ydata(), braking_short.theta_surface.values)
-    assert surface.get_xlabel() == r"$\tau$" and r"\theta" in cbar.get_ylabel()
+    shown = np.asarray(line.get_xdata())
+    assert shown.min() > 0 and mesh.get_array().shape == (braking_short.sizes["r"], shown.size)
+    np.testing.assert_array_equal(line.get_ydata(),
+                                  braking_short.theta_surface.values[np.isin(t, shown)])
+    assert heat.get_ylabel() == "$r$"
+    assert surface.get_xlabel().startswith(r"$\tau$") and r"\theta" in cbar.get_ylabel()
+    # the colour scale reaches the surface peak, which is in the map
+    theta_max = float(braking_short.theta.max())
+    assert mesh.norm.vmax >= theta_max and np.nanmax(mesh.get_array()) == theta_max
+    # the flash heating (peak near τ = 0.12 of 3) takes a visible part of the width: on a
+    # linear axis it would sit at 4 % of it
+    t_peak = float(t[np.argmax(braking_short.theta_surface.values)])
+    x0, x1 = np.log10(surface.get_xlim())
+    assert surface.get_xscale() == "log" and (np.log10(t_peak) - x0) / (x1 - x0) > 0.15
 
 
 def test_friction_figure(synthetic):
@@ -198,6 +229,20 @@ def test_friction_figure(synthetic):
     assert len(spans) == 4
     legend = [t.get_text() for t in band.get_legend().get_texts()]
     assert legend == ["slip forward", "stick", "slip backward", "separated"]
+    # the stick bound is not drawn in any mode's colour
+    colours = {to_hex(p.get_facecolor()) for p in spans}
+    assert len(colours) == 4 and to_hex(lines[1].get_color()) not in colours
+
+
+def test_palette_is_colour_blind_safe():
+    okabe_ito = {c.lower() for c in plots.OKABE_ITO.values()}
+    modes = [to_hex(c) for m, c in plots.MODE_COLOURS.items() if m is not Mode.SEPARATED]
+    assert len(set(modes)) == len(modes) and set(modes) <= okabe_ito
+    grey = matplotlib.colors.to_rgb(plots.MODE_COLOURS[Mode.SEPARATED])
+    assert max(grey) - min(grey) < 1e-9  # separation: a neutral grey, not a hue
+    runs = [to_hex(c) for c in plots.RUN_COLOURS]
+    assert len(set(runs)) == len(runs) and set(runs) <= okabe_ito
+    assert to_hex(plots.BOUND_COLOUR) not in modes
 
 
 def test_friction_scale_keeps_the_stick_bound(braking_short):
@@ -226,8 +271,29 @@ def test_phase_figure(accel_pair):
 
 def test_overview_figure(braking_short):
     fig = plots.overview_figure(braking_short)
-    assert len(fig.axes) == 8  # 6 panels, mode band, colour bar
+    panels = [ax for ax in fig.axes if ax.get_gid() != "stick-strip"]
+    assert len(panels) == 8  # 6 panels, mode band, colour bar (+ stick strips)
     assert all(ax.get_ylabel() for ax in fig.axes)
+
+
+def _texts(fig: Figure) -> list[Text]:
+    return [t for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
+
+
+@pytest.mark.parametrize("kind", ["velocities", "pressure", "wear", "temperature", "friction",
+                                  "phase", "overview", "compare"])
+def test_single_column_and_readable(kind, braking_short, braking_wear):
+    runs = [braking_short, braking_wear] if kind == "compare" else (
+        [braking_short] if kind in plots.SINGLE_RUN_KINDS else [braking_short, braking_wear])
+    fig = plots.figure_for_kind(kind, runs)
+    width = fig.get_size_inches()[0]
+    assert width <= (7.0 if kind in ("overview", "compare") else 3.5)
+    fig.canvas.draw()  # resolve the layout, so that every text has its final size
+    small = [(t.get_text(), t.get_fontsize()) for t in _texts(fig) if t.get_fontsize() < 7]
+    assert not small
+    for ax in fig.axes:  # labels on every panel that shows data
+        if ax.get_gid() != "stick-strip" and (ax.lines or ax.collections):
+            assert ax.get_ylabel() or ax.get_label() == "<colorbar>"
 
 
 def test_compare_figure_difference(braking_short):
@@ -268,10 +334,18 @@ def test_paper_figures(results_dir):
     figures = paper_figures(results["acceleration"], results["braking"])
     assert sorted(figures) == ["fig2", "fig3", "fig4"]
     for name, n_lines in (("fig2", 4), ("fig3", 2), ("fig4", 2)):
-        a, b = figures[name].axes
+        fig = figures[name]
+        a, b = [ax for ax in fig.axes if ax.get_gid() != "stick-strip"]
         assert a.get_title(loc="left").startswith("(a) acceleration")
         assert b.get_title(loc="left").startswith("(b) braking")
         assert len(_data_lines(a)) == len(_data_lines(b)) == n_lines
+        assert fig.get_size_inches()[0] <= 3.5
+        fig.canvas.draw()
+        assert min(t.get_fontsize() for t in _texts(fig)) >= 7
+    # p starts at 0; the braking start sticks from τ ≈ 0.73, so its bars sit above the panel
+    a, b = [ax for ax in figures["fig3"].axes if ax.get_gid() != "stick-strip"]
+    assert a.get_ylim()[0] >= 0.0 and b.get_ylim()[0] >= 0.0
+    assert plots.stick_strip(b) is not None
 
 
 def test_missing_paper_input_names_the_file_and_the_fix(tmp_path):
@@ -329,6 +403,59 @@ def test_cli_refuses_bad_input(results_dir, tmp_path, capsys):
     assert main(["plot", str(tmp_path / "missing.nc")]) == 2
     assert "missing.nc" in capsys.readouterr().err
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("dpi", ["0", "-5", "100000"])
+def test_cli_refuses_bad_dpi(results_dir, tmp_path, capsys, dpi):
+    out = tmp_path / "x.png"
+    assert main(["plot", str(results_dir / "braking.nc"), "-o", str(out), "--dpi", dpi]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"dpi = {dpi}" in err[0] and "[20, 1200]" in err[0]
+    assert not out.exists()
+
+
+def test_cli_refuses_foreign_modes(results_dir, tmp_path, capsys):
+    ds = xr.load_dataset(results_dir / "braking.nc")
+    ds["mode"].values[5] = 7
+    path = tmp_path / "foreign.nc"
+    ds.to_netcdf(path)
+    assert main(["plot", str(path), "--kind", "pressure", "-o", str(tmp_path / "f.png")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "'mode' holds 7" in err[0] and str(path) in err[0]
+    assert "Traceback" not in err[0] and not (tmp_path / "f.png").exists()
+
+
+# --- sweeps ---------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def sweep_1d() -> xr.Dataset:
+    from shaftpad.analysis.sweep import Axis, run_sweep
+
+    base = shaftpad.Parameters(m0=0.0, omega1_0=4.0, t_end=2.0, **FAST)
+    return run_sweep(base, [Axis("k_z", (0.0, 0.05, 0.1)), Axis("m0", (0.0, 0.1))],
+                     workers=1, progress=None)
+
+
+def test_sweep_map_colourbars_are_labelled(sweep_1d):
+    fig = plot_sweep(sweep_1d, metrics=("final_wear", "p_max"))
+    bars = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
+    assert [b.get_ylabel() for b in bars] == ["final_wear", "p_max"]
+
+
+def test_one_dimensional_sweep_draws_lines(sweep_1d):
+    # one row of m0: a line per metric, its x axis spanning the grid even with no value
+    one = sweep_1d.sel(m0=[0.0])
+    fig = plot_sweep(one, metrics=("final_wear", "contact_loss_time"))
+    wear, loss = [ax for ax in fig.axes if ax.get_visible()]
+    assert not [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
+    (line,) = wear.get_lines()
+    np.testing.assert_array_equal(line.get_xdata(), [0.0, 0.05, 0.1])
+    np.testing.assert_array_equal(line.get_ydata(), one.final_wear.values.ravel())
+    assert np.isnan(one.contact_loss_time.values).all()  # t_end = 2: contact never lost
+    lo, hi = loss.get_xlim()
+    assert lo < 0.0 and hi > 0.1 and "no point has a value" in loss.texts[0].get_text()
+    assert "m0 = 0" in fig.get_suptitle()
 
 
 def test_cli_dispatches_sweeps(tmp_path, monkeypatch):

@@ -16,7 +16,15 @@ from pathlib import Path
 import xarray as xr
 
 from shaftpad.model.parameters import ParameterError
-from shaftpad.plots.runs import KINDS, figure_for_kind, figure_format, save_figure
+from shaftpad.plots.runs import (
+    DPI_RANGE,
+    KINDS,
+    check_dpi,
+    check_result,
+    figure_for_kind,
+    figure_format,
+    save_figure,
+)
 
 #: every ``--kind``: the figure kinds, the paper's Figs. 2–4, and sweep maps
 CHOICES = (*KINDS, "paper", "sweep")
@@ -38,7 +46,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", metavar="FIGURE",
                    help="figure file, .png, .pdf or .svg (default: next to the first result, "
                         "<name>_<kind>.png); for --kind paper a folder")
-    p.add_argument("--dpi", type=int, default=150, help="resolution of PNG output (150)")
+    p.add_argument("--dpi", type=int, default=150,
+                   help="resolution of PNG output, an integer in [{}, {}] (default 150)"
+                        .format(*DPI_RANGE))
     p.set_defaults(func=plot)
 
 
@@ -79,6 +89,7 @@ def _plot_sweep(ds: xr.Dataset):
 
 
 def plot(args: argparse.Namespace) -> int:
+    check_dpi(args.dpi)  # refuse before any work
     if args.kind == "paper":
         return _plot_paper(args)
     if args.output:
@@ -90,6 +101,9 @@ def plot(args: argparse.Namespace) -> int:
     if is_sweep != (kind == "sweep"):
         what = "is a sweep result" if is_sweep else "is not a sweep result"
         raise ParameterError(f"'{args.results[0]}' {what}: cannot draw --kind {kind}")
+    if not is_sweep:
+        for path, ds in zip(args.results, datasets, strict=True):
+            check_result(ds, f"'{path}'")
     if kind == "sweep":
         if len(datasets) != 1:
             raise ParameterError(f"--kind sweep draws one sweep file, got {len(datasets)}")

@@ -24,6 +24,9 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from shaftpad.plots.runs import (
+    COLUMN_WIDTH,
+    FONT_SIZE,
+    check_result,
     plot_pressure,
     plot_velocities,
     plot_wear,
@@ -44,10 +47,10 @@ _Panel = Callable[[Axes, Sequence[xr.Dataset], Sequence[str] | None], None]
 
 #: figure name → (panel function, caption after the paper's)
 PAPER_FIGURES: dict[str, tuple[_Panel, str]] = {
-    "fig2": (plot_velocities, r"Fig. 2: angular speeds of the pad $\dot{\varphi}_2$ (solid) "
-                              r"and the shaft $\dot{\varphi}_1$ (dashed); bars: stick intervals"),
-    "fig3": (plot_pressure, r"Fig. 3: contact pressure $p$; bars: stick intervals"),
-    "fig4": (plot_wear, r"Fig. 4: wear $u_z$; bars: stick intervals"),
+    "fig2": (plot_velocities, "Fig. 2: angular speeds of the pad $\\dot{\\varphi}_2$ (solid)\n"
+                              "and the shaft $\\dot{\\varphi}_1$ (dashed)"),
+    "fig3": (plot_pressure, "Fig. 3: contact pressure $p$"),
+    "fig4": (plot_wear, "Fig. 4: wear $u_z$"),
 }
 
 _PANEL_TITLES = {
@@ -72,7 +75,7 @@ def load_paper_results(folder: str | os.PathLike[str]) -> dict[str, list[xr.Data
                 raise FileNotFoundError(
                     2, f"paper result missing (write it with `make run` or `shaftpad run "
                        f"cases/{Path(name).stem}.toml -o {path}`)", str(path))
-            runs.append(xr.load_dataset(path))
+            runs.append(check_result(xr.load_dataset(path), f"'{path}'"))
         results[panel] = sorted(runs, key=lambda ds: float(ds.attrs.get("k_z", 0.0)))
     return results
 
@@ -88,7 +91,7 @@ def paper_figures(acceleration: Sequence[xr.Dataset],
     panels = {"acceleration": list(acceleration), "braking": list(braking)}
     figures: dict[str, Figure] = {}
     for fig_name, (draw, caption) in PAPER_FIGURES.items():
-        fig = Figure(figsize=(7.5, 8.2), layout="constrained")
+        fig = Figure(figsize=(COLUMN_WIDTH, 6.0), layout="constrained")
         axes = fig.subplots(2, 1)
         for ax, (panel, runs) in zip(axes, panels.items(), strict=True):
             draw(ax, runs, run_labels(runs))
@@ -96,8 +99,8 @@ def paper_figures(acceleration: Sequence[xr.Dataset],
             ax.set_title(
                 f"{_PANEL_TITLES[panel]}:  $m_0$ = {float(d.attrs.get('m0', float('nan'))):g},"
                 rf"  $\dot{{\varphi}}_1(0)$ = {float(d.attrs.get('omega1_0', float('nan'))):g}",
-                fontsize=11, loc="left")
-        fig.suptitle(caption, fontsize=11)
+                fontsize=FONT_SIZE, loc="left")
+        fig.suptitle(caption, fontsize=FONT_SIZE)
         figures[fig_name] = fig
     return figures
 

@@ -23,21 +23,28 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 from matplotlib.axes import Axes
+from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
-from matplotlib.transforms import blended_transform_factory
 
 from shaftpad.io.dataset import mode_intervals
 from shaftpad.io.files import atomic_write
-from shaftpad.model.modes import Mode
+from shaftpad.model.modes import FLAG_VALUES, Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 
 __all__ = [
+    "COLUMN_WIDTH",
+    "DPI_RANGE",
+    "FONT_SIZE",
     "KINDS",
     "LABELS",
+    "OKABE_ITO",
     "PARAMETER_SYMBOLS",
     "MODE_COLOURS",
     "FIGURE_FORMATS",
+    "check_dpi",
+    "check_result",
     "figure_format",
     "compare_figure",
     "contact_loss_times",
@@ -52,6 +59,7 @@ __all__ = [
     "pressure_figure",
     "run_labels",
     "save_figure",
+    "stick_strip",
     "temperature_figure",
     "velocities_figure",
     "wear_figure",
@@ -73,16 +81,27 @@ LABELS: dict[str, str] = {
     "r": r"$r$",
 }
 
-#: one colour per contact mode (bands and bars)
-MODE_COLOURS: dict[Mode, str] = {
-    Mode.SEPARATED: "0.6",
-    Mode.STICK: "tab:red",
-    Mode.SLIP_FORWARD: "tab:blue",
-    Mode.SLIP_BACKWARD: "tab:green",
+#: the colour-blind-safe palette of Okabe and Ito ("Color Universal Design", 2008)
+OKABE_ITO: dict[str, str] = {
+    "black": "#000000", "orange": "#E69F00", "sky_blue": "#56B4E9",
+    "bluish_green": "#009E73", "yellow": "#F0E442", "blue": "#0072B2",
+    "vermillion": "#D55E00", "reddish_purple": "#CC79A7",
 }
 
+#: one colour per contact mode (bands and bars); separation is a neutral grey
+MODE_COLOURS: dict[Mode, str] = {
+    Mode.SEPARATED: "#BBBBBB",
+    Mode.STICK: OKABE_ITO["orange"],
+    Mode.SLIP_FORWARD: OKABE_ITO["blue"],
+    Mode.SLIP_BACKWARD: OKABE_ITO["reddish_purple"],
+}
+
+#: the stick bound ±F0 p, in a colour no mode uses
+BOUND_COLOUR = OKABE_ITO["bluish_green"]
+
 #: one colour per file (curve 1, 2, ... of the paper)
-RUN_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:purple", "tab:brown", "tab:pink")
+RUN_COLOURS = tuple(OKABE_ITO[c] for c in ("blue", "vermillion", "bluish_green",
+                                             "reddish_purple", "orange", "sky_blue"))
 
 #: figure file formats, chosen by the output file's suffix
 FIGURE_FORMATS = ("png", "pdf", "svg")
@@ -97,8 +116,18 @@ SINGLE_RUN_KINDS = ("temperature", "friction", "overview")
 #: quantities overlaid by :func:`compare_figure`
 COMPARED = ("pressure", "omega1", "omega2", "wear", "theta_surface")
 
-_FONT = 10  # points: readable at print size for a 16–18 cm wide figure
-_BAR_HEIGHT = 0.025  # axes fraction per stick-bar row
+#: the resolutions ``save_figure`` accepts (dots per inch)
+DPI_RANGE = (20, 1200)
+
+FONT_SIZE = 8  # points: labels; ticks and legends one point less, never below 7
+COLUMN_WIDTH = 3.5  # inches: one journal column
+DOUBLE_WIDTH = 7.0  # inches: two columns, for the many-panel figures
+_STRIP_ROW = 0.07  # height of one stick-bar row above a panel, as a fraction of the panel
+_LEGEND_ROW = 0.075  # the height of one legend row, as a fraction of a single-column panel
+#: wear curves whose final values differ by more than this factor get a log axis
+_LOG_WEAR_RATIO = 5.0
+#: the log axis of wear spans this many decades below the largest value
+_LOG_WEAR_DECADES = 3.0
 
 
 # --- helpers on Datasets ------------------------------------------------------------------
@@ -111,6 +140,24 @@ def _require(ds: xr.Dataset, names: Sequence[str]) -> None:
             f"the Dataset has no variable(s) {missing}: not a shaftpad result "
             "(see shaftpad.io.dataset.VARIABLES)"
         )
+
+
+def check_result(ds: xr.Dataset, source: str = "the Dataset") -> xr.Dataset:
+    """``ds`` if its mode codes are shaftpad's flag values; ParameterError naming them if not.
+
+    A file from elsewhere can hold any integers in ``mode``; without this check a figure
+    would fail deep inside with a bare ValueError.
+    """
+    allowed = ", ".join(f"{v} {Mode(v).label}" for v in FLAG_VALUES)
+    for name in ("mode", "event_mode_before", "event_mode_after"):
+        if name not in ds.variables:
+            continue
+        values = np.asarray(ds[name].values, dtype=float)
+        bad = values[~np.isin(values, FLAG_VALUES)]
+        if bad.size:
+            raise ParameterError(f"{source}: variable '{name}' holds {bad[0]:g}: the modes of "
+                                 f"a shaftpad result are {allowed}")
+    return ds
 
 
 def contact_loss_times(ds: xr.Dataset) -> list[float]:
@@ -170,88 +217,114 @@ def _fmt(value: object) -> str:
 
 
 def _new_figure(width: float, height: float) -> Figure:
-    fig = Figure(figsize=(width, height), layout="constrained")
-    return fig
+    return Figure(figsize=(width, height), layout="constrained")
 
 
 def _style(ax: Axes, ylabel: str, xlabel: str | None = LABELS["time"]) -> None:
     if xlabel:
-        ax.set_xlabel(xlabel, fontsize=_FONT + 1)
-    ax.set_ylabel(ylabel, fontsize=_FONT + 1)
-    ax.tick_params(labelsize=_FONT)
+        ax.set_xlabel(xlabel, fontsize=FONT_SIZE)
+    ax.set_ylabel(ylabel, fontsize=FONT_SIZE)
+    ax.tick_params(labelsize=FONT_SIZE - 1)
     ax.grid(True, lw=0.4, alpha=0.5)
+
+
+def _legend(ax: Axes, handles=None, texts=None, **kwargs) -> None:
+    args = () if handles is None else (handles, texts)
+    ax.legend(*args, fontsize=FONT_SIZE - 1, framealpha=0.85, **{"loc": "best", **kwargs})
+
+
+def _headroom(ax: Axes, rows: int) -> None:
+    """Raise the top of a linear y axis by about one legend row's height per ``rows``, so
+    that the legend finds a place above the curves at single-column size."""
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + _LEGEND_ROW * rows * (hi - lo))
+
+
+def stick_strip(ax: Axes) -> Axes | None:
+    """The strip of stick bars above ``ax`` (drawn by the panel functions), if any."""
+    return next((c for c in ax.child_axes if c.get_gid() == "stick-strip"), None)
 
 
 def _stick_bars(ax: Axes, datasets: Sequence[xr.Dataset], colours: Sequence[str],
                 numbers: bool = True) -> None:
-    """Stick intervals as horizontal bars at the bottom of ``ax``, one row per run.
+    """Stick intervals as horizontal bars in a strip above ``ax``, one row per run.
 
-    Like the paper's "horizontal intervals 1 and 2" of Fig. 2; the row is numbered after
-    the curve when ``numbers``. The bars live in axes-fraction y so they do not move the
-    data limits.
+    Like the paper's "horizontal intervals 1 and 2" of Fig. 2; each row is labelled with
+    its curve number when ``numbers``. A strip of its own keeps the bars off the data and
+    leaves the panel's y axis to the data (p starts at 0).
     """
-    trans = blended_transform_factory(ax.transData, ax.transAxes)
-    for k, (ds, colour) in enumerate(zip(datasets, colours, strict=True)):
-        y = 0.02 + k * (_BAR_HEIGHT + 0.012)
-        spans = [(a, b - a) for a, b, m in mode_intervals(ds) if m is Mode.STICK]
-        for start, width in spans:  # patches, so that legend loc="best" avoids them
-            ax.add_patch(Rectangle((start, y), width, _BAR_HEIGHT, transform=trans,
-                                   facecolor=colour, edgecolor="none", alpha=0.8,
-                                   gid="stick-bar"))
-        if spans:
-            if numbers:
-                ax.annotate(str(k + 1), xy=(spans[0][0], y + 0.5 * _BAR_HEIGHT),
-                            xycoords=trans, xytext=(-3, 0), textcoords="offset points",
-                            fontsize=_FONT - 1, color=colour, va="center", ha="right")
-    # leave room for the bars below the curves
-    lo, hi = ax.get_ylim()
-    pad = (len(datasets) * (_BAR_HEIGHT + 0.012) + 0.03) * (hi - lo)
-    ax.set_ylim(lo - pad, hi)
+    spans = [[(a, b - a) for a, b, m in mode_intervals(ds) if m is Mode.STICK]
+             for ds in datasets]
+    if not any(spans):
+        return
+    rows = len(datasets)
+    strip = ax.inset_axes((0.0, 1.02, 1.0, _STRIP_ROW * rows), sharex=ax)
+    strip.set_gid("stick-strip")
+    for k, (row, colour) in enumerate(zip(spans, colours, strict=True)):
+        y = rows - 1 - k  # curve 1 on top
+        for start, width in row:
+            strip.add_patch(Rectangle((start, y + 0.15), width, 0.7, facecolor=colour,
+                                      edgecolor="none", gid="stick-bar"))
+    strip.set_ylim(0, rows)
+    strip.set_yticks([rows - 0.5 - k for k in range(rows)],
+                     [str(k + 1) if numbers else "" for k in range(rows)])
+    for label, colour in zip(strip.get_yticklabels(), colours, strict=True):
+        label.set_color(colour)
+    strip.tick_params(labelsize=FONT_SIZE - 1, length=0, labelbottom=False, bottom=False)
+    strip.set_ylabel("stick", fontsize=FONT_SIZE - 1, rotation=0, ha="right", va="center",
+                     labelpad=8)
+    for side in ("top", "right"):
+        strip.spines[side].set_visible(False)
 
 
-def _contact_loss(ax: Axes, datasets: Sequence[xr.Dataset], colours: Sequence[str]) -> bool:
-    """Vertical dotted lines at the switches into separation; True if any was drawn."""
-    drawn = False
+def _contact_loss(ax: Axes, datasets: Sequence[xr.Dataset],
+                  colours: Sequence[str]) -> list[tuple[Line2D, str]]:
+    """Vertical dotted lines at the switches into separation; their legend entries.
+
+    The times go into the legend (whose placement avoids the curves), not onto the data.
+    """
+    entries = []
     for ds, colour in zip(datasets, colours, strict=True):
         for tc in contact_loss_times(ds):
-            ax.axvline(tc, color=colour, ls=":", lw=1.2, gid="contact-loss")
-            ax.annotate(rf"$\tau_c = {tc:.1f}$", xy=(tc, 0.97), xycoords=("data", "axes fraction"),
-                        xytext=(3, 0), textcoords="offset points", fontsize=_FONT - 1,
-                        color=colour, va="top", ha="left",
-                        bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1.0})
-            drawn = True
-    return drawn
+            line = ax.axvline(tc, color=colour, ls=":", lw=1.2, gid="contact-loss")
+            entries.append((line, rf"contact lost, $\tau_c$ = {tc:.1f}"))
+    return entries
 
 
 def _colours(n: int) -> list[str]:
     return [RUN_COLOURS[k % len(RUN_COLOURS)] for k in range(n)]
 
 
+def _stick_key() -> Patch:
+    return Patch(color="0.4", label="stick (bars above)")
+
+
 def plot_velocities(ax: Axes, datasets: Sequence[xr.Dataset],
                     labels: Sequence[str] | None = None) -> None:
     """Fig. 2: ω1 = φ̇1 (dashed) and ω2 = φ̇2 (solid) against τ, eqs. (15)–(16).
 
-    One colour per run; stick intervals as bars, contact loss as dotted verticals.
+    One colour per run; stick intervals as bars above the panel, contact loss as dotted
+    verticals.
     """
     labels = list(labels) if labels is not None else run_labels(datasets)
     colours = _colours(len(datasets))
     for k, (ds, label, c) in enumerate(zip(datasets, labels, colours, strict=True)):
         _require(ds, ["omega1", "omega2"])
-        ax.plot(ds["time"], ds["omega2"], color=c, ls="-", lw=1.4,
+        ax.plot(ds["time"], ds["omega2"], color=c, ls="-", lw=1.2,
                 label=f"{k + 1}: {label}")
-        ax.plot(ds["time"], ds["omega1"], color=c, ls="--", lw=1.4)
+        ax.plot(ds["time"], ds["omega1"], color=c, ls="--", lw=1.2)
     _style(ax, LABELS["omega"])
     _stick_bars(ax, datasets, colours)
     loss = _contact_loss(ax, datasets, colours)
     handles, texts = ax.get_legend_handles_labels()
-    key = [ax.plot([], [], color="k", ls="--", lw=1.4)[0], ax.plot([], [], color="k", lw=1.4)[0],
-           Patch(color="0.4", alpha=0.8)]
-    key_text = [r"$\omega_1$ (shaft)", r"$\omega_2$ (pad)", "stick"]
-    if loss:
-        key.append(ax.plot([], [], color="k", ls=":", lw=1.2)[0])
-        key_text.append("contact lost")
-    ax.legend(handles + key, texts + key_text, fontsize=_FONT - 1, loc="best",
-              ncols=2, framealpha=0.85)
+    key = [Line2D([], [], color="k", ls="--", lw=1.2), Line2D([], [], color="k", lw=1.2)]
+    key_text = [r"$\omega_1$ (shaft)", r"$\omega_2$ (pad)"]
+    if stick_strip(ax) is not None:
+        key.append(_stick_key())
+        key_text.append(_stick_key().get_label())
+    handles, texts = handles + key + [h for h, _ in loss], texts + key_text + [t for _, t in loss]
+    _headroom(ax, (len(handles) + 1) // 2)
+    _legend(ax, handles, texts, ncols=2)
 
 
 def _plot_series(ax: Axes, datasets: Sequence[xr.Dataset], name: str,
@@ -260,56 +333,69 @@ def _plot_series(ax: Axes, datasets: Sequence[xr.Dataset], name: str,
     colours = _colours(len(datasets))
     for k, (ds, label, c) in enumerate(zip(datasets, labels, colours, strict=True)):
         _require(ds, [name])
-        ax.plot(ds["time"], ds[name], color=c, lw=1.4, label=f"{k + 1}: {label}")
+        ax.plot(ds["time"], ds[name], color=c, lw=1.2, label=f"{k + 1}: {label}")
     _style(ax, LABELS[name])
     _stick_bars(ax, datasets, colours)
     loss = _contact_loss(ax, datasets, colours)
     handles, texts = ax.get_legend_handles_labels()
-    handles.append(Patch(color="0.4", alpha=0.8))
-    texts.append("stick")
-    if loss:
-        handles.append(ax.plot([], [], color="k", ls=":", lw=1.2)[0])
-        texts.append("contact lost")
-    ax.legend(handles, texts, fontsize=_FONT - 1, loc="best", framealpha=0.85)
+    if stick_strip(ax) is not None:
+        handles.append(_stick_key())
+        texts.append(_stick_key().get_label())
+    _legend(ax, handles + [h for h, _ in loss], texts + [t for _, t in loss])
 
 
 def plot_pressure(ax: Axes, datasets: Sequence[xr.Dataset],
                   labels: Sequence[str] | None = None) -> None:
-    """Fig. 3: the contact pressure p(τ) of eq. (13), one curve per run."""
+    """Fig. 3: the contact pressure p(τ) of eq. (13), one curve per run; p ≥ 0, so the
+    axis starts at 0."""
     _plot_series(ax, datasets, "pressure", labels)
+    ax.set_ylim(bottom=0.0)
+    _headroom(ax, len(ax.get_legend().get_texts()))
 
 
 def plot_wear(ax: Axes, datasets: Sequence[xr.Dataset],
               labels: Sequence[str] | None = None) -> None:
-    """Fig. 4: the wear u_z(τ) of eq. (14), one curve per run (flat in stick)."""
+    """Fig. 4: the wear u_z(τ) of eq. (14), one curve per run (flat in stick).
+
+    When the runs' final wear differs by more than :data:`_LOG_WEAR_RATIO` (k_z = 0.01
+    against 0.1), the axis is logarithmic so that the small curve is not flattened.
+    """
     _plot_series(ax, datasets, "wear", labels)
+    finals = [float(ds["wear"].values[-1]) for ds in datasets if ds.sizes["time"]]
+    if len(finals) > 1 and min(finals) > 0 and max(finals) / min(finals) > _LOG_WEAR_RATIO:
+        top = max(float(np.nanmax(ds["wear"].values)) for ds in datasets)
+        ax.set_yscale("log")
+        ax.set_ylim(top * 10 ** -_LOG_WEAR_DECADES, top * 1.5)
+    else:
+        ax.set_ylim(bottom=0.0)
 
 
 def _plot_mode_band(ax: Axes, ds: xr.Dataset) -> None:
     """The contact modes as a coloured band across ``ax`` (y hidden)."""
     present = []
     for a, b, m in mode_intervals(ds):
-        ax.axvspan(a, b, color=MODE_COLOURS[m], alpha=0.85, lw=0, gid="mode-band")
+        ax.axvspan(a, b, color=MODE_COLOURS[m], lw=0, gid="mode-band")
         if m not in present:
             present.append(m)
     ax.set_yticks([])
-    ax.set_ylabel("mode", fontsize=_FONT)
-    ax.tick_params(labelsize=_FONT)
-    ax.set_xlabel(LABELS["time"], fontsize=_FONT + 1)
+    ax.set_ylabel("mode", fontsize=FONT_SIZE - 1, rotation=0, ha="right", va="center")
+    ax.tick_params(labelsize=FONT_SIZE - 1)
+    ax.set_xlabel(LABELS["time"], fontsize=FONT_SIZE)
     ax.legend([Patch(color=MODE_COLOURS[m]) for m in present],
-              [m.label.replace("_", " ") for m in present], fontsize=_FONT - 1,
-              ncols=len(present), loc="upper center", bbox_to_anchor=(0.5, -1.8),
-              frameon=False)
+              [m.label.replace("_", " ") for m in present], fontsize=FONT_SIZE - 1,
+              ncols=min(len(present), 4), loc="upper center", bbox_to_anchor=(0.5, -2.2),
+              frameon=False, handlelength=1.2, columnspacing=1.0)
 
 
 def _plot_friction(ax: Axes, ds: xr.Dataset) -> None:
     _require(ds, ["friction_force", "pressure"])
     F0 = float(ds.attrs.get("F0", np.nan))
     t = ds["time"]
-    ax.plot(t, ds["friction_force"], color="k", lw=1.3, label=LABELS["friction_force"])
+    ax.plot(t, ds["friction_force"], color="k", lw=1.1, label=LABELS["friction_force"])
     env = F0 * ds["pressure"]
-    ax.plot(t, env, color="tab:red", ls="--", lw=1.0, label=rf"$\pm F_0\,p$ ($F_0$ = {F0:g})")
-    ax.plot(t, -env, color="tab:red", ls="--", lw=1.0)
+    ax.plot(t, env, color=BOUND_COLOUR, ls="--", lw=1.0,
+            label=rf"$\pm F_0\,p$ ($F_0$ = {F0:g})")
+    ax.plot(t, -env, color=BOUND_COLOUR, ls="--", lw=1.0)
     _style(ax, r"$\lambda$")
     # A fast slip start (braking, w = 4 gives F(w) = 18.3) can spike λ far above the
     # stick bound; keep the scale of the bound and most of λ, and say where the peak went.
@@ -322,45 +408,65 @@ def _plot_friction(ax: Axes, ds: xr.Dataset) -> None:
             ax.set_ylim(-lim, lim)
             ax.annotate(f"peak |λ| = {lam[peak]:.3g} at τ = {float(t[peak]):.2f} (off scale)",
                         xy=(0.99, 0.03), xycoords="axes fraction", ha="right", va="bottom",
-                        fontsize=_FONT - 1)
-    ax.legend(fontsize=_FONT - 1, loc="best", framealpha=0.85)
+                        fontsize=FONT_SIZE - 1)
+    _legend(ax)
 
 
-def _plot_temperature_map(ax: Axes, ds: xr.Dataset, fig: Figure) -> None:
+def _log_time_window(ds: xr.Dataset, theta: np.ndarray) -> np.ndarray:
+    """The output rows drawn on a log time axis: τ > 0, from half the time at which θ first
+    reaches 1 % of its maximum (earlier rows hold nothing to see)."""
+    t = ds["time"].values
+    keep = t > 0
+    peak = np.nanmax(theta, axis=1) if theta.size else np.zeros(0)
+    if peak.size and np.nanmax(peak) > 0:
+        first = t[np.argmax(peak >= 0.01 * np.nanmax(peak))]
+        keep &= t >= 0.5 * first
+    return keep
+
+
+def _plot_temperature_map(ax: Axes, ds: xr.Dataset, fig: Figure) -> np.ndarray:
+    """θ(r, τ) on a log time axis, colour scale to the true maximum; returns the rows drawn.
+
+    Log time shows the flash heating of a fast slip start (braking: θ(1) ≈ 80 within
+    τ ≈ 0.1) beside the slow relaxation; a square-root colour scale keeps the later, cooler
+    map readable without capping the peak.
+    """
     _require(ds, ["theta"])
     theta = ds["theta"].transpose("time", "r").values
-    # The flash temperature of a fast slip start (braking: θ(1) ≈ 80 near τ = 0.1) would
-    # leave the rest of the map black; the colour scale stops at the 99.5th percentile.
-    finite = theta[np.isfinite(theta)]
-    vmax = float(np.quantile(finite, 0.995)) if finite.size else None
-    clipped = vmax is not None and float(finite.max()) > vmax
-    mesh = ax.pcolormesh(ds["time"].values, ds["r"].values, theta.T, shading="nearest",
-                         cmap="inferno", rasterized=True, vmax=vmax)
-    cbar = fig.colorbar(mesh, ax=ax, pad=0.01, extend="max" if clipped else "neither")
-    cbar.set_label(LABELS["theta"], fontsize=_FONT + 1)
-    cbar.ax.tick_params(labelsize=_FONT)
+    rows = _log_time_window(ds, theta)
+    shown = theta[rows]
+    finite = shown[np.isfinite(shown)]
+    lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    mesh = ax.pcolormesh(ds["time"].values[rows], ds["r"].values, shown.T, shading="nearest",
+                         cmap="inferno", rasterized=True,
+                         norm=PowerNorm(0.5, vmin=min(lo, 0.0), vmax=max(hi, lo + 1e-12)))
+    ax.set_xscale("log")
+    cbar = fig.colorbar(mesh, ax=ax, pad=0.01)
+    cbar.set_label(LABELS["theta"], fontsize=FONT_SIZE)
+    cbar.ax.tick_params(labelsize=FONT_SIZE - 1)
     _style(ax, LABELS["r"], xlabel=None)
     ax.grid(False)
+    return rows
 
 
 def _plot_phase(ax: Axes, datasets: Sequence[xr.Dataset], labels: Sequence[str]) -> None:
     for ds, label, c in zip(datasets, labels, _colours(len(datasets)), strict=True):
         _require(ds, ["phi2", "omega2"])
-        ax.plot(ds["phi2"], ds["omega2"], color=c, lw=1.0, label=label)
-        ax.plot(ds["phi2"][:1], ds["omega2"][:1], "o", color=c, ms=4)
+        ax.plot(ds["phi2"], ds["omega2"], color=c, lw=0.9, label=label)
+        ax.plot(ds["phi2"][:1], ds["omega2"][:1], "o", color=c, ms=3)
     _style(ax, LABELS["omega2"], xlabel=LABELS["phi2"])
-    ax.legend(fontsize=_FONT - 1, loc="best", framealpha=0.85)
+    _legend(ax)
 
 
 def _plot_slip(ax: Axes, datasets: Sequence[xr.Dataset], labels: Sequence[str]) -> None:
     colours = _colours(len(datasets))
     for ds, label, c in zip(datasets, labels, colours, strict=True):
         _require(ds, ["slip_velocity"])
-        ax.plot(ds["time"], ds["slip_velocity"], color=c, lw=1.2, label=label)
+        ax.plot(ds["time"], ds["slip_velocity"], color=c, lw=1.0, label=label)
     ax.axhline(0.0, color="k", lw=0.6)
     _style(ax, LABELS["slip_velocity"])
     _stick_bars(ax, datasets, colours)
-    ax.legend(fontsize=_FONT - 1, loc="best", framealpha=0.85)
+    _legend(ax)
 
 
 # --- figures ------------------------------------------------------------------------------
@@ -368,8 +474,8 @@ def _plot_slip(ax: Axes, datasets: Sequence[xr.Dataset], labels: Sequence[str]) 
 
 def _as_list(datasets: xr.Dataset | Sequence[xr.Dataset]) -> list[xr.Dataset]:
     if isinstance(datasets, xr.Dataset):
-        return [datasets]
-    datasets = list(datasets)
+        return [check_result(datasets)]
+    datasets = [check_result(ds) for ds in datasets]
     if not datasets:
         raise ParameterError("no Dataset given: need at least one result")
     return datasets
@@ -380,12 +486,12 @@ def _title(fig: Figure, datasets: Sequence[xr.Dataset], what: str) -> None:
     if "m0" in d.attrs and "omega1_0" in d.attrs:
         what += (rf" ($m_0$ = {_fmt(d.attrs['m0'])}, "
                  rf"$\dot{{\varphi}}_1(0)$ = {_fmt(d.attrs['omega1_0'])})")
-    fig.suptitle(what, fontsize=_FONT + 1)
+    fig.suptitle(what, fontsize=FONT_SIZE)
 
 
 def _one_panel_figure(draw, datasets, labels, title: str) -> Figure:
     datasets = _as_list(datasets)
-    fig = _new_figure(7.0, 4.2)
+    fig = _new_figure(COLUMN_WIDTH, 2.9)
     draw(fig.add_subplot(), datasets, labels)
     _title(fig, datasets, title)
     return fig
@@ -410,17 +516,20 @@ def wear_figure(datasets: xr.Dataset | Sequence[xr.Dataset],
 
 
 def temperature_figure(ds: xr.Dataset) -> Figure:
-    """θ(r, τ) of eq. (9) as a heat map (r up, τ across) with θ(1, τ) of (11) below.
+    """θ(r, τ) of eq. (9) as a heat map (r up, log τ across) with θ(1, τ) of (11) below.
 
     Axes: [heat map, surface temperature, colour bar].
     """
-    fig = _new_figure(7.0, 5.0)
-    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=[2.2, 1.0])
-    _plot_temperature_map(top, ds, fig)
+    ds = check_result(ds)
+    fig = _new_figure(COLUMN_WIDTH, 3.6)
+    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=[2.0, 1.0])
+    rows = _plot_temperature_map(top, ds, fig)
     _require(ds, ["theta_surface"])
-    bottom.plot(ds["time"], ds["theta_surface"], color="tab:red", lw=1.3,
-                label=LABELS["theta_surface"])
-    _style(bottom, LABELS["theta_surface"])
+    bottom.plot(ds["time"].values[rows], ds["theta_surface"].values[rows],
+                color=OKABE_ITO["vermillion"], lw=1.1, label=LABELS["theta_surface"])
+    bottom.set_ylim(bottom=min(0.0, float(np.nanmin(ds["theta_surface"].values[rows],
+                                                    initial=0.0))))
+    _style(bottom, LABELS["theta_surface"], xlabel=LABELS["time"] + " (log scale)")
     _title(fig, [ds], "shaft temperature")
     return fig
 
@@ -430,7 +539,8 @@ def friction_figure(ds: xr.Dataset) -> Figure:
 
     Axes: [friction force, mode band].
     """
-    fig = _new_figure(7.0, 4.6)
+    ds = check_result(ds)
+    fig = _new_figure(COLUMN_WIDTH, 3.2)
     top, band = fig.subplots(2, 1, sharex=True, height_ratios=[5.0, 0.45])
     _plot_friction(top, ds)
     top.set_xlabel("")
@@ -444,10 +554,10 @@ def phase_figure(datasets: xr.Dataset | Sequence[xr.Dataset],
     """The pad's phase portrait (φ2, ω2) and the slip velocity w = φ̇1 − φ̇2 against τ."""
     datasets = _as_list(datasets)
     labels = list(labels) if labels is not None else run_labels(datasets)
-    fig = _new_figure(9.0, 4.0)
-    left, right = fig.subplots(1, 2)
-    _plot_phase(left, datasets, labels)
-    _plot_slip(right, datasets, labels)
+    fig = _new_figure(COLUMN_WIDTH, 5.0)
+    top, bottom = fig.subplots(2, 1)
+    _plot_phase(top, datasets, labels)
+    _plot_slip(bottom, datasets, labels)
     _title(fig, datasets, "pad phase portrait and slip velocity")
     return fig
 
@@ -455,9 +565,11 @@ def phase_figure(datasets: xr.Dataset | Sequence[xr.Dataset],
 def overview_figure(ds: xr.Dataset) -> Figure:
     """One page for one run: speeds, pressure, wear, friction, phase portrait and θ(r, τ).
 
-    Axes: 6 panels, then the mode band and the temperature colour bar (8 in all).
+    Axes: 6 panels, then the mode band and the temperature colour bar (8 in all); the
+    temperature map has its own log time axis (see :func:`temperature_figure`).
     """
-    fig = _new_figure(8.3, 11.0)
+    ds = check_result(ds)
+    fig = _new_figure(DOUBLE_WIDTH, 9.0)
     grid = fig.add_gridspec(5, 2, height_ratios=[1, 1, 1, 0.12, 1.1])
     label = run_labels([ds])
     ax_v = fig.add_subplot(grid[0, 0])
@@ -475,9 +587,9 @@ def overview_figure(ds: xr.Dataset) -> Figure:
     _plot_mode_band(ax_band, ds)
     ax_band.get_legend().set_bbox_to_anchor((0.5, 1.0))
     ax_band.get_legend().set_loc("lower center")
-    ax_t = fig.add_subplot(grid[4, :], sharex=ax_v)
+    ax_t = fig.add_subplot(grid[4, :])
     _plot_temperature_map(ax_t, ds, fig)
-    ax_t.set_xlabel(LABELS["time"], fontsize=_FONT + 1)
+    ax_t.set_xlabel(LABELS["time"] + " (log scale)", fontsize=FONT_SIZE)
     _title(fig, [ds], f"overview, {label[0]}, method {ds.attrs.get('method', '?')}")
     return fig
 
@@ -499,23 +611,24 @@ def compare_figure(fv: xr.Dataset, kernel: xr.Dataset) -> Figure:
     ta, tb = fv["time"].values, kernel["time"].values
     lo, hi = max(ta[0], tb[0]), min(ta[-1], tb[-1])
     common = ta[(ta >= lo) & (ta <= hi)]
-    fig = _new_figure(9.0, 10.0)
+    fig = _new_figure(DOUBLE_WIDTH, 8.5)
     axes = fig.subplots(len(COMPARED), 2, sharex=True, squeeze=False)
+    colour_a, colour_b = RUN_COLOURS[:2]
     for row, name in enumerate(COMPARED):
         left, right = axes[row]
-        left.plot(ta, fv[name].values, color="tab:blue", lw=1.4, label=name_a)
-        left.plot(tb, kernel[name].values, color="tab:orange", ls="--", lw=1.4, label=name_b)
+        left.plot(ta, fv[name].values, color=colour_a, lw=1.2, label=name_a)
+        left.plot(tb, kernel[name].values, color=colour_b, ls="--", lw=1.2, label=name_b)
         _style(left, LABELS[name], xlabel=LABELS["time"] if row == len(COMPARED) - 1 else None)
-        left.legend(fontsize=_FONT - 1, loc="best", framealpha=0.85)
+        _legend(left)
         diff = np.interp(common, tb, kernel[name].values) - fv[name].values[
             (ta >= lo) & (ta <= hi)]
-        right.plot(common, diff, color="k", lw=1.0, label=f"{name_b} − {name_a}")
+        right.plot(common, diff, color="k", lw=0.9, label=f"{name_b} − {name_a}")
         right.axhline(0.0, color="0.5", lw=0.6)
         worst = float(np.max(np.abs(diff))) if diff.size else float("nan")
-        right.set_title(f"max |difference| = {worst:.3g}", fontsize=_FONT)
+        right.set_title(f"max |difference| = {worst:.3g}", fontsize=FONT_SIZE)
         _style(right, "Δ" + LABELS[name],
                xlabel=LABELS["time"] if row == len(COMPARED) - 1 else None)
-        right.legend(fontsize=_FONT - 1, loc="best", framealpha=0.85)
+        _legend(right)
     _title(fig, [fv], f"{name_a} against {name_b}")
     return fig
 
@@ -553,10 +666,20 @@ def figure_format(path: str | os.PathLike[str]) -> str:
     return suffix
 
 
+def check_dpi(dpi: object) -> int:
+    """``dpi`` if it is an integer in :data:`DPI_RANGE`; ParameterError naming it if not."""
+    lo, hi = DPI_RANGE
+    if isinstance(dpi, bool) or not isinstance(dpi, int | np.integer) or not lo <= dpi <= hi:
+        raise ParameterError(f"dpi = {dpi!r} is out of range: must be an integer in "
+                             f"[{lo}, {hi}] (dots per inch of PNG output)")
+    return int(dpi)
+
+
 def save_figure(fig: Figure, path: str | os.PathLike[str], dpi: int = 150) -> Path:
     """Write ``fig`` to ``path`` atomically (temporary file in the same folder, renamed).
 
-    The format is the suffix's (.png, .pdf, .svg).
+    The format is the suffix's (.png, .pdf, .svg); ``dpi`` must lie in :data:`DPI_RANGE`.
     """
     fmt = figure_format(path)
+    dpi = check_dpi(dpi)
     return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi))

@@ -10,6 +10,7 @@ solver or pyplot; ``shaftpad plot SWEEP.nc`` draws the default figure.
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -19,6 +20,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from shaftpad.model.parameters import ParameterError
+from shaftpad.plots.runs import COLUMN_WIDTH, FONT_SIZE, OKABE_ITO
 
 __all__ = ["DEFAULT_METRICS", "plot_sweep"]
 
@@ -32,7 +34,10 @@ _EMPTY = {
 }
 _EMPTY_COLOUR = "0.88"
 _ANNOTATE_MAX = 12  # write the values into the cells up to this many rows and columns
-_FONT = 9
+_FONT = FONT_SIZE
+_TITLE_CHARS = 48  # characters of a title line at FONT_SIZE in one column
+_FAILED = {"marker": "x", "color": OKABE_ITO["vermillion"], "ms": 7, "mew": 2,
+           "ls": "none", "label": "failed run"}
 
 
 def _swept(ds: xr.Dataset) -> list[str]:
@@ -47,9 +52,23 @@ def _tick(value: Any) -> str:
 
 
 def _label(ds: xr.Dataset, name: str) -> str:
+    """The panel title: the metric and its long name, wrapped to one column's width."""
     long_name = ds[name].attrs.get("long_name", name)
     long_name = long_name.split(" (")[0]
-    return f"{name}: {long_name}"
+    return "\n".join(textwrap.wrap(f"{name}: {long_name}", _TITLE_CHARS))
+
+
+def _value_label(ds: xr.Dataset, name: str) -> str:
+    """The metric's name with its units, for a colour bar or a y axis."""
+    units = ds[name].attrs.get("units", "1")
+    return name if units in ("1", "") else f"{name} [{units}]"
+
+
+def _values(ds: xr.Dataset, metric: str) -> np.ndarray:
+    values = ds[metric].values.astype(float)
+    if ds[metric].dtype.kind in "iu":
+        values[values < 0] = np.nan  # -1: no value
+    return values
 
 
 def _select(ds: xr.Dataset, keep: Sequence[str], select: Mapping[str, Any]) -> tuple[
@@ -71,10 +90,7 @@ def _select(ds: xr.Dataset, keep: Sequence[str], select: Mapping[str, Any]) -> t
 
 
 def _map_panel(fig: Figure, ax, ds: xr.Dataset, metric: str, x: str, y: str) -> None:
-    data = ds[metric].transpose(y, x)
-    values = data.values.astype(float)
-    if ds[metric].dtype.kind in "iu":
-        values[values < 0] = np.nan  # -1: no value
+    values = _values(ds[[metric]].transpose(y, x), metric)
     failed = (ds["status"].transpose(y, x).values == "failed")
     pending = (ds["status"].transpose(y, x).values == "pending")
     # one equal cell per grid point (grids are often uneven, e.g. k_z = 0, 0.005, 0.01, ...)
@@ -83,8 +99,10 @@ def _map_panel(fig: Figure, ax, ds: xr.Dataset, metric: str, x: str, y: str) -> 
     ax.set_facecolor(_EMPTY_COLOUR)
     mesh = ax.pcolormesh(np.arange(len(xv) + 1) - 0.5, np.arange(len(yv) + 1) - 0.5,
                          np.ma.masked_invalid(values), cmap="viridis", shading="flat")
-    bar = fig.colorbar(mesh, ax=ax)
-    bar.set_label(data.attrs.get("units", "1") if metric == "wall_time" else "", fontsize=_FONT)
+    if np.isfinite(values).any():  # a colour bar over no value would show a made-up range
+        bar = fig.colorbar(mesh, ax=ax)
+        bar.set_label(_value_label(ds, metric), fontsize=_FONT)
+        bar.ax.tick_params(labelsize=_FONT - 1)
     if len(xv) <= _ANNOTATE_MAX and len(yv) <= _ANNOTATE_MAX:
         finite = values[np.isfinite(values)]
         mid = 0.5 * (finite.min() + finite.max()) if finite.size else 0.0
@@ -96,11 +114,11 @@ def _map_panel(fig: Figure, ax, ds: xr.Dataset, metric: str, x: str, y: str) -> 
                 colour = "black" if values[j, i] > mid else "white"
                 v = 0.0 if abs(values[j, i]) <= tiny else values[j, i]
                 ax.text(i, j, f"{v:.3g}", ha="center", va="center",
-                        fontsize=_FONT - 2, color=colour)
+                        fontsize=_FONT - 1, color=colour)
     handles = []
     jj, ii = np.nonzero(failed)
     if jj.size:
-        handles += ax.plot(ii, jj, "x", color="tab:red", ms=8, mew=2, label="failed run")
+        handles += ax.plot(ii, jj, **_FAILED)
     if not np.all(np.isfinite(values) | failed | pending):
         handles.append(Patch(facecolor=_EMPTY_COLOUR, edgecolor="0.5",
                              label=_EMPTY.get(metric, "no value")))
@@ -113,31 +131,42 @@ def _map_panel(fig: Figure, ax, ds: xr.Dataset, metric: str, x: str, y: str) -> 
     if handles:
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncols=3,
                   fontsize=_FONT - 1, frameon=False)
-    ax.set_title(_label(ds, metric), fontsize=_FONT + 1)
-    ax.set_xlabel(x, fontsize=_FONT + 1)
-    ax.set_ylabel(y, fontsize=_FONT + 1)
+    ax.set_title(_label(ds, metric), fontsize=_FONT)
+    ax.set_xlabel(x, fontsize=_FONT)
+    ax.set_ylabel(y, fontsize=_FONT)
     ax.set_xticks(xi, [_tick(v) for v in xv])
     ax.set_yticks(yi, [_tick(v) for v in yv])
     ax.tick_params(labelsize=_FONT - 1)
-    ax.tick_params(axis="x", labelrotation=90 if len(xv) > 8 else 0)
+    ax.tick_params(axis="x", labelrotation=90 if len(xv) > 6 else 0)
 
 
 def _line_panel(ax, ds: xr.Dataset, metric: str, x: str) -> None:
-    values = ds[metric].values.astype(float)
-    if ds[metric].dtype.kind in "iu":
-        values[values < 0] = np.nan
+    """A metric against one swept parameter: a line through the points, the x axis spanning
+    the grid even where the metric has no value (so the panel never collapses)."""
+    values = _values(ds, metric)
     xv = ds[x].values.astype(float)
-    ax.plot(xv, values, "o-", color="tab:blue")
+    ax.plot(xv, values, "o-", color=OKABE_ITO["blue"], ms=4, lw=1.2)
     failed = ds["status"].values == "failed"
+    finite = values[np.isfinite(values)]
+    base = float(finite.min()) if finite.size else 0.0
     if failed.any():
-        ax.plot(xv[failed], np.zeros(failed.sum()), "x", color="tab:red", ms=8, mew=2,
-                label="failed run")
+        ax.plot(xv[failed], np.full(failed.sum(), base), **_FAILED)
         ax.legend(fontsize=_FONT - 1)
-    if metric in _EMPTY and np.isnan(values).any():
-        ax.text(0.02, 0.95, f"missing points: {_EMPTY[metric]}", transform=ax.transAxes,
-                fontsize=_FONT - 1, va="top")
-    ax.set_title(_label(ds, metric), fontsize=_FONT + 1)
-    ax.set_xlabel(x, fontsize=_FONT + 1)
+    if np.isnan(values).any():
+        what = _EMPTY.get(metric, "no value")
+        head = "no point has a value" if not finite.size else "missing points"
+        ax.text(0.02, 0.95, "\n".join(textwrap.wrap(f"{head}: {what}", _TITLE_CHARS)),
+                transform=ax.transAxes, fontsize=_FONT - 1, va="top")
+    span = float(xv.max() - xv.min()) if xv.size else 0.0
+    pad = 0.05 * span if span > 0 else 0.5 * max(abs(float(xv[0])), 1.0)
+    ax.set_xlim(float(xv.min()) - pad, float(xv.max()) + pad)
+    if not finite.size:
+        ax.set_ylim(0.0, 1.0)
+        ax.set_yticks([])
+    ax.set_title(_label(ds, metric), fontsize=_FONT)
+    ax.set_xlabel(x, fontsize=_FONT)
+    ax.set_ylabel(_value_label(ds, metric), fontsize=_FONT)
+    ax.tick_params(labelsize=_FONT - 1)
     ax.grid(alpha=0.3)
 
 
@@ -182,10 +211,17 @@ def plot_sweep(
     if x == y:
         raise ParameterError("plot_sweep: x and y must be different swept parameters")
     reduced, note = _select(ds, keep, select or {})
+    if y is not None and reduced.sizes[y] == 1:  # one row is a line, not a map
+        note = ", ".join(filter(None, [note, f"{y} = {_tick(reduced[y].values[0])}"]))
+        reduced, y = reduced.isel({y: 0}), None
     n = len(metrics)
-    fig = Figure(figsize=(5.2 * n, 4.4 if y else 3.6), layout="constrained")
-    axes = fig.subplots(1, n, squeeze=False)[0]
-    for ax, metric in zip(axes, metrics, strict=True):
+    rows, cols = (n + 1) // 2, min(n, 2)  # two panels a row: each one column wide
+    fig = Figure(figsize=(COLUMN_WIDTH * cols, (3.4 if y else 2.6) * rows),
+                 layout="constrained")
+    axes = fig.subplots(rows, cols, squeeze=False).ravel()
+    for ax in axes[n:]:
+        ax.remove()
+    for ax, metric in zip(axes[:n], metrics, strict=True):
         if y is None:
             _line_panel(ax, reduced, metric, x)
         else:
@@ -194,6 +230,6 @@ def plot_sweep(
     base = ", ".join(f"{k} = {a[k]:g}" for k in ("omega1_0", "m0", "k_z", "gamma", "t_end")
                      if k in a and k not in swept)
     counts = f"{a.get('n_completed', '?')} completed, {a.get('n_failed', '?')} failed"
-    fig.suptitle(f"shaftpad sweep ({counts}); {base}" + (f"; {note}" if note else ""),
-                 fontsize=_FONT + 1)
+    fig.suptitle(f"shaftpad sweep ({counts})\n{base}" + (f"; {note}" if note else ""),
+                 fontsize=_FONT)
     return fig
