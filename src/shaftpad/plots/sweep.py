@@ -33,7 +33,8 @@ _EMPTY = {
     "first_stick_start": "no stick phase",
 }
 _EMPTY_COLOUR = "0.88"
-_ANNOTATE_MAX = 12  # write the values into the cells up to this many rows and columns
+_ANNOTATE_MAX = 8  # write the values into the cells up to this many rows and columns (the
+#                   most that fit one column's width at FONT_SIZE - 1)
 _FONT = FONT_SIZE
 _TITLE_CHARS = 48  # characters of a title line at FONT_SIZE in one column
 _FAILED = {"marker": "x", "color": OKABE_ITO["vermillion"], "ms": 7, "mew": 2,
@@ -89,7 +90,8 @@ def _select(ds: xr.Dataset, keep: Sequence[str], select: Mapping[str, Any]) -> t
     return reduced, note
 
 
-def _map_panel(fig: Figure, ax, ds: xr.Dataset, metric: str, x: str, y: str) -> None:
+def _map_panel(fig: Figure, ax, ds: xr.Dataset, metric: str, x: str, y: str) -> list:
+    """One metric as a map over (x, y); returns the legend handles of its special cells."""
     values = _values(ds[[metric]].transpose(y, x), metric)
     failed = (ds["status"].transpose(y, x).values == "failed")
     pending = (ds["status"].transpose(y, x).values == "pending")
@@ -128,9 +130,6 @@ def _map_panel(fig: Figure, ax, ds: xr.Dataset, metric: str, x: str, y: str) -> 
         ax.pcolormesh(np.arange(len(xv) + 1) - 0.5, np.arange(len(yv) + 1) - 0.5,
                       np.ma.masked_where(~pending, np.ones(pending.shape)), shading="flat",
                       cmap="Greys", vmin=0, vmax=4, hatch="//")
-    if handles:
-        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncols=3,
-                  fontsize=_FONT - 1, frameon=False)
     ax.set_title(_label(ds, metric), fontsize=_FONT)
     ax.set_xlabel(x, fontsize=_FONT)
     ax.set_ylabel(y, fontsize=_FONT)
@@ -138,6 +137,7 @@ def _map_panel(fig: Figure, ax, ds: xr.Dataset, metric: str, x: str, y: str) -> 
     ax.set_yticks(yi, [_tick(v) for v in yv])
     ax.tick_params(labelsize=_FONT - 1)
     ax.tick_params(axis="x", labelrotation=90 if len(xv) > 6 else 0)
+    return handles
 
 
 def _line_panel(ax, ds: xr.Dataset, metric: str, x: str) -> None:
@@ -221,11 +221,16 @@ def plot_sweep(
     axes = fig.subplots(rows, cols, squeeze=False).ravel()
     for ax in axes[n:]:
         ax.remove()
+    keys: dict[str, Any] = {}
     for ax, metric in zip(axes[:n], metrics, strict=True):
         if y is None:
             _line_panel(ax, reduced, metric, x)
         else:
-            _map_panel(fig, ax, reduced, metric, x, y)
+            for handle in _map_panel(fig, ax, reduced, metric, x, y):
+                keys.setdefault(handle.get_label(), handle)
+    if keys:  # one legend for all panels, below them, where it cannot cover a label
+        fig.legend(handles=list(keys.values()), loc="outside lower center", ncols=3,
+                   fontsize=_FONT - 1, frameon=False)
     a = ds.attrs
     base = ", ".join(f"{k} = {a[k]:g}" for k in ("omega1_0", "m0", "k_z", "gamma", "t_end")
                      if k in a and k not in swept)
