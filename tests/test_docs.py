@@ -108,7 +108,12 @@ def test_range_text_is_what_the_validators_accept(field):
 
 
 def test_generated_pages_are_up_to_date():
-    stale = _generator().stale()
+    generator = _generator()
+    first = (ROOT / "docs" / "cli" / "index.md").read_text(encoding="utf-8").splitlines()[0]
+    if f"({generator.PYTHON})" not in first:
+        pytest.skip(f"pages generated with another Python than {generator.PYTHON}: "
+                    "argparse's layout differs")
+    stale = generator.stale()
     assert not stale, f"run `python docs/generate.py`: out of date {stale}"
 
 
