@@ -1,4 +1,4 @@
-"""FV against kernel (issue 3) and the ``shaftpad compare`` command."""
+"""FV against kernel and the ``shaftpad compare`` command."""
 
 from pathlib import Path
 
@@ -13,8 +13,8 @@ from shaftpad.model.casefile import load_case
 CASES = Path(__file__).resolve().parents[1] / "cases"
 
 
-def _check_issue_criteria(case: str) -> None:
-    """Issue 3: FV with n_cells = 80 against the kernel, for one paper case.
+def _check_agreement(case: str) -> None:
+    """FV with n_cells = 80 against the kernel, for one paper case.
 
     Pressure within 1e-3 of max p on [0, 20] and within 1 % of its range over the whole
     horizon; the first four event times within 1e-3 relative, with the same transitions.
@@ -31,13 +31,13 @@ def _check_issue_criteria(case: str) -> None:
 
 
 def test_acceleration_wear_case_agrees():
-    _check_issue_criteria("acceleration_wear")
+    _check_agreement("acceleration_wear")
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("case", ["acceleration", "braking", "braking_wear"])
 def test_paper_cases_agree(case):
-    _check_issue_criteria(case)
+    _check_agreement(case)
 
 
 def test_comparison_dataset_and_table(tmp_path):

@@ -11,7 +11,7 @@ keep the kinks), and measures
   the same transition), with its relative difference.
 
 The run agrees when every relative difference is at most ``tolerance`` (default 1 %), and
-the early pressure and the event times are within ``tolerance / 10`` (issue 3: 1e-3), with
+the early pressure and the event times are within ``tolerance / 10`` (1e-3 by default), with
 the same sequence of transitions in both runs.
 """
 
@@ -31,7 +31,7 @@ from shaftpad.simulation import simulate
 __all__ = ["COMPARED", "DEFAULT_TOLERANCE", "EARLY_WINDOW", "Comparison", "compare",
            "on_grid"]
 
-#: the variables compared (issue 3)
+#: the variables compared
 COMPARED = ("pressure", "omega1", "omega2", "wear", "theta_surface")
 #: default largest difference relative to a variable's range
 DEFAULT_TOLERANCE = 1e-2

@@ -4,7 +4,7 @@ Unknowns (in this order), all dimensionless::
 
     y = [φ1, φ2, ω2, w, u_z, θ_1 … θ_N, θ_s, p, λ]
 
-with the slip velocity w = φ̇1 − φ̇2 as an unknown (ω1 = w + ω2; MODEL.md: in stick w ≡ 0
+with the slip velocity w = φ̇1 − φ̇2 as an unknown (ω1 = w + ω2; so in stick w ≡ 0
 exactly). Residual F(τ, y, ẏ) = 0, one row per unknown:
 
 * φ̇1 − (w + ω2),  φ̇2 − ω2;

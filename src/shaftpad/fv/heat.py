@@ -19,7 +19,7 @@ quadratic through (r_{N−1}, θ_{N−1}), (r_N, θ_N), (1, θ_s),
 
 and θ_s solves (11) with it (second order in space). The flux that enters cell N is the
 physical one of (11), g(1) = q_f − Bi (θ_s − h_T), so Σ V_i dθ_i/dτ = ω̃ g(1) holds exactly:
-the discrete heat balance of MODEL.md.
+the discrete heat balance of the model (docs/model.md).
 """
 
 from __future__ import annotations
