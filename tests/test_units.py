@@ -15,7 +15,12 @@ import shaftpad
 from shaftpad.cli import main as cli_main
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.model.parameters import ParameterError
-from shaftpad.model.units import PhysicalParameters, add_dimensional, load_physical
+from shaftpad.model.units import (
+    PhysicalParameters,
+    add_dimensional,
+    load_physical,
+    temperature,
+)
 
 # --- set A: SI values chosen so that every group is the paper's (braking case) ----------------
 # t* = √(B2/k2)/R2 = √(3200π / 20000π) / 0.2 = 0.4 / 0.2 = 2 s   (k2, not K_z)
@@ -263,7 +268,8 @@ def test_scale_invariance():
                                atol=1e-12)
     np.testing.assert_allclose(b.pressure_si.values, 7.0 * a.pressure_si.values, rtol=1e-7,
                                atol=1e-9 * float(b.pressure_si.max()))
-    np.testing.assert_allclose(b.temperature_rise.values, 2.5 * a.temperature_rise.values,
+    np.testing.assert_allclose(temperature(b, rise=True).values,
+                               2.5 * temperature(a, rise=True).values,
                                rtol=1e-7, atol=1e-9)
     np.testing.assert_allclose(b.wear_si.values, a.wear_si.values, rtol=1e-7, atol=1e-15)
     # a change that is not group-preserving (B1 alone → a_M) does change the solution
@@ -312,10 +318,12 @@ def test_run_writes_dimensional_companions(tmp_path, capsys):
         assert ds.omega1_si.attrs["units"] == "rad s-1"
         assert ds.pressure_si.attrs["units"] == "Pa"
         assert ds.friction_moment.attrs["units"] == "N m m-1"
-        assert ds.temperature.attrs["units"] == "K"
+        assert temperature(ds).attrs["units"] == "K"
+        assert "temperature" not in ds.variables  # θ is stored once, its scale as si_T0
         np.testing.assert_allclose(ds.time_s, 2.0 * ds.time)  # t* = 2 s
         np.testing.assert_allclose(ds.pressure_si, 4e4 * ds.pressure)  # P* = 4e4 Pa
-        np.testing.assert_allclose(ds.temperature, 300.0 + ds.theta)  # T0 = 1 K
+        np.testing.assert_allclose(temperature(ds), 300.0 + ds.theta)  # T0 = 1 K
+        np.testing.assert_allclose(ds.temperature_surface, 300.0 + ds.theta_surface)
         np.testing.assert_allclose(ds.friction_moment,
                                    2 * math.pi * 0.01 * 4e4 * ds.friction_force)
         assert ds.attrs["si_k2"] == pytest.approx(20000 * math.pi)

@@ -52,7 +52,7 @@ def trajectory_dataset(traj: Trajectory, params: Parameters, mesh: RadialMesh) -
         "linear_solver": linear_solver_name(mesh.n_cells),
     }
     return build_dataset(np.asarray(traj.times), mesh.centres, fields, traj.events, params,
-                         method="fv", extra_attrs=extra)
+                         method="fv", extra_attrs=extra, r_faces=mesh.faces)
 
 
 def simulate(

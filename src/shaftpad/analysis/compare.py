@@ -23,6 +23,7 @@ import numpy as np
 import xarray as xr
 
 from shaftpad.io.dataset import VARIABLES, netcdf_attr
+from shaftpad.io.provenance import parameters_doc, provenance_attrs, python_history
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.switching import output_times
@@ -178,6 +179,8 @@ class Comparison:
         attrs.update({
             "title": "shaftpad compare: finite-volume DAE against the Green's-function solution",
             "Conventions": "CF-1.10",
+            **provenance_attrs(python_history("shaftpad.analysis.compare.compare(...)")),
+            "parameters_doc": parameters_doc(Parameters),
             "tolerance": self.tolerance,
             "passed": int(self.passed),
             "early_pressure_rel_diff": self.early_pressure,
@@ -187,7 +190,8 @@ class Comparison:
         })
         attrs.update({f"max_rel_diff_{k}": v for k, v in self.relative.items()})
         coords = {"time": ("time", self.grid, dict(self.fv.time.attrs)),
-                  "r": ("r", self.fv.r.values, dict(self.fv.r.attrs))}
+                  "r": ("r", self.fv.r.values, dict(self.fv.r.attrs)),
+                  **({"r_bounds": self.fv.r_bounds} if "r_bounds" in self.fv.coords else {})}
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
 

@@ -19,6 +19,7 @@ import xarray as xr
 from shaftpad.analysis.stability import ContourError, classify, stationary_states, unstable_count
 from shaftpad.io.dataset import write_netcdf
 from shaftpad.io.files import atomic_write
+from shaftpad.io.provenance import parameters_doc, provenance_attrs, python_history
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.switching import SimulationError
@@ -82,13 +83,15 @@ def compute_map(params: Parameters, m0: Sequence[float], gamma: Sequence[float])
     attrs = {k: v for k, v in params.as_dict().items() if k not in ("m0", "gamma", "k_z")}
     attrs.update(k_z=0.0, title="stability map of the stationary states (24)-(25)",
                  method="roots of (26) with Re s > 0 counted by the argument principle",
-                 Conventions="CF-1.8")
+                 Conventions="CF-1.10", parameters_doc=parameters_doc(Parameters),
+                 **provenance_attrs(python_history("shaftpad.analysis.stability_map."
+                                                   "compute_map(...)")))
     one = {"units": "1"}
     ds = xr.Dataset(
         {
             "case": (("m0", "gamma"), case, {
                 "long_name": "case of the paper's classification (Section 3)",
-                "flag_values": [1, 2, 3, 4], "flag_meanings": CASE_MEANINGS}),
+                "flag_values": np.array([1, 2, 3, 4], np.int8), "flag_meanings": CASE_MEANINGS}),
             "n_states": (("m0", "gamma"), n_states,
                          {"long_name": "number of stationary states of (25)", **one}),
             "n_unstable_states": (("m0", "gamma"), n_unstable, {
@@ -173,7 +176,8 @@ def add_checks(ds: xr.Dataset, params: Parameters,
                         {"long_name": "map: stick-slip (no stable state) expected", **one}),
         check_verdict=("check", np.array(verdicts, np.int8), {
             "long_name": "what the simulation shows in its second half",
-            "flag_values": list(range(len(VERDICTS))), "flag_meanings": " ".join(VERDICTS)}),
+            "flag_values": np.arange(len(VERDICTS), dtype=np.int8),
+            "flag_meanings": " ".join(VERDICTS)}),
         check_agrees=("check", np.array(agrees, np.int8),
                       {"long_name": "simulation agrees with the map", **one}),
     ).assign_attrs(check_settings=", ".join(f"{k}={v}" for k, v in CHECK_SETTINGS.items()))

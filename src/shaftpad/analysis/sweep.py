@@ -40,7 +40,14 @@ from typing import Any, TextIO
 import numpy as np
 import xarray as xr
 
-from shaftpad.io.dataset import VARIABLES, mode_intervals, netcdf_attr, write_netcdf
+from shaftpad.io.dataset import (
+    VARIABLES,
+    coordinate_attrs,
+    mode_intervals,
+    netcdf_attr,
+    write_netcdf,
+)
+from shaftpad.io.provenance import parameters_doc, provenance_attrs, python_history
 from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES, Mode
 from shaftpad.model.parameters import (
     CaseFileError,
@@ -400,9 +407,7 @@ class _Table:
                 attrs["comment"] = f"{MISSING_INT}: no value (run failed or pending)"
             data_vars[name] = (dims, self.data[name], attrs)
         if self.time_grid is not None:
-            coords["time"] = ("time", self.time_grid,
-                              {"long_name": "dimensionless time", "units": "1", "symbol": "τ",
-                               "axis": "T"})
+            coords["time"] = ("time", self.time_grid, coordinate_attrs()["time"])
             for name, arr in self.traj.items():
                 long_name, units, symbol = VARIABLES[name]
                 attrs = {"long_name": long_name, "units": units, "symbol": symbol}
@@ -420,7 +425,8 @@ class _Table:
             "Conventions": "CF-1.10",
             "method": "fv",
             "shaftpad_version": __version__,
-            "source": "shaftpad " + __version__,
+            **provenance_attrs(python_history("shaftpad.analysis.sweep.run_sweep(...)")),
+            "parameters_doc": parameters_doc(Parameters),
             "swept_parameters": " ".join(dims),
             "trajectories": int(self.time_grid is not None),
             "n_runs": int(np.prod(self.shape)),

@@ -2,12 +2,17 @@
 
 Every solver (``method="fv"`` or ``"kernel"``) returns the same :class:`xarray.Dataset`:
 
-coordinates ``time`` (τ) and ``r`` (cell centres); variables ``phi1``, ``omega1``, ``phi2``,
-``omega2``, ``slip_velocity``, ``pressure``, ``wear``, ``friction_force``, ``theta(time, r)``,
-``theta_surface``, ``mode`` (CF flags); the event table ``event_time``,
-``event_mode_before``, ``event_mode_after`` on dimension ``event``. Every parameter is a
-global attribute under its own name, with ``method``, ``shaftpad_version`` and
-``Conventions = "CF-1.10"``. The names are an interface: keep them.
+coordinates ``time`` (τ) and ``r`` (cell centres, with the cell faces as ``r_bounds(r, nv)``
+when given); variables ``phi1``, ``omega1``, ``phi2``, ``omega2``, ``slip_velocity``,
+``pressure``, ``wear``, ``friction_force``, ``theta(time, r)``, ``theta_surface``, ``mode``
+(CF flags); the event table ``event_time``, ``event_mode_before``, ``event_mode_after`` on
+dimension ``event``. Every parameter is a global attribute under its own name, with
+``parameters_doc`` (meaning and units of each), ``method``, ``shaftpad_version``,
+``Conventions = "CF-1.10"`` and the provenance of :mod:`shaftpad.io.provenance`. The names
+are an interface: keep them.
+
+τ is dimensionless, so ``time`` carries neither ``axis = "T"`` nor ``standard_name = "time"``:
+CF-1.10 §4.4 gives both only to a time with units of a reference date ("s since …").
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from shaftpad.io import provenance
 from shaftpad.io.files import atomic_write, check_output_path
 from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES, Mode
 from shaftpad.model.parameters import Parameters
@@ -29,8 +35,11 @@ __all__ = [
     "VARIABLES",
     "build_dataset",
     "check_output_path",
+    "coordinate_attrs",
+    "global_attrs",
     "mode_intervals",
     "netcdf_attr",
+    "netcdf_encoding",
     "write_netcdf",
 ]
 
@@ -54,6 +63,13 @@ EVENT_VARIABLES: dict[str, tuple[str, str]] = {
     "event_mode_before": ("contact mode before the switch", "1"),
     "event_mode_after": ("contact mode after the switch", "1"),
 }
+
+#: deflate level of :func:`netcdf_encoding`; levels 1–9 give sizes within 0.5 % of each other
+#: on shaftpad results (the float64 mantissas are solver noise), so a middle one
+ZLIB_LEVEL = 4
+
+#: float variables kept in float64 under ``float32=True`` besides coordinates and bounds
+FLOAT64_PREFIXES = ("event_time",)
 
 _FLAG_ATTRS = {"flag_values": np.array(FLAG_VALUES, dtype=np.int8), "flag_meanings": FLAG_MEANINGS}
 
@@ -105,6 +121,53 @@ def _attrs(name: str) -> dict[str, Any]:
     return attrs
 
 
+def coordinate_attrs(bounds: bool = False) -> dict[str, dict[str, Any]]:
+    """The attributes of the coordinates ``time`` and ``r`` (``bounds`` names ``r_bounds``)."""
+    r_attrs = {"long_name": "dimensionless radius (cell centre)", "units": "1", "symbol": "r"}
+    if bounds:
+        r_attrs["bounds"] = "r_bounds"
+    return {
+        "time": {"long_name": "dimensionless time", "units": "1", "symbol": "τ"},
+        "r": r_attrs,
+    }
+
+
+def r_bounds(r_faces: np.ndarray, n_cells: int) -> np.ndarray:
+    """The CF cell bounds ``(r, nv=2)`` of the cells between consecutive ``r_faces``.
+
+    With them a reader rebuilds the volumes V_i = (f_{i+1}² − f_i²)/2 of ∫₀¹ θ r dr and so
+    p = Σ V_i θ_i − u_z (eq. 14) exactly.
+    """
+    faces = np.asarray(r_faces, dtype=float)
+    if faces.shape != (n_cells + 1,):
+        raise ValueError(f"r_faces has shape {faces.shape}: must be ({n_cells + 1},), one "
+                         "more face than cells")
+    return np.column_stack([faces[:-1], faces[1:]])
+
+
+def global_attrs(params: Parameters, method: str, history: str | None = None
+                 ) -> dict[str, Any]:
+    """The global attributes of a result: title, conventions, provenance and parameters.
+
+    ``history`` is the line of the program that made the result (the CLI passes
+    :func:`~shaftpad.io.provenance.command_history`); by default a line naming
+    ``shaftpad.simulate``.
+    """
+    from shaftpad import __version__
+
+    attrs: dict[str, Any] = {
+        "title": "shaftpad: thermoelastic frictional contact of a shaft and a braking pad",
+        "Conventions": "CF-1.10",
+        **provenance.provenance_attrs(
+            history or provenance.python_history(f"shaftpad.simulate(method={method!r})")),
+        "method": method,
+        "shaftpad_version": __version__,
+        "parameters_doc": provenance.parameters_doc(Parameters),
+    }
+    attrs.update({k: netcdf_attr(v) for k, v in params.as_dict().items()})
+    return attrs
+
+
 def build_dataset(
     time: np.ndarray,
     r: np.ndarray,
@@ -113,14 +176,14 @@ def build_dataset(
     params: Parameters,
     method: str,
     extra_attrs: Mapping[str, Any] | None = None,
+    r_faces: np.ndarray | None = None,
 ) -> xr.Dataset:
     """Assemble the result Dataset from time series ``fields`` (the names of :data:`VARIABLES`).
 
     ``fields["theta"]`` has shape (time, r); the others are 1-D over time. ``events`` holds
-    (time, mode before, mode after) triples.
+    (time, mode before, mode after) triples. ``r_faces`` (the len(r) + 1 cell faces) become
+    the coordinate ``r_bounds(r, nv)``, from which p = Σ V_i θ_i − u_z of eq. (14) is rebuilt.
     """
-    from shaftpad import __version__
-
     missing = set(VARIABLES) - set(fields)
     if missing:
         raise ValueError(f"missing result fields: {sorted(missing)}")
@@ -141,32 +204,50 @@ def build_dataset(
         long_name, units = EVENT_VARIABLES[name]
         data_vars[name] = (("event",), ev[:, col].astype(np.int8),
                            {"long_name": long_name, "units": units, **_FLAG_ATTRS})
-    coords = {
-        "time": ("time", np.asarray(time, dtype=float),
-                 {"long_name": "dimensionless time", "units": "1", "symbol": "τ",
-                  "axis": "T"}),
-        "r": ("r", np.asarray(r, dtype=float),
-              {"long_name": "dimensionless radius (cell centre)", "units": "1", "symbol": "r"}),
+    coord_attrs = coordinate_attrs(bounds=r_faces is not None)
+    coords: dict[str, Any] = {
+        "time": ("time", np.asarray(time, dtype=float), coord_attrs["time"]),
+        "r": ("r", np.asarray(r, dtype=float), coord_attrs["r"]),
     }
-    attrs: dict[str, Any] = {
-        "title": "shaftpad: thermoelastic frictional contact of a shaft and a braking pad",
-        "Conventions": "CF-1.10",
-        "method": method,
-        "shaftpad_version": __version__,
-        "source": "shaftpad " + __version__,
-    }
-    attrs.update({k: netcdf_attr(v) for k, v in params.as_dict().items()})
+    if r_faces is not None:
+        coords["r_bounds"] = (("r", "nv"), r_bounds(r_faces, np.size(r)))
+    attrs = global_attrs(params, method)
     if extra_attrs:
         attrs.update({k: netcdf_attr(v) for k, v in extra_attrs.items()})
     return xr.Dataset(data_vars=data_vars, coords=coords, attrs=attrs)
 
 
-def write_netcdf(ds: xr.Dataset, path: str | os.PathLike[str]) -> Path:
+def netcdf_encoding(ds: xr.Dataset, float32: bool = False) -> dict[str, dict[str, Any]]:
+    """The netCDF encoding of ``ds``: zlib (level :data:`ZLIB_LEVEL`) with shuffle on every
+    numeric variable, and no ``_FillValue`` on floats (results have no missing values).
+
+    ``float32`` stores the float data variables in single precision (about 7 significant
+    digits: enough for figures and for runs at the default rtol = 1e-6); coordinates, cell
+    bounds and the event times stay float64, since they locate samples and switches.
+    """
+    bounds = {str(v.attrs["bounds"]) for v in ds.variables.values() if "bounds" in v.attrs}
+    encoding: dict[str, dict[str, Any]] = {}
+    for name in ds.variables:
+        kind = ds[name].dtype.kind
+        if kind not in "biuf" or ds[name].ndim == 0:
+            continue
+        enc: dict[str, Any] = {"zlib": True, "complevel": ZLIB_LEVEL, "shuffle": True}
+        if kind == "f":
+            enc["_FillValue"] = None
+            exact = (name in ds.coords or name in bounds
+                     or str(name).startswith(FLOAT64_PREFIXES))
+            if float32 and not exact:
+                enc["dtype"] = "float32"
+        encoding[str(name)] = enc
+    return encoding
+
+
+def write_netcdf(ds: xr.Dataset, path: str | os.PathLike[str], float32: bool = False) -> Path:
     """Write ``ds`` to ``path`` atomically: a temporary file in the same folder, renamed.
 
-    A failed write leaves any existing file at ``path`` untouched.
+    Compressed as :func:`netcdf_encoding` says (``float32``: single-precision data). A failed
+    write leaves any existing file at ``path`` untouched.
     """
-    encoding = {name: {"_FillValue": None} for name in ds.variables
-                if ds[name].dtype.kind == "f"}
+    encoding = netcdf_encoding(ds, float32=float32)
     return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4",
                                                        encoding=encoding))

@@ -675,7 +675,7 @@ def _dataset(run: _KernelRun, status: str, wall: float) -> xr.Dataset:
         "mesh": "output r = cell centres of the graded FV mesh (no FV discretisation used)",
     }
     return build_dataset(col["t"], r, fields, run.events, pr, method="kernel",
-                         extra_attrs=extra)
+                         extra_attrs=extra, r_faces=RadialMesh.graded(pr.n_cells).faces)
 
 
 def simulate_kernel(

@@ -56,6 +56,8 @@ __all__ = [
     "add_dimensional",
     "load_physical",
     "merge_physical",
+    "parameters_doc",
+    "temperature",
 ]
 
 #: name of the case-file table holding the SI values
@@ -329,7 +331,7 @@ def load_physical(path: str | Path) -> PhysicalParameters | None:
 
 #: companion → (dimensionless source, scale attribute of :class:`Scales`, units, long_name)
 DIMENSIONAL_VARIABLES: dict[str, tuple[str, str, str, str]] = {
-    "time_s": ("time", "t_star", "s", "time"),
+    "time_s": ("time", "t_star", "s", "time since the start of the motion"),
     "radius_si": ("r", "R1", "m", "radius (cell centre)"),
     "omega1_si": ("omega1", "omega", "rad s-1", "shaft angular speed"),
     "omega2_si": ("omega2", "omega", "rad s-1", "pad angular speed"),
@@ -339,7 +341,6 @@ DIMENSIONAL_VARIABLES: dict[str, tuple[str, str, str, str]] = {
     "wear_si": ("wear", "U_star", "m", "pad wear (radial depth worn)"),
     "friction_moment": ("friction_force", "moment", "N m m-1",
                         "friction moment on the pad per unit length, M_t = 2π R1² f P"),
-    "temperature_rise": ("theta", "T0", "K", "shaft temperature rise above its initial value"),
     "temperature_rise_surface": ("theta_surface", "T0", "K",
                                  "shaft surface temperature rise above its initial value"),
     "event_time_s": ("event_time", "t_star", "s", "time of a mode switch"),
@@ -358,11 +359,13 @@ def add_dimensional(ds: xr.Dataset, physical: PhysicalParameters | None) -> xr.D
     """``ds`` with dimensional companions of its main variables and both parameter sets.
 
     Adds :data:`DIMENSIONAL_VARIABLES` (``time_s`` and ``radius_si`` as coordinates), and
-    ``temperature`` / ``temperature_surface`` [K] if ``T_initial`` is given; the attributes
-    gain every physical parameter as ``si_<name>``, the scales as ``si_<scale>``,
-    ``si_units`` (name=units pairs) and ``si_groups_overridden`` (groups in ``ds`` that differ
-    from those derived, e.g. after ``--set``: for them the ``si_`` values do not apply).
-    ``physical=None`` returns ``ds`` unchanged.
+    ``temperature_surface`` [K] if ``T_initial`` is given; the attributes gain every physical
+    parameter as ``si_<name>``, the scales as ``si_<scale>``, ``si_units`` (name=units pairs),
+    ``si_parameters_doc`` (one ``name [units]: meaning`` line each) and
+    ``si_groups_overridden`` (groups in ``ds`` that differ from those derived, e.g. after
+    ``--set``: for them the ``si_`` values do not apply). The field θ(r, τ) is not stored
+    again in K: its scale is ``si_T0`` (T1 = T0 θ, Section 2) and :func:`temperature`
+    derives it. ``physical=None`` returns ``ds`` unchanged.
     """
     if physical is None:
         return ds
@@ -378,12 +381,15 @@ def add_dimensional(ds: xr.Dataset, physical: PhysicalParameters | None) -> xr.D
         else:
             out[name] = da
     out = out.assign_coords(coords)
-    if physical.T_initial is not None:
-        for name, source in (("temperature", "theta"), ("temperature_surface", "theta_surface")):
-            where = "surface " if source == "theta_surface" else ""
-            out[name] = physical.T_initial + scales.T0 * out[source]
-            out[name].attrs = {"long_name": f"shaft {where}temperature", "units": "K",
-                               "description": f"T_initial + T0 {source}"}
+    if physical.T_initial is not None and "theta_surface" in out.variables:
+        out["temperature_surface"] = physical.T_initial + scales.T0 * out["theta_surface"]
+        out["temperature_surface"].attrs = {"long_name": "shaft surface temperature",
+                                            "units": "K",
+                                            "description": "T_initial + T0 theta_surface"}
+    if "theta" in out.variables:
+        out["theta"].attrs["comment"] = (
+            "in kelvin: temperature rise si_T0 * theta, temperature si_T_initial + si_T0 * "
+            "theta (global attributes; T1 = T0 θ)")
     units = PhysicalParameters.units()
     attrs = {f"si_{k}": ("" if v is None else v) for k, v in physical.as_dict().items()}
     attrs.update({f"si_{k}": v for k, v in scales.as_dict().items()
@@ -391,9 +397,38 @@ def add_dimensional(ds: xr.Dataset, physical: PhysicalParameters | None) -> xr.D
     attrs["si_v_reg"] = ds.attrs.get("eps0", float("nan")) * scales.velocity
     all_units = {**units, **SCALE_UNITS, "v_reg": "m s-1"}
     attrs["si_units"] = "; ".join(f"{k}={u}" for k, u in all_units.items())
+    attrs["si_parameters_doc"] = parameters_doc(PhysicalParameters)
     attrs["si_groups_overridden"] = " ".join(_overridden(ds.attrs, physical.groups()))
     out.attrs.update(attrs)
     return out
+
+
+def temperature(ds: xr.Dataset, rise: bool = False) -> xr.DataArray:
+    """The shaft temperature θ(r, τ) of an SI result in K, derived from ``theta``.
+
+    T1 = T0 θ is the rise above the initial temperature (Section 2); the temperature is
+    T_initial + T0 θ (``rise=True``, or no ``T_initial`` in the case, gives the rise). Read
+    from the attributes ``si_T0`` and ``si_T_initial`` that :func:`add_dimensional` writes.
+    """
+    if "si_T0" not in ds.attrs:
+        raise ValueError("the Dataset has no attribute 'si_T0': not the result of an SI case")
+    t_initial = ds.attrs.get("si_T_initial", "")
+    absolute = not rise and t_initial != ""
+    da = float(ds.attrs["si_T0"]) * ds["theta"] + (float(t_initial) if absolute else 0.0)
+    da.attrs = {"long_name": "shaft temperature" if absolute
+                else "shaft temperature rise above its initial value", "units": "K"}
+    return da.rename("temperature" if absolute else "temperature_rise")
+
+
+def parameters_doc(cls: type) -> str:
+    """One line ``name [units]: meaning`` per field of the parameter dataclass ``cls``.
+
+    The values stay one global attribute each (``k_z = 0.01``: typed, easy to read back);
+    their meanings and units go into this single table, in declaration order, rather than
+    into one more attribute per parameter.
+    """
+    return "\n".join(f"{f.name} [{f.metadata['units']}]: {f.metadata['doc']}"
+                     for f in dataclasses.fields(cls))
 
 
 def _overridden(attrs: Mapping[str, Any], groups: Mapping[str, float]) -> list[str]:
