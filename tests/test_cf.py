@@ -178,7 +178,7 @@ def test_command_history_can_be_run_again():
     stamp, command = line.split(" ", 1)
     assert ISO_UTC.match(stamp)
     assert shlex.split(command) == ["shaftpad", *argv]
-    assert provenance.python_history().endswith("shaftpad.simulate(...) (Python API)")
+    assert provenance.python_history().split(" ", 1)[1] == "shaftpad.simulate(...)"
 
 
 def test_r_bounds_rebuild_the_pressure(tmp_path):

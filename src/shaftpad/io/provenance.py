@@ -52,8 +52,12 @@ def command_history(argv: Sequence[str], program: str = "shaftpad") -> str:
 
 
 def python_history(call: str = "shaftpad.simulate(...)") -> str:
-    """The ``history`` line of a result made through the Python API."""
-    return f"{date_created()} {call} (Python API)"
+    """The ``history`` line of a result made through the Python API: the time and ``call``.
+
+    True of a command-line run as well (it calls the same function) until the CLI replaces
+    it with :func:`command_history`.
+    """
+    return f"{date_created()} {call}"
 
 
 @functools.cache
