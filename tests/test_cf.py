@@ -53,8 +53,9 @@ def _checker_errors(paths: list[Path], report: Path) -> dict[str, list[str]]:
     """Path → the messages of the checker's high-priority (error) results."""
     pytest.importorskip("compliance_checker", reason="compliance-checker (the test extra)")
     exe = Path(sys.executable).with_name("compliance-checker")
-    subprocess.run([str(exe), "--test=cf:1.10", "-f", "json_new", "-o", str(report),
-                    *map(str, paths)], capture_output=True, text=True, timeout=120)
+    done = subprocess.run([str(exe), "--test=cf:1.10", "-f", "json_new", "-o", str(report),
+                           *map(str, paths)], capture_output=True, text=True, timeout=120)
+    assert report.exists(), done.stderr  # exit code 1 only says some check scored < 100 %
     results = json.loads(report.read_text(encoding="utf-8"))
     assert sorted(results) == sorted(map(str, paths))
     return {name: [msg for check in res["cf:1.10"]["high_priorities"] for msg in check["msgs"]]
@@ -107,7 +108,7 @@ def test_checker_finds_no_errors(written, tmp_path):
         _assert_provenance(path)
 
 
-@pytest.mark.slow  # the checker takes about 1 s of CPU per file: these four add ~6 s
+@pytest.mark.slow  # 0.5–1.5 s of checker CPU per file: these four and their runs add ~9 s
 def test_checker_finds_no_errors_kernel_compare_sweep_float32(tmp_path, cases_dir):
     case = _case(tmp_path)
     out = {kind: tmp_path / f"{kind}.nc" for kind in ("kernel", "compare", "sweep",
