@@ -69,9 +69,9 @@ def simulate(
             result = integrate_kernel(params, mesh.centres, DEFAULT_MODES, DEFAULT_STEP)
     except SimulationError as exc:
         if isinstance(exc.partial, RunResult):
-            exc.dataset = result_dataset(exc.partial, params, mesh.centres)
+            exc.dataset = result_dataset(exc.partial, params, mesh.centres, mesh.faces)
         raise
-    return result_dataset(result, params, mesh.centres)
+    return result_dataset(result, params, mesh.centres, mesh.faces)
 
 
 def integrate(

@@ -26,7 +26,8 @@ from shaftpad.analysis.sweep.metrics import (
     PENDING,
     TRAJECTORY_VARIABLES,
 )
-from shaftpad.io.dataset import VARIABLES, netcdf_attr
+from shaftpad.io.dataset import VARIABLES, coordinate_attrs, netcdf_attr
+from shaftpad.io.provenance import parameters_doc, provenance_attrs, python_history
 from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import output_times
@@ -118,9 +119,7 @@ class Table:
                 attrs["comment"] = f"{MISSING_INT}: no value (run failed or pending)"
             data_vars[name] = (dims, self.data[name], attrs)
         if self.time_grid is not None:
-            coords["time"] = ("time", self.time_grid,
-                              {"long_name": "dimensionless time", "units": "1", "symbol": "τ",
-                               "axis": "T"})
+            coords["time"] = ("time", self.time_grid, coordinate_attrs()["time"])
             for name, arr in self.traj.items():
                 long_name, units, symbol = VARIABLES[name]
                 attrs = {"long_name": long_name, "units": units, "symbol": symbol}
@@ -138,7 +137,8 @@ class Table:
             "Conventions": "CF-1.10",
             "method": "fv",
             "shaftpad_version": __version__,
-            "source": "shaftpad " + __version__,
+            **provenance_attrs(python_history("shaftpad.analysis.sweep.run_sweep(...)")),
+            "parameters_doc": parameters_doc(Parameters),
             "swept_parameters": " ".join(dims),
             "trajectories": int(self.time_grid is not None),
             "n_runs": int(np.prod(self.shape)),
