@@ -28,10 +28,12 @@ def simulate(
     params: Parameters | None = None,
     method: Literal["fv", "kernel"] = "fv",
     *,
+    start: HybridState | None = None,
     max_output: float = DEFAULT_MAX_OUTPUT,
     **overrides,
 ) -> xr.Dataset:
-    """Simulate the shaft–pad model from rest over [0, ``t_end``]; the result Dataset.
+    """Simulate the shaft–pad model from rest over [0, ``t_end``] (or from ``start`` to
+    ``t_end``); the result Dataset.
 
     Parameters
     ----------
@@ -41,6 +43,10 @@ def simulate(
         ``"fv"``: the finite-volume DAE (9), (11), (14)–(16), (18) solved by IDA with
         stick / slip / separation events; ``"kernel"``: the Green's-function solution
         (17)–(21). Both follow the same hybrid rules (:mod:`shaftpad.model.hybrid`).
+    start
+        A full state to start from instead of rest (``method="fv"`` only), e.g. the last
+        row of an earlier result (:func:`state_from_dataset`); the run then covers
+        [``start.t``, ``t_end``].
     max_output
         The largest estimated output in bytes (rows × columns × 8); a larger run is refused
         with :class:`ParameterError` before any work.
@@ -58,12 +64,17 @@ def simulate(
         params = params.replace(**overrides)
     if method not in METHODS:
         raise ParameterError(f"method = {method!r} is not allowed: must be one of {METHODS}")
+    if start is not None and method != "fv":
+        raise ParameterError(f"method = {method!r} cannot start from a given state: use 'fv'")
     check_output_size(params, max_output, option="max_output")
     mesh = RadialMesh.graded(params.n_cells)
     try:
         if method == "fv":
             integ = FVIntegrator(params, mesh)
-            start = HybridState.at_rest(params, integ.model.initial_mode(params.omega1_0))
+            if start is None:
+                start = HybridState.at_rest(params, integ.model.initial_mode(params.omega1_0))
+            else:
+                _check_start(params, start)
             result = integ.run(start)
         else:
             result = integrate_kernel(params, mesh.centres, DEFAULT_MODES, DEFAULT_STEP)
@@ -90,11 +101,25 @@ def integrate(
     stopped) and ``info["stop"]`` (``"t_end"``, ``"stick"`` or ``"section"``). The forcing
     h_M, h_T is evaluated at the true time, so a start at τ0 > 0 continues a run.
     """
+    _check_start(params, state, params.t_end if t_end is None else t_end)
+    return FVIntegrator(params).run(state, t_end, until)
+
+
+def _check_start(params: Parameters, state: HybridState, t_end: float | None = None) -> None:
+    """ParameterError unless ``state`` fits the parameters' mesh and lies before the end."""
+    t_end = params.t_end if t_end is None else t_end
     if state.theta.ndim != 1 or state.theta.size != params.n_cells:
         raise ParameterError(
-            f"state temperature has {state.theta.size} cells: must match "
+            f"the start state has {state.theta.size} temperature cells: must match "
             f"parameter 'n_cells' = {params.n_cells}")
-    return FVIntegrator(params).run(state, t_end, until)
+    if not state.t < t_end:
+        raise ParameterError(
+            f"the start time {state.t!r} is out of range: must be < t_end = {t_end!r}")
+    if state.mode not in HybridModel(params).modes:
+        raise ParameterError(
+            f"the start mode {state.mode.label!r} is not a mode of friction = "
+            f"{params.friction!r}")
+
 
 
 def state_from_dataset(ds: xr.Dataset, params: Parameters, index: int = -1) -> HybridState:

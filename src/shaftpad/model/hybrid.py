@@ -140,6 +140,13 @@ class HybridModel:
         self.slip_end_margin = SLIP_END_ATOLS * params.atol
         self._stick_den = params.a_M + params.epsilon
 
+    @property
+    def modes(self) -> tuple[Mode, ...]:
+        """The modes of the friction law: all four, or separated and the one contact mode."""
+        if self.set_valued:
+            return tuple(Mode)
+        return (Mode.SEPARATED, Mode.SLIP_FORWARD)
+
     # --- mechanics shared by every rule ----------------------------------------------------
     def stick_force(self, t: ArrayLike, phi2: ArrayLike, omega2: ArrayLike) -> float | np.ndarray:
         """λ that keeps ẇ = 0 in stick, from (15)–(16): (a_M m0 h_M + 2hω2 + φ2) / (a_M + ε)
