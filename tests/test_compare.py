@@ -30,12 +30,8 @@ def _check_agreement(case: str) -> None:
     assert result.passed, result.table()
 
 
-def test_acceleration_wear_case_agrees():
-    _check_agreement("acceleration_wear")
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("case", ["acceleration", "braking", "braking_wear"])
+@pytest.mark.parametrize("case", ["acceleration", "acceleration_wear", "braking",
+                                  "braking_wear"])
 def test_paper_cases_agree(case):
     _check_agreement(case)
 
