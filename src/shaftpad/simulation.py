@@ -8,7 +8,7 @@ from typing import Literal
 import numpy as np
 import xarray as xr
 
-from shaftpad.fv.driver import FVIntegrator
+from shaftpad.fv.driver import FVIntegrator, integrate_fv
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.io.dataset import result_dataset
 from shaftpad.kernel.stepper import DEFAULT_MODES, DEFAULT_STEP, integrate_kernel
@@ -70,12 +70,11 @@ def simulate(
     mesh = RadialMesh.graded(params.n_cells)
     try:
         if method == "fv":
-            integ = FVIntegrator(params, mesh)
             if start is None:
-                start = HybridState.at_rest(params, integ.model.initial_mode(params.omega1_0))
+                result = integrate_fv(params, mesh)
             else:
                 _check_start(params, start)
-            result = integ.run(start)
+                result = FVIntegrator(params, mesh).run(start)
         else:
             result = integrate_kernel(params, mesh.centres, DEFAULT_MODES, DEFAULT_STEP)
     except SimulationError as exc:

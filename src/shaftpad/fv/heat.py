@@ -50,7 +50,6 @@ class HeatOperator:
         self.c_s = 1.0 / d1 + 1.0 / d2
         self.c_N = -d2 / (d1 * (d2 - d1))
         self.c_Nm1 = d1 / (d2 * (d2 - d1))
-        self._flux = np.zeros(mesh.n_cells + 1)  # face fluxes; the axis entry stays 0
 
     @property
     def n_cells(self) -> int:
@@ -65,23 +64,6 @@ class HeatOperator:
         """θ_r(1) = q_f − Bi (θ_s − h_T): the heat flux into the shaft, eq. (11)."""
         return q_f - self.Bi * (theta_s - hT)
 
-    def rates(
-        self, theta: np.ndarray, surface_flux: float, out: np.ndarray | None = None
-    ) -> np.ndarray:
-        """dθ_i/dτ of every cell for a given flux θ_r(1) entering through r = 1.
-
-        One preallocated face-flux buffer, no temporaries.
-        """
-        flux = self._flux
-        np.subtract(theta[1:], theta[:-1], out=flux[1:-1])
-        flux[1:-1] *= self.conductance
-        flux[-1] = surface_flux  # r = 1 at the surface face
-        if out is None:
-            out = np.empty_like(theta)
-        np.subtract(flux[1:], flux[:-1], out=out)
-        out *= self.rate_factor
-        return out
-
     def rate_jacobian_bands(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(lower, diagonal, upper) of ∂(dθ/dτ)/∂θ at fixed surface flux (tridiagonal)."""
         k = self.conductance
@@ -92,7 +74,3 @@ class HeatOperator:
         diag[1:] -= k
         diag *= self.rate_factor
         return lower, diag, upper
-
-    def heat_content(self, theta: np.ndarray) -> np.ndarray | float:
-        """Σ V_i θ_i = ∫₀¹ θ r dr, the quantity that enters the pressure (14)."""
-        return theta @ self.mesh.volumes

@@ -85,14 +85,14 @@ def source() -> str:
     """The software that made the file: shaftpad (and its git state), scikit-sundae,
     SUNDIALS and numpy versions, e.g. ``shaftpad 0.1.0 (git 298ef32); scikit-sundae 1.2.0;
     SUNDIALS 7.1.1; numpy 2.1.0``."""
-    import numpy  # noqa: PLC0415  (imported by every caller already)
+    import numpy  # imported by every caller already
 
-    from shaftpad import __version__  # noqa: PLC0415  (the package imports this module)
+    from shaftpad import __version__  # the package imports this module
 
     described = git_describe()
     parts = [f"shaftpad {__version__}" + (f" (git {described})" if described else "")]
     try:
-        import sksundae  # noqa: PLC0415  (the kernel method runs without it)
+        import sksundae  # the kernel method runs without it
     except ImportError:
         pass
     else:

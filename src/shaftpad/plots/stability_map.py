@@ -20,10 +20,9 @@ _CASE_LABELS = ["0: no stationary state", "1: one sliding, F'>0", "2: three stat
 def map_figure(ds: xr.Dataset, path: str | Path) -> Path:
     """Draw the map (cases as colours, hatched where stick–slip is expected, check runs as
     markers: ○ agrees, × disagrees) and save it atomically as PNG."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
-    from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: PLC0415
-    from matplotlib.figure import Figure  # noqa: PLC0415
-
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.figure import Figure
     path = Path(path)
     fig = Figure(figsize=(8.5, 5.0), dpi=120, layout="constrained")
     FigureCanvasAgg(fig)

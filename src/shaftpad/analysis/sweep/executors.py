@@ -153,7 +153,7 @@ def run_pool(tasks: Sequence[Task], job: Job, workers: int) -> Outcome:
                                 f"(killed or out of memory): {exc}")
                         else:
                             suspects.append(task)
-                    except Exception as exc:  # noqa: BLE001  (e.g. a result not picklable)
+                    except Exception as exc:  # e.g. a result not picklable
                         yield task[0], exc
             if broken:
                 suspects.extend(inflight.values())
@@ -179,8 +179,7 @@ def check_scheduler(scheduler: Any) -> Any:
     ``[PROTOCOL://]HOST:PORT``; else :class:`ParameterError` naming ``--scheduler``."""
     if not isinstance(scheduler, str):
         return scheduler
-    from distributed.comm.addressing import parse_address, parse_host_port  # noqa: PLC0415
-
+    from distributed.comm.addressing import parse_address, parse_host_port
     try:
         protocol, location = parse_address(scheduler.strip())
         if protocol in ("tcp", "tls", "ws", "wss", "ucx"):
@@ -196,7 +195,7 @@ def check_scheduler(scheduler: Any) -> Any:
 def connect(scheduler: Any) -> Any:
     """A ``distributed.Client`` for ``scheduler`` (itself if it is one); a scheduler that
     does not answer is a :class:`ParameterError` naming ``--scheduler``."""
-    from distributed import Client  # noqa: PLC0415  (only when a cluster is asked for)
+    from distributed import Client  # only when a cluster is asked for
 
     if isinstance(scheduler, Client):
         return scheduler
@@ -209,12 +208,11 @@ def connect(scheduler: Any) -> Any:
 
 def _dask_bar(futures: list, client: Any) -> threading.Thread:
     """dask's own text bar, in a thread (it blocks until the runs end)."""
-    from distributed.diagnostics.progressbar import TextProgressBar  # noqa: PLC0415
-
+    from distributed.diagnostics.progressbar import TextProgressBar
     def show() -> None:
         try:
             TextProgressBar(futures, scheduler=client.scheduler.address, complete=True)
-        except Exception:  # noqa: BLE001  (a bar must never stop the sweep)
+        except Exception:  # a bar must never stop the sweep
             pass
 
     thread = threading.Thread(target=show, name="shaftpad-dask-progress", daemon=True)
@@ -227,8 +225,7 @@ def run_dask(tasks: Sequence[Task], job: Job, client: Any, bar: bool = False,
     """The runs on the dask.distributed cluster of ``client`` (see :func:`connect`), closed
     at the end if ``close``; with ``bar``, dask's own progress bar on stdout. A run whose
     worker was lost yields its exception."""
-    from distributed import as_completed as dask_completed  # noqa: PLC0415
-
+    from distributed import as_completed as dask_completed
     token = uuid.uuid4().hex[:12]
     keys = [f"shaftpad-sweep-{token}-{n}" for n in range(len(tasks))]
     index_of = {key: index for key, (index, _) in zip(keys, tasks, strict=True)}
@@ -238,7 +235,7 @@ def run_dask(tasks: Sequence[Task], job: Job, client: Any, bar: bool = False,
         for future in dask_completed(futures):
             try:
                 outcome = future.result()
-            except Exception as exc:  # noqa: BLE001  (KilledWorker, a lost connection, …)
+            except Exception as exc:  # KilledWorker, a lost connection, …
                 outcome = exc
             yield index_of[future.key], outcome
     finally:

@@ -165,7 +165,7 @@ def evaluate_point(values: Mapping[str, Any], runner: Runner = simulate,
         record = run_metrics(ds)
         if time_grid is not None:
             record["trajectory"] = _resample(ds, np.asarray(time_grid, dtype=float))
-    except Exception as exc:  # noqa: BLE001  (a point's failure is data, not a crash)
+    except Exception as exc:  # a point's failure is data, not a crash
         return failed_record(exc, _time.perf_counter() - start)
     record["wall_time"] = _time.perf_counter() - start
     return record
