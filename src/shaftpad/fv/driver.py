@@ -38,7 +38,13 @@ from shaftpad.fv.dae import N_EVENTS, OMEGA2, PHI1, PHI2, UZ, ShaftPadDAE, W
 from shaftpad.fv.linsolve import linear_solver_name, linear_solver_options
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.fv.sundae import Segment, SegmentSolver
-from shaftpad.model.errors import SimulationError, ThermalRunawayError, TooManyStepsError
+from shaftpad.model.errors import (
+    NumericalOverflowError,
+    SimulationError,
+    ThermalRunawayError,
+    TooManyStepsError,
+    overflow_error,
+)
 from shaftpad.model.hybrid import DIRECTIONS, SLOTS, TERMINAL, HybridModel
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import Parameters
@@ -184,6 +190,10 @@ class _Run:
             self.record.append(start.t, y, self.label)
             while self.start[0] < self.t_end and self.stop == "t_end":
                 self.advance(self.solve_segment())
+        except ArithmeticError as exc:
+            raise overflow_error(self.params, self.start[0], exc) from None
+        except NumericalOverflowError:  # bad input: no partial result
+            raise
         except SimulationError as exc:
             self.record.status = f"failed: {exc}"
             self.record.wall_time = _time.perf_counter() - t0

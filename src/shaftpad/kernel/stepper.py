@@ -35,7 +35,14 @@ import numpy as np
 from scipy.optimize import brentq
 
 from shaftpad.kernel.kernels import HeatKernel
-from shaftpad.model.errors import SimulationError, ThermalRunawayError, TooManyStepsError
+from shaftpad.model.errors import (
+    NumericalOverflowError,
+    SimulationError,
+    ThermalRunawayError,
+    TooManyStepsError,
+    large_parameters,
+    overflow_error,
+)
 from shaftpad.model.forcing import h_M, h_T, h_T_rate
 from shaftpad.model.hybrid import DIRECTIONS, SLOTS, TERMINAL, HybridModel, SwitchState
 from shaftpad.model.modes import Mode, slip_sign
@@ -373,6 +380,11 @@ class KernelStepper:
         start = _time.perf_counter()
         try:
             self._integrate()
+        except ArithmeticError as exc:
+            t = self.front.t if self.front is not None else 0.0
+            raise overflow_error(self.params, t, exc) from None
+        except NumericalOverflowError:  # bad input: no partial result
+            raise
         except SimulationError as exc:
             if self.front is not None:
                 self.keep(self.front)
@@ -410,6 +422,8 @@ class KernelStepper:
                 if err > 1.0:
                     self.n_rejected += 1
                     s_try = s * (0.25 if math.isinf(err) else max(0.2, 0.9 * err ** (-1 / 3)))
+                    if s_try < MIN_STEP and large_parameters(pr):
+                        raise overflow_error(pr, y.t, "no step size gives a finite state")
                     if s_try < MIN_STEP:
                         raise SimulationError(
                             f"kernel solver: step size {s_try:.3g} below {MIN_STEP:g} at "

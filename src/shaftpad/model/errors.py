@@ -7,15 +7,26 @@ the same as a Dataset (set by :func:`shaftpad.simulate`).
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
+
+from shaftpad.model.parameters import ParameterError, Parameters
 
 __all__ = [
     "ChatteringError",
+    "NumericalOverflowError",
     "SimulationError",
     "ThermalRunawayError",
     "TooManyEventsError",
     "TooManyStepsError",
+    "large_parameters",
+    "overflow_error",
 ]
+
+#: a parameter of larger magnitude is named as a likely cause of an overflow
+LARGE_PARAMETER = 1e6
+#: settings that are not physical magnitudes (never named as a cause)
+_SETTINGS = {"t_end", "output_step", "n_cells", "rtol", "atol", "max_events", "max_steps"}
 
 
 class SimulationError(RuntimeError):
@@ -45,3 +56,27 @@ class ThermalRunawayError(SimulationError):
 
     The last row of ``partial`` is the first state beyond the bound.
     """
+
+
+class NumericalOverflowError(SimulationError, ParameterError):
+    """The parameters drive the state beyond double precision (an arithmetic overflow in
+    the solver): bad input, reported as such, with no partial result."""
+
+
+def large_parameters(params: Parameters) -> list[str]:
+    """``name = value`` of the physical parameters of magnitude above :data:`LARGE_PARAMETER`
+    (the model is scaled so that they are of order one)."""
+    return [f"{f.name} = {getattr(params, f.name):.3g}" for f in dataclasses.fields(params)
+            if f.name not in _SETTINGS and isinstance(getattr(params, f.name), int | float)
+            and abs(getattr(params, f.name)) > LARGE_PARAMETER]
+
+
+def overflow_error(params: Parameters, t: float,
+                   exc: BaseException | str) -> NumericalOverflowError:
+    """The error for an arithmetic overflow at τ = t, naming the :func:`large_parameters`."""
+    large = large_parameters(params)
+    cause = (f"parameters far from order one: {', '.join(large)}" if large
+             else "check the parameters")
+    return NumericalOverflowError(
+        f"arithmetic overflow at τ = {t:.6g} ({exc}): the state leaves double precision; "
+        f"{cause}")
