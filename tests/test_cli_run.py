@@ -50,12 +50,10 @@ def test_bad_values_one_line_error_no_file(tmp_path, cases_dir, capsys, setting,
 
 
 def test_bad_output_folder_fails_before_the_run(tmp_path, cases_dir, capsys, monkeypatch):
-    import shaftpad.cli.run as run_cmd
-
     def no_run(*args, **kwargs):
         raise AssertionError("simulated although the output path is bad")
 
-    monkeypatch.setattr(run_cmd, "simulate", no_run)
+    monkeypatch.setattr("shaftpad.simulation.simulate", no_run)
     code = main(["run", str(cases_dir / "braking.toml"), "-o", str(tmp_path / "no" / "x.nc")])
     assert code == 2 and "does not exist" in capsys.readouterr().err
 

@@ -18,9 +18,6 @@ from pathlib import Path
 import pytest
 import xarray as xr
 
-import shaftpad.cli.compare as compare_cmd
-import shaftpad.cli.run as run_cmd
-import shaftpad.cli.sweep as sweep_cmd
 from shaftpad.analysis.sweep import run_sweep
 from shaftpad.cli import main
 from shaftpad.io.files import partial_path
@@ -29,6 +26,10 @@ from shaftpad.io.files import partial_path
 GOOD = "m0 = 0.0\nomega1_0 = 4.0\nt_end = 0.5\nn_cells = 8\n"
 #: a pid above Linux's largest (pid_max is at most 2**22): no process has it
 DEAD_PID = 2**22 + 12345
+
+#: the work functions the commands import when they run (patched to prove none started)
+SIMULATE, COMPARE = "shaftpad.simulation.simulate", "shaftpad.analysis.compare.compare"
+RUN_SWEEP = "shaftpad.analysis.sweep.run_sweep"
 
 
 def digest(path: Path) -> str:
@@ -78,7 +79,7 @@ def temporaries(folder: Path) -> list[Path]:
 
 
 def test_run_refuses_to_write_over_its_case_file(case, capsys, monkeypatch):
-    monkeypatch.setattr(run_cmd, "simulate", no_work)
+    monkeypatch.setattr(SIMULATE, no_work)
     before = digest(case)
     code, _, err = cli(capsys, "run", case, "-o", case)
     one_line(code, err, 2, str(case), "it is the input")
@@ -86,7 +87,7 @@ def test_run_refuses_to_write_over_its_case_file(case, capsys, monkeypatch):
 
 
 def test_run_refuses_the_case_file_under_another_name(case, tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(run_cmd, "simulate", no_work)
+    monkeypatch.setattr(SIMULATE, no_work)
     link = tmp_path / "link.nc"
     os.link(case, link)  # a hard link: the same file, another name
     code, _, err = cli(capsys, "run", case, "-o", link)
@@ -98,7 +99,7 @@ def test_run_refuses_the_case_file_under_another_name(case, tmp_path, capsys, mo
 def test_compare_refuses_an_input_or_its_own_figure(output, case, tmp_path, capsys,
                                                     monkeypatch):
     # -o result.png: the netCDF file and the figure (<output>.png) would be one file
-    monkeypatch.setattr(compare_cmd, "compare", no_work)
+    monkeypatch.setattr(COMPARE, no_work)
     target = tmp_path / output
     code, _, err = cli(capsys, "compare", case, "-o", target)
     line = one_line(code, err, 2, str(target))
@@ -109,7 +110,7 @@ def test_compare_refuses_an_input_or_its_own_figure(output, case, tmp_path, caps
 @pytest.mark.parametrize("output", ["case.toml", "folder"])
 def test_sweep_refuses_its_case_file_or_a_folder_before_the_work(output, case, tmp_path,
                                                                  capsys, monkeypatch):
-    monkeypatch.setattr(sweep_cmd, "run_sweep", functools.partial(run_sweep, runner=no_work))
+    monkeypatch.setattr(RUN_SWEEP, functools.partial(run_sweep, runner=no_work))
     (tmp_path / "folder").mkdir()
     target = tmp_path / output
     code, _, err = cli(capsys, "sweep", case, "--grid", "k_z=0,0.1", "--workers", "1",
@@ -121,7 +122,7 @@ def test_sweep_refuses_its_case_file_or_a_folder_before_the_work(output, case, t
 
 
 def test_sweep_refuses_its_figure_as_its_output(case, tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(sweep_cmd, "run_sweep", no_work)
+    monkeypatch.setattr(RUN_SWEEP, no_work)
     target = tmp_path / "s.png"
     code, _, err = cli(capsys, "sweep", case, "--grid", "k_z=0,0.1", "-o", target,
                        "--figure", target)
@@ -141,7 +142,7 @@ def test_sweep_refuses_an_existing_file_that_is_not_a_sweep(case, earlier, capsy
 
 
 def test_read_only_output_is_refused(case, earlier, capsys, monkeypatch):
-    monkeypatch.setattr(run_cmd, "simulate", no_work)
+    monkeypatch.setattr(SIMULATE, no_work)
     earlier.chmod(0o444)
     before = digest(earlier)
     code, _, err = cli(capsys, "run", case, "-o", earlier)
@@ -261,7 +262,7 @@ def test_signal_during_a_sweep_writes_the_final_checkpoint(signum, case, tmp_pat
                                                            monkeypatch):
     calls: list = []
     runner = functools.partial(_stopping_runner, signum, calls)
-    monkeypatch.setattr(sweep_cmd, "run_sweep", functools.partial(run_sweep, runner=runner))
+    monkeypatch.setattr(RUN_SWEEP, functools.partial(run_sweep, runner=runner))
     out = tmp_path / "s.nc"
     code, _, err = cli(capsys, "sweep", case, "--grid", "k_z=0,0.05,0.1,0.2", "--workers",
                        "1", "-q", "-o", out)
@@ -291,7 +292,7 @@ def test_sweep_checkpoint_on_a_full_disk_keeps_the_results(case, tmp_path, capsy
     # an extended sweep: the first checkpoint fails, the sweep goes on, the next one works
     monkeypatch.setattr(sweep_run, "write_netcdf", full_once)
     monkeypatch.setattr(sweep_run, "CHECKPOINT_INTERVAL", 0.0)
-    monkeypatch.setattr(sweep_cmd, "run_sweep",
+    monkeypatch.setattr(RUN_SWEEP,
                         functools.partial(run_sweep, checkpoint_interval=0.0))
     code, _, err = cli(capsys, "sweep", case, "--grid", "k_z=0,0.1,0.2,0.3", "--workers", "1",
                        "-o", out)
@@ -320,8 +321,8 @@ TOO_LARGE = [["t_end=1e7"], ["t_end=60", "output_step=1e-7"], ["t_end=60", "n_ce
 @pytest.mark.parametrize("command", ["run", "compare"])
 def test_an_output_too_large_is_refused_before_the_work(command, settings, case, tmp_path,
                                                         capsys, monkeypatch):
-    monkeypatch.setattr(run_cmd, "simulate", no_work)
-    monkeypatch.setattr(compare_cmd, "compare", no_work)
+    monkeypatch.setattr(SIMULATE, no_work)
+    monkeypatch.setattr(COMPARE, no_work)
     out = tmp_path / "x.nc"
     start = time.perf_counter()
     sets = [arg for s in settings for arg in ("--set", s)]
@@ -351,7 +352,7 @@ def test_max_output_is_settable_and_checked(case, tmp_path, capsys):
 ])
 def test_sweep_size_and_scheduler_checked_before_the_work(extra, fragments, case, tmp_path,
                                                           capsys, monkeypatch):
-    monkeypatch.setattr(sweep_cmd, "run_sweep", functools.partial(run_sweep, runner=no_work))
+    monkeypatch.setattr(RUN_SWEEP, functools.partial(run_sweep, runner=no_work))
     out = tmp_path / "s.nc"
     start = time.perf_counter()
     code, _, err = cli(capsys, "sweep", case, *extra, "-o", out)

@@ -4,13 +4,19 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from shaftpad.model.casefile import load_case
-from shaftpad.model.parameters import Parameters, parse_assignment
+from shaftpad.model.parameters import ParameterError, Parameters, parse_assignment
 from shaftpad.model.work import DEFAULT_MAX_OUTPUT, format_size, parse_size
 
-__all__ = ["CommandFailed", "add_case_arguments", "add_max_output_argument", "case_inputs",
-           "default_output", "max_output", "parameters_from_args"]
+if TYPE_CHECKING:
+    import xarray as xr
+
+    from shaftpad.model.units import PhysicalParameters
+
+__all__ = ["CommandFailed", "add_case_arguments", "add_float32_argument",
+           "add_max_output_argument", "argv_of", "case_from_args", "case_inputs",
+           "default_output", "history", "load_result", "max_output", "parameters_from_args"]
 
 
 class CommandFailed(RuntimeError):
@@ -25,17 +31,72 @@ def add_case_arguments(parser: argparse.ArgumentParser, case_required: bool = Tr
                         metavar="NAME=VALUE",
                         help="override a parameter (repeatable), e.g. --set k_z=0.1; NAME "
                              "is one of " + ", ".join(Parameters.names())
-                             + " (`shaftpad params` gives defaults, ranges, meanings)")
+                             + " (`shaftpad params` gives defaults, ranges, meanings); in a "
+                             "case with a [physical] table also its SI inputs, e.g. "
+                             "R1=0.025 (m), with t_end, phi1_0, omega1_0 in s, rad, rad/s")
+
+
+def case_from_args(args: argparse.Namespace
+                   ) -> tuple[Parameters, PhysicalParameters | None]:
+    """The parameter set of the case file (or the defaults) with the ``--set`` overrides, and
+    the case's SI inputs (None without a [physical] table).
+
+    In an SI case a ``--set`` of an SI input (``R1=0.025``) changes that input and the groups
+    are derived again; a dimensionless case refuses SI names.
+    """
+    from shaftpad.model.casefile import load_case, load_physical  # xarray, via the SI units
+    from shaftpad.model.units import split_overrides
+
+    overrides = dict(parse_assignment(text) for text in args.overrides)
+    case = getattr(args, "case", None)
+    physical = load_physical(case) if case else None
+    changed, overrides = split_overrides(overrides, physical)
+    for name, value in overrides.items():  # a bad --set is reported as such
+        Parameters.check_value(name, value, source="--set")
+    if not case:
+        return Parameters.from_mapping(overrides, source="--set"), None
+    groups = changed.groups() if changed is not physical else {}
+    return load_case(case, **{**groups, **overrides}), changed
 
 
 def parameters_from_args(args: argparse.Namespace) -> Parameters:
-    """The parameter set of the case file (or the defaults) with the ``--set`` overrides."""
-    overrides = dict(parse_assignment(text) for text in args.overrides)
-    for name, value in overrides.items():  # a bad --set is reported as such
-        Parameters.check_value(name, value, source="--set")
-    if getattr(args, "case", None):
-        return load_case(args.case, **overrides)
-    return Parameters.from_mapping(overrides, source="--set")
+    """The parameter set of :func:`case_from_args`."""
+    return case_from_args(args)[0]
+
+
+def argv_of(args: argparse.Namespace) -> list[str]:
+    """The command line as typed (after the program name), set by :func:`shaftpad.cli.main`;
+    an empty list when a command function is called directly."""
+    return list(getattr(args, "argv", None) or [])
+
+
+def history(args: argparse.Namespace) -> str:
+    """The ``history`` attribute of a file written by this command: the time and the
+    command line with every ``--set``."""
+    from shaftpad.io.provenance import command_history
+
+    return command_history(argv_of(args))
+
+
+def load_result(path: str | Path) -> xr.Dataset:
+    """The netCDF file ``path`` loaded into memory; ParameterError naming it if it is not
+    netCDF (a missing or unreadable file stays an OSError, reported with its path)."""
+    import xarray as xr
+
+    try:
+        return xr.load_dataset(path)
+    except (FileNotFoundError, PermissionError, IsADirectoryError):
+        raise
+    except (ValueError, OSError) as exc:
+        raise ParameterError(f"cannot read '{path}' as a netCDF result: "
+                             f"{' '.join(str(exc).split())}") from exc
+
+
+def add_float32_argument(parser: argparse.ArgumentParser) -> None:
+    """``--float32``: store the data in single precision (half the size)."""
+    parser.add_argument("--float32", action="store_true",
+                        help="store the floating-point data in single precision (about half "
+                             "the file size; coordinates and times stay double)")
 
 
 def default_output(args: argparse.Namespace, suffix: str, tag: str = "") -> Path:

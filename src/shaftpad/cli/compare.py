@@ -4,19 +4,24 @@ from __future__ import annotations
 
 import argparse
 
-from shaftpad.analysis.compare import DEFAULT_TOLERANCE, STRICT_FACTOR, compare
 from shaftpad.cli.common import (
     CommandFailed,
     add_case_arguments,
+    add_float32_argument,
     add_max_output_argument,
     case_inputs,
     default_output,
+    history,
     max_output,
     parameters_from_args,
 )
-from shaftpad.io.dataset import write_netcdf
 from shaftpad.io.files import check_outputs
 from shaftpad.model.work import check_output_size
+
+#: :data:`shaftpad.analysis.compare.DEFAULT_TOLERANCE` and ``STRICT_FACTOR`` (not imported
+#: here: that module loads both solvers, and ``--help`` should not)
+DEFAULT_TOLERANCE = 1e-2
+STRICT_FACTOR = 0.1
 
 #: results held at once: both runs, and both again on the common grid with their difference
 COMPARE_COPIES = 5
@@ -36,11 +41,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         f"{DEFAULT_TOLERANCE:g}); the pressure on the early window and the "
                         f"event times are held to {STRICT_FACTOR:g} X")
     p.add_argument("--no-figure", action="store_true", help="do not write the figure")
+    add_float32_argument(p)
     add_max_output_argument(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from shaftpad.analysis.compare import compare
+    from shaftpad.io.dataset import write_netcdf
+
     params = parameters_from_args(args)
     check_output_size(params, max_output(args), copies=COMPARE_COPIES)
     path = default_output(args, ".nc", "_compare")
@@ -49,10 +58,12 @@ def run(args: argparse.Namespace) -> int:
     check_outputs([path] if args.no_figure else [path, figure_path], inputs)
     result = compare(params, tolerance=args.tolerance)
     print(result.table())
-    write_netcdf(result.to_dataset(), path, inputs)
+    ds = result.to_dataset()
+    ds.attrs["history"] = history(args)
+    write_netcdf(ds, path, inputs, float32=args.float32)
     print(f"written {path}")
     if not args.no_figure:
-        from shaftpad.plots.runs import compare_figure, save_figure  # noqa: PLC0415  (matplotlib)
+        from shaftpad.plots.runs import compare_figure, save_figure
 
         figure = save_figure(compare_figure(result.fv, result.kernel), figure_path)
         print(f"written {figure}")

@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from typing import TYPE_CHECKING
 
-from shaftpad.model.casefile import load_case_and_physical
-from shaftpad.model.units import GROUP_FORMULAS, SCALE_UNITS, PhysicalParameters
+if TYPE_CHECKING:
+    from shaftpad.model.units import PhysicalParameters
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -21,6 +22,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def report(physical: PhysicalParameters | None, groups: dict[str, float]) -> list[str]:
     """The text lines of the report (scales only when the case gives SI values)."""
+    from shaftpad.model.units import GROUP_FORMULAS, SCALE_UNITS
+
     lines = []
     if physical is None:
         lines.append("no [physical] table: the case gives the dimensionless groups directly")
@@ -55,6 +58,9 @@ def _stick_period(groups: dict[str, float], t_star: float) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from shaftpad.model.casefile import load_case_and_physical
+    from shaftpad.model.units import GROUP_FORMULAS
+
     params, physical = load_case_and_physical(args.case)  # validated as `shaftpad run` does
     groups = {name: getattr(params, name) for name in GROUP_FORMULAS}
     if args.json:

@@ -12,19 +12,19 @@ from __future__ import annotations
 import argparse
 import importlib
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import xarray as xr
-
+from shaftpad.cli.common import load_result
 from shaftpad.model.parameters import ParameterError
-from shaftpad.plots.runs import (
-    DPI_RANGE,
-    KINDS,
-    check_dpi,
-    check_result,
-    figure_for_kind,
-    figure_format,
-    save_figure,
-)
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+#: :data:`shaftpad.plots.runs.KINDS` and ``DPI_RANGE`` (not imported here: that module
+#: loads matplotlib and xarray, and ``--help`` should not)
+KINDS = ("velocities", "pressure", "wear", "temperature", "friction", "phase", "overview",
+         "compare")
+DPI_RANGE = (20, 1200)
 
 #: every ``--kind``: the figure kinds, the paper's Figs. 2–4, and sweep maps
 CHOICES = (*KINDS, "paper", "sweep")
@@ -50,15 +50,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="resolution of PNG output, an integer in [{}, {}] (default 150)"
                         .format(*DPI_RANGE))
     p.set_defaults(func=plot)
-
-
-def _load(path: str) -> xr.Dataset:
-    try:
-        return xr.load_dataset(path)
-    except (FileNotFoundError, PermissionError, IsADirectoryError):
-        raise
-    except (ValueError, OSError) as exc:
-        raise ParameterError(f"cannot read '{path}' as a netCDF result: {exc}") from exc
 
 
 def _plot_paper(args: argparse.Namespace) -> int:
@@ -89,12 +80,20 @@ def _plot_sweep(ds: xr.Dataset):
 
 
 def plot(args: argparse.Namespace) -> int:
+    from shaftpad.plots.runs import (
+        check_dpi,
+        check_result,
+        figure_for_kind,
+        figure_format,
+        save_figure,
+    )
+
     check_dpi(args.dpi)  # refuse before any work
     if args.kind == "paper":
         return _plot_paper(args)
     if args.output:
         figure_format(args.output)  # refuse a bad suffix before any work
-    datasets = [_load(path) for path in args.results]
+    datasets = [load_result(path) for path in args.results]
     is_sweep = datasets[0].attrs.get("kind") == "sweep"
     kind = args.kind or ("sweep" if is_sweep else "overview" if len(datasets) == 1
                          else "velocities")

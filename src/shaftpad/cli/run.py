@@ -3,91 +3,174 @@
 A complete result replaces the output file. A run that stops early writes what it computed
 to the output path if nothing is there, else to ``NAME.partial.SUFFIX`` beside it, so that
 an earlier result is never replaced by a partial one; ``--force`` writes it to the output
-path anyway.
+path anyway. ``--restart-from RESULT.nc`` continues a result from its last row to t_end.
+
+The heavy modules (xarray, the solvers) are imported inside :func:`run`, so that
+``shaftpad run --help`` and argument errors answer at once.
 """
 
 from __future__ import annotations
 
 import argparse
-
-import numpy as np
-import xarray as xr
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from shaftpad.cli.common import (
     add_case_arguments,
+    add_float32_argument,
     add_max_output_argument,
+    case_from_args,
     case_inputs,
     default_output,
+    history,
+    load_result,
     max_output,
-    parameters_from_args,
 )
-from shaftpad.io.dataset import write_netcdf
 from shaftpad.io.files import check_output_path, partial_path
-from shaftpad.model.casefile import load_physical
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.modes import Mode
-from shaftpad.model.units import add_dimensional
+from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.work import check_output_size
-from shaftpad.simulation import METHODS, simulate
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+    from shaftpad.model.run import HybridState
+
+#: the methods of :data:`shaftpad.simulation.METHODS` (not imported: it loads the solvers)
+METHODS = ("fv", "kernel")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="simulate one case and write its netCDF result",
                        description="Simulate one case; write the result Dataset to netCDF "
-                                   "(default output/<case>.nc) and print a summary.")
+                                   "(default output/<case>.nc) and print a summary (in s, "
+                                   "MPa, K and µm for a case with a [physical] table).")
     add_case_arguments(p)
     p.add_argument("--method", choices=METHODS, default="fv",
                    help="fv: finite-volume DAE with IDA (default); kernel: Green's function")
     p.add_argument("-o", "--output", metavar="PATH", help="netCDF file to write")
+    p.add_argument("--restart-from", metavar="RESULT.nc",
+                   help="start from the last row of this result (of the same case and "
+                        "n_cells, ending before t_end) instead of rest; the output covers "
+                        "[its last time, t_end] (fv only; RESULT.nc is never overwritten)")
     p.add_argument("-q", "--quiet", action="store_true", help="print only the output path")
     p.add_argument("--force", action="store_true",
                    help="a run that stops early replaces an existing output file (by "
                         "default its partial result goes to NAME.partial.SUFFIX)")
+    add_float32_argument(p)
     add_max_output_argument(p)
     p.set_defaults(func=run)
 
 
 def summary(ds: xr.Dataset) -> str:
-    """A short human-readable report of a run: events, pressure peak, final state, cost."""
+    """A short human-readable report of a run: events, pressure peak, final state, cost.
+
+    A result with SI companions (``time_s``: a case with a [physical] table) is reported in
+    s, MPa, K and µm, from the companions of :func:`shaftpad.model.units.add_dimensional`.
+    """
+    import numpy as np
+
+    si = "time_s" in ds.variables
     lines = [f"method {ds.attrs['method']}, n_cells {ds.attrs['n_cells']}, "
              f"friction {ds.attrs['friction']}, status {ds.attrs.get('status', '?')}"]
-    lines.append(f"{'event':>5}  {'time':>10}  {'from':>14} -> to")
-    for k, (t, a, b) in enumerate(zip(ds.event_time.values, ds.event_mode_before.values,
+    times = ds["event_time_s"].values if si else ds.event_time.values
+    lines.append(f"{'event':>5}  {'time [s]' if si else 'time':>10}  {'from':>14} -> to")
+    for k, (t, a, b) in enumerate(zip(times, ds.event_mode_before.values,
                                       ds.event_mode_after.values, strict=True)):
-        lines.append(f"{k + 1:5d}  {t:10.4f}  {Mode(int(a)).label:>14} -> {Mode(int(b)).label}")
+        when = f"{t:10.6g}" if si else f"{t:10.4f}"
+        lines.append(f"{k + 1:5d}  {when}  {Mode(int(a)).label:>14} -> {Mode(int(b)).label}")
     if ds.sizes["time"]:
         i = int(np.argmax(ds.pressure.values))
-        lines.append(f"max pressure {float(ds.pressure[i]):.4f} at time {float(ds.time[i]):.3f}")
-        lines.append(f"final time {float(ds.time[-1]):.3f}: wear {float(ds.wear[-1]):.5g}, "
-                     f"omega1 {float(ds.omega1[-1]):.4f}, omega2 {float(ds.omega2[-1]):.4f}")
+        if si:
+            lines += _si_state_lines(ds, i)
+        else:
+            lines.append(f"max pressure {float(ds.pressure[i]):.4f} at time "
+                         f"{float(ds.time[i]):.3f}")
+            lines.append(f"final time {float(ds.time[-1]):.3f}: wear {float(ds.wear[-1]):.5g}, "
+                         f"omega1 {float(ds.omega1[-1]):.4f}, "
+                         f"omega2 {float(ds.omega2[-1]):.4f}")
     lines.append(f"{ds.sizes['event']} events, {ds.attrs.get('n_restarts', 0)} restarts, "
                  f"wall time {float(ds.attrs.get('wall_time', 0.0)):.3f} s")
     return "\n".join(lines)
 
 
+def _si_state_lines(ds: xr.Dataset, peak: int) -> list[str]:
+    """The pressure peak and the final state of an SI result, in s, MPa, K, µm, rad/s."""
+    surface = ("temperature_surface" if "temperature_surface" in ds.variables
+               else "temperature_rise_surface")
+    what = "surface temperature" if surface == "temperature_surface" else "surface heating"
+    t = ds["time_s"].values
+    return [
+        f"max pressure {float(ds.pressure_si[peak]) / 1e6:.4g} MPa at time {t[peak]:.4f} s",
+        f"final time {t[-1]:.4f} s: wear {float(ds.wear_si[-1]) * 1e6:.5g} µm, "
+        f"omega1 {float(ds.omega1_si[-1]):.5g} rad/s, omega2 {float(ds.omega2_si[-1]):.5g} "
+        f"rad/s, {what} {float(ds[surface][-1]):.5g} K",
+    ]
+
+
+def restart_state(path: str, params: Parameters) -> HybridState:
+    """The last row of the result ``path`` as the start state; ParameterError naming
+    ``--restart-from`` unless it is a shaftpad run of ``params.n_cells`` cells that ends
+    before ``params.t_end``."""
+    from shaftpad.simulation import state_from_dataset
+
+    where = f"--restart-from '{path}'"
+    ds = load_result(path)
+    if ds.attrs.get("method") not in METHODS or ds.attrs.get("kind") == "sweep":
+        raise ParameterError(f"{where} is not the result of a shaftpad run (no run 'method' "
+                             "attribute)")
+    n_cells = ds.sizes.get("r", 0)
+    if n_cells != params.n_cells:
+        raise ParameterError(f"{where} has n_cells = {n_cells}: must match parameter "
+                             f"'n_cells' = {params.n_cells} of the run")
+    try:
+        state = state_from_dataset(ds, params)
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: {exc}") from None
+    if not state.t < params.t_end:
+        raise ParameterError(f"{where} ends at time {state.t:g}: must end before t_end = "
+                             f"{params.t_end:g} (raise t_end, e.g. --set t_end=...)")
+    return state
+
+
 def run(args: argparse.Namespace) -> int:
-    params = parameters_from_args(args)
-    physical = load_physical(args.case)  # None unless the case has a [physical] table
+    from shaftpad.io.dataset import write_netcdf
+    from shaftpad.model.units import add_dimensional
+    from shaftpad.simulation import simulate
+
+    params, physical = case_from_args(args)
+    if args.restart_from and args.method != "fv":
+        raise ParameterError(f"--restart-from needs --method fv, got --method {args.method}")
     # a [physical] table adds a dimensional copy of the variables, θ(r) included
     check_output_size(params, max_output(args), copies=1 if physical is None else 2)
     path = default_output(args, ".nc", "" if args.method == "fv" else f"_{args.method}")
-    inputs = case_inputs(args)
+    inputs = case_inputs(args) + ([Path(args.restart_from)] if args.restart_from else [])
     check_output_path(path, inputs)  # fail before the run, not after it
     keep = path.exists() and not args.force
     if keep:
         check_output_path(partial_path(path), [*inputs, path])
+    start = restart_state(args.restart_from, params) if args.restart_from else None
+
+    def finished(ds: xr.Dataset) -> xr.Dataset:
+        ds = add_dimensional(ds, physical)
+        ds.attrs["history"] = history(args)
+        return ds
+
     try:
-        ds = simulate(params, method=args.method)
+        ds = simulate(params, method=args.method, start=start)
     except SimulationError as exc:
         if exc.dataset is not None:
             target = partial_path(path) if keep else path
-            write_netcdf(add_dimensional(exc.dataset, physical), target, inputs)
+            write_netcdf(finished(exc.dataset), target, inputs, float32=args.float32)
             print(f"partial result written to {target}"
                   + (f" ('{path}' kept: --force replaces it)" if keep else ""))
         raise
-    ds = add_dimensional(ds, physical)
-    write_netcdf(ds, path, inputs)
+    ds = finished(ds)
+    write_netcdf(ds, path, inputs, float32=args.float32)
     if not args.quiet:
+        if start is not None:
+            print(f"restarted from '{args.restart_from}' at time {start.t:g}")
         print(summary(ds))
     print(f"written {path}")
     return 0

@@ -10,14 +10,17 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-
-from shaftpad.analysis.characteristic import Box
-from shaftpad.analysis.rootfinding import ContourError
-from shaftpad.analysis.stability import DEFAULT_BOX, StabilityReport, analyse
-from shaftpad.cli.common import CommandFailed, add_case_arguments, parameters_from_args
+from shaftpad.cli.common import CommandFailed, add_case_arguments, history, parameters_from_args
 from shaftpad.model.parameters import ParameterError, Parameters
+
+if TYPE_CHECKING:
+    from shaftpad.analysis.characteristic import Box
+    from shaftpad.analysis.stability import StabilityReport
+
+#: :data:`shaftpad.analysis.stability.DEFAULT_BOX` (not imported here: it loads SciPy)
+DEFAULT_BOX = (-0.5, 1.0, 2.0)
 
 #: allowed grid points of ``--map-size`` in each direction
 MAP_SIZE_RANGE = (2, 1000)
@@ -82,6 +85,8 @@ def table(report: StabilityReport, k_z: float = 0.0) -> str:
 
 def parse_box(text: str) -> Box:
     """``"RE_MIN,RE_MAX,IM_MAX"`` → :class:`Box` (ParameterError naming ``--box``)."""
+    from shaftpad.analysis.characteristic import Box
+
     parts = text.split(",")
     try:
         values = [float(x) for x in parts]
@@ -107,21 +112,26 @@ def parse_size(text: str) -> tuple[int, int]:
 
 
 def run_map(params: Parameters, out: Path, size: str = "41,41",
-            checks: bool = False) -> list[Path]:
-    """Compute the map over M0_RANGE × GAMMA_RANGE, write ``out`` (netCDF) and its PNG."""
-    from shaftpad.analysis.stability_map import (  # noqa: PLC0415  (simulations only when asked)
+            checks: bool = False, history_line: str | None = None) -> list[Path]:
+    """Compute the map over M0_RANGE × GAMMA_RANGE, write ``out`` (netCDF) and its PNG;
+    ``history_line`` replaces the file's ``history`` (the command line)."""
+    import numpy as np
+
+    from shaftpad.analysis.stability_map import (
         GAMMA_RANGE,
         M0_RANGE,
         add_checks,
         compute_map,
     )
-    from shaftpad.io.dataset import write_netcdf  # noqa: PLC0415
-    from shaftpad.plots.stability_map import map_figure  # noqa: PLC0415  (matplotlib when asked)
+    from shaftpad.io.dataset import write_netcdf
+    from shaftpad.plots.stability_map import map_figure
 
     n_m, n_g = parse_size(size)
     ds = compute_map(params, np.linspace(*M0_RANGE, n_m), np.linspace(*GAMMA_RANGE, n_g))
     if checks:
         ds = add_checks(ds, params)
+    if history_line is not None:
+        ds.attrs["history"] = history_line
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     nc = write_netcdf(ds, out)
@@ -132,9 +142,13 @@ def run_map(params: Parameters, out: Path, size: str = "41,41",
 def run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     if args.map:
-        for path in run_map(params, Path(args.map), args.map_size, args.map_checks):
+        for path in run_map(params, Path(args.map), args.map_size, args.map_checks,
+                            history(args)):
             print(f"written {path}")
         return 0
+    from shaftpad.analysis.rootfinding import ContourError
+    from shaftpad.analysis.stability import analyse
+
     box = parse_box(args.box)
     try:
         report = analyse(params, box)

@@ -12,19 +12,17 @@ from __future__ import annotations
 import argparse
 import sys
 
-import numpy as np
-
-from shaftpad.analysis.sweep import merge_axes, parse_grid, read_sweep_case, run_sweep
 from shaftpad.cli.common import (
     CommandFailed,
+    add_float32_argument,
     add_max_output_argument,
     case_inputs,
     default_output,
+    history,
     max_output,
 )
 from shaftpad.io.files import check_outputs
 from shaftpad.model.parameters import Parameters, parse_assignment
-from shaftpad.plots.runs import figure_format, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -61,11 +59,18 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="also draw the maps of final wear and contact-loss time (.png, .pdf, "
                         ".svg); the same as `shaftpad plot PATH -o FIGURE`")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    add_float32_argument(p)
     add_max_output_argument(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from shaftpad.analysis.sweep import merge_axes, parse_grid, read_sweep_case, run_sweep
+    from shaftpad.io.dataset import write_netcdf
+    from shaftpad.plots.runs import figure_format, save_figure
+
     flat, case_axes = read_sweep_case(args.case)
     overrides = dict(parse_assignment(text) for text in args.overrides)
     axes = merge_axes(case_axes, [parse_grid(g) for g in args.grids], fixed=overrides)
@@ -80,6 +85,9 @@ def run(args: argparse.Namespace) -> int:
                    trajectories=args.trajectories, retry_failed=args.retry_failed,
                    progress=None if args.quiet else sys.stderr, max_output=limit,
                    inputs=inputs)
+    # the sweep's own checkpoints name no command line; the final file does
+    ds.attrs["history"] = history(args)
+    write_netcdf(ds, path, inputs, float32=args.float32)
     a = ds.attrs
     shape = " x ".join(f"{d} ({ds.sizes[d]})" for d in a["swept_parameters"].split())
     print(f"sweep over {shape}: {a['n_runs']} runs, {a['n_completed']} completed, "
@@ -90,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"first failure: {failed.flat[0]}")
     print(f"written {path}")
     if args.figure:
-        from shaftpad.plots.sweep import plot_sweep  # noqa: PLC0415  (matplotlib only when asked)
+        from shaftpad.plots.sweep import plot_sweep
 
         print(f"written {save_figure(plot_sweep(ds), args.figure)}")
     if a["n_runs"] and a["n_failed"] == a["n_runs"]:

@@ -54,6 +54,7 @@ __all__ = [
     "add_dimensional",
     "merge_physical",
     "parameters_doc",
+    "split_overrides",
     "temperature",
 ]
 
@@ -303,6 +304,37 @@ def merge_physical(values: Mapping[str, Any], physical: PhysicalParameters,
             f"[{TABLE}] instead"
         )
     return {**physical.groups(), **values}
+
+
+def split_overrides(overrides: Mapping[str, Any], physical: PhysicalParameters | None,
+                    source: str = "--set") -> tuple[PhysicalParameters | None, dict[str, Any]]:
+    """Apply the SI inputs among ``overrides`` (``--set R1=0.025``) to ``physical``.
+
+    Returns the changed physical parameters (the groups are then derived again from
+    (5)–(14)) and the remaining, dimensionless overrides. For a case with a [physical]
+    table every name of that table is an SI input, also ``t_end``, ``phi1_0`` and
+    ``omega1_0`` (in s, rad, rad s-1, as in the table); for a case without one, a name
+    that is only an SI input is refused with a :class:`ParameterError` naming ``source``.
+    """
+    si_names = set(PhysicalParameters.names())
+    if physical is None:
+        only_si = [n for n in overrides if n in si_names and n not in Parameters.names()]
+        if only_si:
+            name = only_si[0]
+            raise ParameterError(
+                f"{source} {name}={overrides[name]!r}: '{name}' "
+                f"[{PhysicalParameters.units()[name]}] is an SI input of a [{TABLE}] table, "
+                "and this case has none; set the dimensionless parameters instead "
+                "(`shaftpad params`)")
+        return None, dict(overrides)
+    si = {n: v for n, v in overrides.items() if n in si_names}
+    rest = {n: v for n, v in overrides.items() if n not in si_names}
+    if si:
+        try:
+            physical = physical.replace(**si)
+        except ParameterError as exc:
+            raise ParameterError(f"{source}: {exc}") from None
+    return physical, rest
 
 
 # --- dimensional companions of a result Dataset --------------------------------------------
