@@ -86,3 +86,51 @@ def test_si_input_out_of_range_is_one_line(tmp_path, cases_dir, capsys):
                  str(tmp_path / "x.nc")])
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1 and "'nu' = 0.7" in err and "0.5" in err
+
+
+def _labels(fig) -> list[str]:
+    return [text for ax in fig.axes for text in (ax.get_xlabel(), ax.get_ylabel()) if text]
+
+
+def test_si_plot_is_drawn_in_si_units_by_default(si_run, tmp_path, capsys, monkeypatch):
+    import shaftpad.plots.runs as runs
+
+    _, ds = si_run
+    path = tmp_path / "si.nc"
+    ds.to_netcdf(path)
+    drawn, real = [], runs.figure_for_kind
+
+    def keep(kind, datasets, units="dimensionless"):  # the command's figures, kept
+        drawn.append((units, real(kind, datasets, units)))
+        return drawn[-1][1]
+
+    monkeypatch.setattr(runs, "figure_for_kind", keep)
+    for extra in ([], ["--units", "dimensionless"]):
+        assert main(["plot", str(path), "--kind", "overview", "-o", str(tmp_path / "f.png"),
+                     "--dpi", "20", *extra]) == 0
+    capsys.readouterr()
+    (si_units, si_fig), (plain_units, plain_fig) = drawn
+    assert (si_units, plain_units) == ("si", "dimensionless")
+    labels = " ".join(_labels(si_fig))
+    for unit in ("[s]", "[rad/s]", "[MPa]", "[µm]", "[K]", "[mm]", "[N m/m]", "[rad]"):
+        assert unit in labels, (unit, labels)
+    assert r"$\tau$" not in labels
+    assert not any("[" in label for label in _labels(plain_fig))
+    # the pressure panel holds P in MPa and the time axis seconds, from the SI companions
+    pressure_ax = next(ax for ax in si_fig.axes if ax.get_ylabel() == runs.SI_LABELS["pressure"])
+    line = pressure_ax.get_lines()[0]
+    assert max(line.get_ydata()) == pytest.approx(float(ds.pressure_si.max()) / 1e6, rel=1e-12)
+    assert max(line.get_xdata()) == pytest.approx(float(ds.time_s[-1]), rel=1e-12)
+    # the colour bar of θ(R, t) is in kelvin from T_initial = 293.15 K up
+    bar = next(ax for ax in si_fig.axes if ax.get_ylabel() == runs.SI_LABELS["theta"])
+    assert bar.get_ylim()[0] == pytest.approx(293.15, abs=1e-6)
+
+
+def test_si_units_refused_for_a_dimensionless_result(tmp_path, cases_dir, capsys):
+    out = tmp_path / "b.nc"
+    assert main(["run", str(cases_dir / "braking.toml"), "--set", "t_end=1", "--set",
+                 "n_cells=12", "-q", "-o", str(out)]) == 0
+    code = main(["plot", str(out), "--units", "si", "-o", str(tmp_path / "f.png")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and "[physical]" in err
+    assert not (tmp_path / "f.png").exists()

@@ -4,7 +4,9 @@ Draws the figures of :mod:`shaftpad.plots.runs` from netCDF results; the format 
 is the output file's suffix. ``--kind paper`` takes one folder holding the four paper
 results and writes the paper's Figs. 2–4 (``fig2.png`` … ``fig4.png``) into the ``-o``
 folder (default: the same folder). A sweep result (global attribute ``kind = "sweep"``) is
-drawn by ``shaftpad.plots.sweep.plot_sweep``.
+drawn by ``shaftpad.plots.sweep.plot_sweep``. The results of a case with a [physical] table
+are drawn in SI units (``--units si``, :func:`shaftpad.plots.runs.si_view`) unless
+``--units dimensionless`` is given.
 """
 
 from __future__ import annotations
@@ -20,11 +22,12 @@ from shaftpad.model.parameters import ParameterError
 if TYPE_CHECKING:
     import xarray as xr
 
-#: :data:`shaftpad.plots.runs.KINDS` and ``DPI_RANGE`` (not imported here: that module
+#: :data:`shaftpad.plots.runs.KINDS`, ``DPI_RANGE`` and ``UNITS`` (not imported here: that module
 #: loads matplotlib and xarray, and ``--help`` should not)
 KINDS = ("velocities", "pressure", "wear", "temperature", "friction", "phase", "overview",
          "compare")
 DPI_RANGE = (20, 1200)
+UNITS = ("dimensionless", "si")
 
 #: every ``--kind``: the figure kinds, the paper's Figs. 2–4, and sweep maps
 CHOICES = (*KINDS, "paper", "sweep")
@@ -49,6 +52,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dpi", type=int, default=150,
                    help="resolution of PNG output, an integer in [{}, {}] (default 150)"
                         .format(*DPI_RANGE))
+    p.add_argument("--units", choices=UNITS, default=None,
+                   help="draw in SI units (s, rad/s, MPa, µm, K, mm, N m/m) or in the "
+                        "dimensionless variables; default: si for the results of a case "
+                        "with a [physical] table, else dimensionless")
     p.set_defaults(func=plot)
 
 
@@ -85,6 +92,7 @@ def plot(args: argparse.Namespace) -> int:
         check_result,
         figure_for_kind,
         figure_format,
+        is_si,
         save_figure,
     )
 
@@ -108,7 +116,8 @@ def plot(args: argparse.Namespace) -> int:
             raise ParameterError(f"--kind sweep draws one sweep file, got {len(datasets)}")
         fig = _plot_sweep(datasets[0])
     else:
-        fig = figure_for_kind(kind, datasets)
+        units = args.units or ("si" if all(is_si(ds) for ds in datasets) else "dimensionless")
+        fig = figure_for_kind(kind, datasets, units)
     first = Path(args.results[0])
     out = Path(args.output) if args.output else first.with_name(f"{first.stem}_{kind}.png")
     save_figure(fig, out, dpi=args.dpi)

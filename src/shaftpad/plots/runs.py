@@ -10,7 +10,9 @@ functions draw one panel on a given Axes and are the building blocks of the figu
 Quantities and symbols (paper, Section 2): τ time, ω1 = φ̇1 shaft speed and ω2 = φ̇2 pad
 speed (15)–(16), w = φ̇1 − φ̇2 slip velocity, p contact pressure (13), u_z wear (14),
 θ(r, τ) shaft temperature (9) with θ(1, τ) its surface value (11), λ = F(w) p the friction
-force with the law (22); in stick |λ| ≤ F0 p.
+force with the law (22); in stick |λ| ≤ F0 p. The result of an SI case can be drawn in its
+dimensional variables (:func:`si_view`, ``units="si"``): t, ω, V_w, P, U_z, M_t, R and the
+temperature T in K.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from shaftpad.io.dataset import mode_intervals
 from shaftpad.io.files import atomic_write
 from shaftpad.model.modes import FLAG_VALUES, Mode
 from shaftpad.model.parameters import ParameterError, Parameters
+from shaftpad.model.units import temperature
 
 __all__ = [
     "COLUMN_WIDTH",
@@ -40,6 +43,8 @@ __all__ = [
     "KINDS",
     "LABELS",
     "OKABE_ITO",
+    "SI_LABELS",
+    "UNITS",
     "PARAMETER_SYMBOLS",
     "MODE_COLOURS",
     "FIGURE_FORMATS",
@@ -58,7 +63,9 @@ __all__ = [
     "plot_wear",
     "pressure_figure",
     "run_labels",
+    "is_si",
     "save_figure",
+    "si_view",
     "stick_strip",
     "temperature_figure",
     "velocities_figure",
@@ -79,6 +86,39 @@ LABELS: dict[str, str] = {
     "theta_surface": r"$\theta(1, \tau)$",
     "friction_force": r"$\lambda = F(w)\,p$",
     "r": r"$r$",
+    "stick_bound": r"$\pm F_0\,p$",
+    "t": r"$\tau$",  # the time symbol in texts such as "τ_c = 5.1"
+    "t_unit": "",
+}
+
+#: the labels of a result drawn in SI units (:func:`si_view`), Section 2's dimensional names
+SI_LABELS: dict[str, str] = {
+    "time": r"$t$ [s]",
+    "omega": r"$\omega_1 = \dot{\varphi}_1$,  $\omega_2 = \dot{\varphi}_2$ [rad/s]",
+    "omega1": r"$\omega_1 = \dot{\varphi}_1$ [rad/s]",
+    "omega2": r"$\omega_2 = \dot{\varphi}_2$ [rad/s]",
+    "phi2": r"$\varphi_2$ [rad]",
+    "slip_velocity": r"$V_w = R_1(\dot{\varphi}_1 - \dot{\varphi}_2)$ [m/s]",
+    "pressure": r"$P$ [MPa]",
+    "wear": r"$U_z$ [µm]",
+    "theta": r"$T(R, t)$ [K]",
+    "theta_surface": r"$T(R_1, t)$ [K]",
+    "friction_force": r"$M_t = 2\pi R_1^2 f P$ [N m/m]",
+    "r": r"$R$ [mm]",
+    "stick_bound": r"$\pm 2\pi R_1^2 f_0 P$",
+    "t": r"$t$",
+    "t_unit": " s",
+}
+
+#: the ``units`` of :func:`figure_for_kind`: "si" draws :func:`si_view` of each result
+UNITS = ("dimensionless", "si")
+
+#: variable drawn → (SI companion of :func:`shaftpad.model.units.add_dimensional`, factor
+#: from its SI unit to the unit drawn)
+_SI_DRAWN: dict[str, tuple[str, float]] = {
+    "omega1": ("omega1_si", 1.0), "omega2": ("omega2_si", 1.0),
+    "slip_velocity": ("slip_velocity_si", 1.0), "pressure": ("pressure_si", 1e-6),
+    "wear": ("wear_si", 1e6), "friction_force": ("friction_moment", 1.0),
 }
 
 #: the colour-blind-safe palette of Okabe and Ito ("Color Universal Design", 2008)
@@ -140,6 +180,63 @@ def _require(ds: xr.Dataset, names: Sequence[str]) -> None:
             f"the Dataset has no variable(s) {missing}: not a shaftpad result "
             "(see shaftpad.io.dataset.VARIABLES)"
         )
+
+
+def is_si(ds: xr.Dataset) -> bool:
+    """Whether ``ds`` is the result of a case with a [physical] table (has SI companions)."""
+    return "time_s" in ds.variables and "si_T0" in ds.attrs
+
+
+def si_view(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` with the drawn variables in SI units, for the figures of this module.
+
+    Time in s, ω in rad/s, the sliding velocity in m/s, p in MPa, u_z in µm, the friction
+    moment in N m/m, r in mm, and θ as the temperature in K
+    (:func:`shaftpad.model.units.temperature`: T_initial + T0 θ, or the rise T0 θ when the
+    case gives no T_initial), from the SI companions of an SI result (Section 2's scales).
+    ParameterError if ``ds`` has none.
+    """
+    if not is_si(ds):
+        raise ParameterError("the result has no SI companions (time_s, si_T0): it is not "
+                             "from a case with a [physical] table; draw it with units "
+                             "'dimensionless'")
+    out = ds.copy()
+    for name, (companion, factor) in _SI_DRAWN.items():
+        if companion in ds.variables:
+            out[name] = ds[companion] * factor
+    if "friction_force" in ds.variables and "pressure" in ds.variables:
+        out["stick_bound"] = (float(ds.attrs.get("F0", np.nan)) * ds["pressure"]
+                              * float(ds.attrs["si_moment_scale"]))
+    if "theta" in ds.variables:
+        out["theta"] = temperature(ds)
+    surface = ("temperature_surface" if "temperature_surface" in ds.variables
+               else "temperature_rise_surface")
+    if surface in ds.variables:
+        out["theta_surface"] = ds[surface]
+    out = out.assign_coords(time=("time", ds["time_s"].values),
+                            r=("r", ds["r"].values * float(ds.attrs["si_R1"]) * 1e3))
+    if "event_time_s" in ds.variables:
+        out["event_time"] = ds["event_time_s"]
+    out.attrs["plot_units"] = "si"
+    return out
+
+
+def _labels(ds: xr.Dataset) -> dict[str, str]:
+    """The axis labels of ``ds``: :data:`SI_LABELS` for an :func:`si_view`, else
+    :data:`LABELS`."""
+    if ds.attrs.get("plot_units") != "si":
+        return LABELS
+    if ds.attrs.get("si_T_initial", "") == "":  # θ is drawn as the rise T0 θ
+        return {**SI_LABELS, "theta": r"$T - T_\mathrm{initial}$ [K]",
+                "theta_surface": r"$T(R_1, t) - T_\mathrm{initial}$ [K]"}
+    return SI_LABELS
+
+
+def _baseline(ds: xr.Dataset) -> float:
+    """The temperature θ starts from: 0, or T_initial [K] in an :func:`si_view`."""
+    if ds.attrs.get("plot_units") == "si" and ds.attrs.get("si_T_initial", "") != "":
+        return float(ds.attrs["si_T_initial"])
+    return 0.0
 
 
 def check_result(ds: xr.Dataset, source: str = "the Dataset") -> xr.Dataset:
@@ -220,7 +317,7 @@ def _new_figure(width: float, height: float) -> Figure:
     return Figure(figsize=(width, height), layout="constrained")
 
 
-def _style(ax: Axes, ylabel: str, xlabel: str | None = LABELS["time"]) -> None:
+def _style(ax: Axes, ylabel: str, xlabel: str | None) -> None:
     if xlabel:
         ax.set_xlabel(xlabel, fontsize=FONT_SIZE)
     ax.set_ylabel(ylabel, fontsize=FONT_SIZE)
@@ -285,9 +382,11 @@ def _contact_loss(ax: Axes, datasets: Sequence[xr.Dataset],
     """
     entries = []
     for ds, colour in zip(datasets, colours, strict=True):
+        symbol, unit = _labels(ds)["t"], _labels(ds)["t_unit"]
         for tc in contact_loss_times(ds):
             line = ax.axvline(tc, color=colour, ls=":", lw=1.2, gid="contact-loss")
-            entries.append((line, rf"contact lost, $\tau_c$ = {tc:.1f}"))
+            when = f"{tc:.4g}" if unit else f"{tc:.1f}"
+            entries.append((line, f"contact lost, {symbol[:-1]}_c$ = {when}{unit}"))
     return entries
 
 
@@ -313,7 +412,8 @@ def plot_velocities(ax: Axes, datasets: Sequence[xr.Dataset],
         ax.plot(ds["time"], ds["omega2"], color=c, ls="-", lw=1.2,
                 label=f"{k + 1}: {label}")
         ax.plot(ds["time"], ds["omega1"], color=c, ls="--", lw=1.2)
-    _style(ax, LABELS["omega"])
+    labels_of = _labels(datasets[0])
+    _style(ax, labels_of["omega"], labels_of["time"])
     _stick_bars(ax, datasets, colours)
     loss = _contact_loss(ax, datasets, colours)
     handles, texts = ax.get_legend_handles_labels()
@@ -334,7 +434,7 @@ def _plot_series(ax: Axes, datasets: Sequence[xr.Dataset], name: str,
     for k, (ds, label, c) in enumerate(zip(datasets, labels, colours, strict=True)):
         _require(ds, [name])
         ax.plot(ds["time"], ds[name], color=c, lw=1.2, label=f"{k + 1}: {label}")
-    _style(ax, LABELS[name])
+    _style(ax, _labels(datasets[0])[name], _labels(datasets[0])["time"])
     _stick_bars(ax, datasets, colours)
     loss = _contact_loss(ax, datasets, colours)
     handles, texts = ax.get_legend_handles_labels()
@@ -380,7 +480,7 @@ def _plot_mode_band(ax: Axes, ds: xr.Dataset) -> None:
     ax.set_yticks([])
     ax.set_ylabel("mode", fontsize=FONT_SIZE - 1, rotation=0, ha="right", va="center")
     ax.tick_params(labelsize=FONT_SIZE - 1)
-    ax.set_xlabel(LABELS["time"], fontsize=FONT_SIZE)
+    ax.set_xlabel(_labels(ds)["time"], fontsize=FONT_SIZE)
     ax.legend([Patch(color=MODE_COLOURS[m]) for m in present],
               [m.label.replace("_", " ") for m in present], fontsize=FONT_SIZE - 1,
               ncols=min(len(present), 4), loc="upper center", bbox_to_anchor=(0.5, -2.2),
@@ -391,12 +491,14 @@ def _plot_friction(ax: Axes, ds: xr.Dataset) -> None:
     _require(ds, ["friction_force", "pressure"])
     F0 = float(ds.attrs.get("F0", np.nan))
     t = ds["time"]
-    ax.plot(t, ds["friction_force"], color="k", lw=1.1, label=LABELS["friction_force"])
-    env = F0 * ds["pressure"]
+    labels = _labels(ds)
+    ax.plot(t, ds["friction_force"], color="k", lw=1.1, label=labels["friction_force"])
+    env = ds["stick_bound"] if "stick_bound" in ds.variables else F0 * ds["pressure"]
     ax.plot(t, env, color=BOUND_COLOUR, ls="--", lw=1.0,
-            label=rf"$\pm F_0\,p$ ($F_0$ = {F0:g})")
+            label=rf"{labels['stick_bound']} ($F_0$ = {F0:g})")
     ax.plot(t, -env, color=BOUND_COLOUR, ls="--", lw=1.0)
-    _style(ax, r"$\lambda$")
+    _style(ax, r"$\lambda$" if labels is LABELS else labels["friction_force"],
+           labels["time"])
     # A fast slip start (braking, w = 4 gives F(w) = 18.3) can spike λ far above the
     # stick bound; keep the scale of the bound and most of λ, and say where the peak went.
     lam = np.abs(ds["friction_force"].values)
@@ -406,7 +508,10 @@ def _plot_friction(ax: Axes, ds: xr.Dataset) -> None:
         peak = int(np.argmax(lam))
         if lim > 0 and lam[peak] > lim:
             ax.set_ylim(-lim, lim)
-            ax.annotate(f"peak |λ| = {lam[peak]:.3g} at τ = {float(t[peak]):.2f} (off scale)",
+            when = float(t[peak])
+            when_text = f"{when:.4g}" if labels["t_unit"] else f"{when:.2f}"
+            ax.annotate(f"peak |λ| = {lam[peak]:.3g} at {labels['t']} = {when_text}"
+                        f"{labels['t_unit']} (off scale)",
                         xy=(0.99, 0.03), xycoords="axes fraction", ha="right", va="bottom",
                         fontsize=FONT_SIZE - 1)
     _legend(ax)
@@ -417,7 +522,7 @@ def _log_time_window(ds: xr.Dataset, theta: np.ndarray) -> np.ndarray:
     reaches 1 % of its maximum (earlier rows hold nothing to see)."""
     t = ds["time"].values
     keep = t > 0
-    peak = np.nanmax(theta, axis=1) if theta.size else np.zeros(0)
+    peak = np.nanmax(theta - _baseline(ds), axis=1) if theta.size else np.zeros(0)
     if peak.size and np.nanmax(peak) > 0:
         first = t[np.argmax(peak >= 0.01 * np.nanmax(peak))]
         keep &= t >= 0.5 * first
@@ -439,12 +544,13 @@ def _plot_temperature_map(ax: Axes, ds: xr.Dataset, fig: Figure) -> np.ndarray:
     lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
     mesh = ax.pcolormesh(ds["time"].values[rows], ds["r"].values, shown.T, shading="nearest",
                          cmap="inferno", rasterized=True,
-                         norm=PowerNorm(0.5, vmin=min(lo, 0.0), vmax=max(hi, lo + 1e-12)))
+                         norm=PowerNorm(0.5, vmin=min(lo, _baseline(ds)),
+                                        vmax=max(hi, lo + 1e-12)))
     ax.set_xscale("log")
     cbar = fig.colorbar(mesh, ax=ax, pad=0.01)
-    cbar.set_label(LABELS["theta"], fontsize=FONT_SIZE)
+    cbar.set_label(_labels(ds)["theta"], fontsize=FONT_SIZE)
     cbar.ax.tick_params(labelsize=FONT_SIZE - 1)
-    _style(ax, LABELS["r"], xlabel=None)
+    _style(ax, _labels(ds)["r"], xlabel=None)
     ax.grid(False)
     return rows
 
@@ -454,7 +560,7 @@ def _plot_phase(ax: Axes, datasets: Sequence[xr.Dataset], labels: Sequence[str])
         _require(ds, ["phi2", "omega2"])
         ax.plot(ds["phi2"], ds["omega2"], color=c, lw=0.9, label=label)
         ax.plot(ds["phi2"][:1], ds["omega2"][:1], "o", color=c, ms=3)
-    _style(ax, LABELS["omega2"], xlabel=LABELS["phi2"])
+    _style(ax, _labels(datasets[0])["omega2"], xlabel=_labels(datasets[0])["phi2"])
     _legend(ax)
 
 
@@ -464,7 +570,7 @@ def _plot_slip(ax: Axes, datasets: Sequence[xr.Dataset], labels: Sequence[str]) 
         _require(ds, ["slip_velocity"])
         ax.plot(ds["time"], ds["slip_velocity"], color=c, lw=1.0, label=label)
     ax.axhline(0.0, color="k", lw=0.6)
-    _style(ax, LABELS["slip_velocity"])
+    _style(ax, _labels(datasets[0])["slip_velocity"], _labels(datasets[0])["time"])
     _stick_bars(ax, datasets, colours)
     _legend(ax)
 
@@ -526,10 +632,11 @@ def temperature_figure(ds: xr.Dataset) -> Figure:
     rows = _plot_temperature_map(top, ds, fig)
     _require(ds, ["theta_surface"])
     bottom.plot(ds["time"].values[rows], ds["theta_surface"].values[rows],
-                color=OKABE_ITO["vermillion"], lw=1.1, label=LABELS["theta_surface"])
-    bottom.set_ylim(bottom=min(0.0, float(np.nanmin(ds["theta_surface"].values[rows],
-                                                    initial=0.0))))
-    _style(bottom, LABELS["theta_surface"], xlabel=LABELS["time"] + " (log scale)")
+                color=OKABE_ITO["vermillion"], lw=1.1, label=_labels(ds)["theta_surface"])
+    base = _baseline(ds)
+    bottom.set_ylim(bottom=min(base, float(np.nanmin(ds["theta_surface"].values[rows],
+                                                     initial=base))))
+    _style(bottom, _labels(ds)["theta_surface"], xlabel=_labels(ds)["time"] + " (log scale)")
     _title(fig, [ds], "shaft temperature")
     return fig
 
@@ -589,7 +696,7 @@ def overview_figure(ds: xr.Dataset) -> Figure:
     ax_band.get_legend().set_loc("lower center")
     ax_t = fig.add_subplot(grid[4, :])
     _plot_temperature_map(ax_t, ds, fig)
-    ax_t.set_xlabel(LABELS["time"] + " (log scale)", fontsize=FONT_SIZE)
+    ax_t.set_xlabel(_labels(ds)["time"] + " (log scale)", fontsize=FONT_SIZE)
     _title(fig, [ds], f"overview, {label[0]}, method {ds.attrs.get('method', '?')}")
     return fig
 
@@ -614,11 +721,13 @@ def compare_figure(fv: xr.Dataset, kernel: xr.Dataset) -> Figure:
     fig = _new_figure(DOUBLE_WIDTH, 8.5)
     axes = fig.subplots(len(COMPARED), 2, sharex=True, squeeze=False)
     colour_a, colour_b = RUN_COLOURS[:2]
+    labels = _labels(fv)
     for row, name in enumerate(COMPARED):
         left, right = axes[row]
         left.plot(ta, fv[name].values, color=colour_a, lw=1.2, label=name_a)
         left.plot(tb, kernel[name].values, color=colour_b, ls="--", lw=1.2, label=name_b)
-        _style(left, LABELS[name], xlabel=LABELS["time"] if row == len(COMPARED) - 1 else None)
+        last = row == len(COMPARED) - 1
+        _style(left, labels[name], xlabel=labels["time"] if last else None)
         _legend(left)
         diff = np.interp(common, tb, kernel[name].values) - fv[name].values[
             (ta >= lo) & (ta <= hi)]
@@ -626,18 +735,23 @@ def compare_figure(fv: xr.Dataset, kernel: xr.Dataset) -> Figure:
         right.axhline(0.0, color="0.5", lw=0.6)
         worst = float(np.max(np.abs(diff))) if diff.size else float("nan")
         right.set_title(f"max |difference| = {worst:.3g}", fontsize=FONT_SIZE)
-        _style(right, "Δ" + LABELS[name],
-               xlabel=LABELS["time"] if row == len(COMPARED) - 1 else None)
+        _style(right, "Δ" + labels[name], xlabel=labels["time"] if last else None)
         _legend(right)
     _title(fig, [fv], f"{name_a} against {name_b}")
     return fig
 
 
-def figure_for_kind(kind: str, datasets: Sequence[xr.Dataset]) -> Figure:
-    """The figure of ``kind`` (one of :data:`KINDS`) for the given runs."""
+def figure_for_kind(kind: str, datasets: Sequence[xr.Dataset],
+                    units: str = "dimensionless") -> Figure:
+    """The figure of ``kind`` (one of :data:`KINDS`) for the given runs, drawn in ``units``
+    (one of :data:`UNITS`: "si" draws the :func:`si_view` of each run)."""
     if kind not in KINDS:
         raise ParameterError(f"unknown plot kind '{kind}': choose one of {', '.join(KINDS)}")
+    if units not in UNITS:
+        raise ParameterError(f"units = {units!r} is not allowed: must be one of {UNITS}")
     datasets = _as_list(datasets)
+    if units == "si":
+        datasets = [si_view(ds) for ds in datasets]
     if kind == "compare":
         if len(datasets) != 2:
             raise ParameterError(
