@@ -4,7 +4,9 @@ Draws the figures of :mod:`shaftpad.plots.runs` from netCDF results; the format 
 is the output file's suffix. ``--kind paper`` takes one folder holding the four paper
 results and writes the paper's Figs. 2–4 (``fig2.png`` … ``fig4.png``) into the ``-o``
 folder (default: the same folder). A sweep result (global attribute ``kind = "sweep"``) is
-drawn by ``shaftpad.plots.sweep.plot_sweep``.
+drawn by ``shaftpad.plots.sweep.plot_sweep``. The results of a case with a [physical] table
+are drawn in SI units (``--units si``, :func:`shaftpad.plots.runs.si_view`) unless
+``--units dimensionless`` is given.
 """
 
 from __future__ import annotations
@@ -12,19 +14,20 @@ from __future__ import annotations
 import argparse
 import importlib
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import xarray as xr
-
+from shaftpad.cli.common import load_result
 from shaftpad.model.parameters import ParameterError
-from shaftpad.plots.runs import (
-    DPI_RANGE,
-    KINDS,
-    check_dpi,
-    check_result,
-    figure_for_kind,
-    figure_format,
-    save_figure,
-)
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+#: :data:`shaftpad.plots.runs.KINDS`, ``DPI_RANGE`` and ``UNITS`` (not imported here: that module
+#: loads matplotlib and xarray, and ``--help`` should not)
+KINDS = ("velocities", "pressure", "wear", "temperature", "friction", "phase", "overview",
+         "compare")
+DPI_RANGE = (20, 1200)
+UNITS = ("dimensionless", "si")
 
 #: every ``--kind``: the figure kinds, the paper's Figs. 2–4, and sweep maps
 CHOICES = (*KINDS, "paper", "sweep")
@@ -49,16 +52,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dpi", type=int, default=150,
                    help="resolution of PNG output, an integer in [{}, {}] (default 150)"
                         .format(*DPI_RANGE))
+    p.add_argument("--units", choices=UNITS, default=None,
+                   help="draw in SI units (s, rad/s, MPa, µm, K, mm, N m/m) or in the "
+                        "dimensionless variables; default: si for the results of a case "
+                        "with a [physical] table, else dimensionless")
     p.set_defaults(func=plot)
-
-
-def _load(path: str) -> xr.Dataset:
-    try:
-        return xr.load_dataset(path)
-    except (FileNotFoundError, PermissionError, IsADirectoryError):
-        raise
-    except (ValueError, OSError) as exc:
-        raise ParameterError(f"cannot read '{path}' as a netCDF result: {exc}") from exc
 
 
 def _plot_paper(args: argparse.Namespace) -> int:
@@ -89,12 +87,21 @@ def _plot_sweep(ds: xr.Dataset):
 
 
 def plot(args: argparse.Namespace) -> int:
+    from shaftpad.plots.runs import (
+        check_dpi,
+        check_result,
+        figure_for_kind,
+        figure_format,
+        is_si,
+        save_figure,
+    )
+
     check_dpi(args.dpi)  # refuse before any work
     if args.kind == "paper":
         return _plot_paper(args)
     if args.output:
         figure_format(args.output)  # refuse a bad suffix before any work
-    datasets = [_load(path) for path in args.results]
+    datasets = [load_result(path) for path in args.results]
     is_sweep = datasets[0].attrs.get("kind") == "sweep"
     kind = args.kind or ("sweep" if is_sweep else "overview" if len(datasets) == 1
                          else "velocities")
@@ -109,7 +116,8 @@ def plot(args: argparse.Namespace) -> int:
             raise ParameterError(f"--kind sweep draws one sweep file, got {len(datasets)}")
         fig = _plot_sweep(datasets[0])
     else:
-        fig = figure_for_kind(kind, datasets)
+        units = args.units or ("si" if all(is_si(ds) for ds in datasets) else "dimensionless")
+        fig = figure_for_kind(kind, datasets, units)
     first = Path(args.results[0])
     out = Path(args.output) if args.output else first.with_name(f"{first.stem}_{kind}.png")
     save_figure(fig, out, dpi=args.dpi)
