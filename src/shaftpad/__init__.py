@@ -23,6 +23,7 @@ _EXPORTS: dict[str, str] = {
     "write_netcdf": "shaftpad.io.dataset",
     "load_case": "shaftpad.model.casefile",
     "ChatteringError": "shaftpad.model.errors",
+    "NumericalOverflowError": "shaftpad.model.errors",
     "SimulationError": "shaftpad.model.errors",
     "ThermalRunawayError": "shaftpad.model.errors",
     "TooManyEventsError": "shaftpad.model.errors",
@@ -47,6 +48,7 @@ __all__ = [
     "RunResult",
     "ChatteringError",
     "Mode",
+    "NumericalOverflowError",
     "ParameterError",
     "Parameters",
     "SimulationError",
@@ -65,6 +67,7 @@ if TYPE_CHECKING:  # the eager imports, for type checkers and IDEs
     from shaftpad.model.casefile import load_case
     from shaftpad.model.errors import (
         ChatteringError,
+        NumericalOverflowError,
         SimulationError,
         ThermalRunawayError,
         TooManyEventsError,
