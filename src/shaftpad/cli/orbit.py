@@ -1,0 +1,80 @@
+"""``shaftpad orbit CASE.toml [--set NAME=VALUE]... [--json] [-o PATH]``.
+
+The stick–slip periodic orbit of the autonomous system (k_z = 0, saturated forcing) by
+shooting on the stick-onset section (:mod:`shaftpad.analysis.orbits`): the report, and one
+period of rows written as a result netCDF file (default ``output/<case>_orbit.nc``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+
+import numpy as np
+
+from shaftpad.analysis.orbits import find_orbit
+from shaftpad.cli.common import (
+    add_case_arguments,
+    case_inputs,
+    default_output,
+    parameters_from_args,
+)
+from shaftpad.fv.mesh import RadialMesh
+from shaftpad.io.dataset import result_dataset, write_netcdf
+from shaftpad.io.files import check_output_path
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "orbit", help="the stick-slip periodic orbit (k_z = 0): period, multipliers, stability",
+        description="Find the periodic orbit of the autonomous system (k_z = 0, forcing "
+                    "saturated) by Newton shooting on the stick-onset section, starting from "
+                    "the end of a long run from rest; print the period, sticks per period, "
+                    "stick fraction, min/max of omega1, omega2, p and theta_s, the mean "
+                    "frictional power, the Floquet multipliers and the stability; write one "
+                    "period of rows to netCDF.")
+    add_case_arguments(p)
+    p.add_argument("--json", action="store_true", help="print the report as one JSON object")
+    p.add_argument("-o", "--output", metavar="PATH",
+                   help="netCDF file of one period (default output/<case>_orbit.nc)")
+    p.set_defaults(func=run)
+
+
+def text(report: dict[str, object]) -> str:
+    """The report as aligned lines, the multipliers largest first."""
+    lines = [f"period                 {report['period']:.10g}",
+             f"sticks per period      {report['sticks_per_period']}",
+             f"stick fraction         {report['stick_fraction']:.6g}",
+             f"mean frictional power  {report['mean_frictional_power']:.6g}"]
+    for key in ("omega1", "omega2", "p", "theta_s"):
+        lines.append(f"{key:<8} min {report[f'{key}_min']:.6g}  max {report[f'{key}_max']:.6g}")
+    mus = report["multipliers"]
+    assert isinstance(mus, list)
+    lines.append("Floquet multipliers (largest |mu| first):")
+    for re, im in mus[:6]:
+        lines.append(f"  {re:+.6e} {im:+.6e}i   |mu| = {abs(complex(re, im)):.6e}")
+    if len(mus) > 6:
+        lines.append(f"  ... {len(mus) - 6} more, all smaller")
+    lines.append("stable" if report["stable"] else "unstable")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    params = parameters_from_args(args)
+    path = default_output(args, ".nc", "_orbit")
+    inputs = case_inputs(args)
+    check_output_path(path, inputs)  # fail before the shooting, not after it
+    orbit = find_orbit(params)
+    report = orbit.report()
+    mus = np.asarray(report["multipliers"], dtype=float)
+    scalars = {k: v for k, v in report.items() if k not in ("multipliers", "n_stick")}
+    scalars.update(multipliers_real=mus[:, 0], multipliers_imag=mus[:, 1],
+                   section="stick onset")
+    result = dataclasses.replace(orbit.run, info={**orbit.run.info, **scalars})
+    mesh = RadialMesh.graded(orbit.params.n_cells)
+    write_netcdf(result_dataset(result, orbit.params, mesh.centres, mesh.faces), path, inputs)
+    print(json.dumps(report) if args.json else text(report))
+    if not args.json:
+        print(f"written {path}")
+    return 0

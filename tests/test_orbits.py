@@ -1,0 +1,115 @@
+"""Periodic orbits by shooting: periodicity, agreement with a long run from rest, and the
+Floquet multipliers against the measured decay of a perturbation."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from shaftpad.analysis.orbits import (
+    NEWTON_TOL,
+    T_AUTONOMOUS,
+    Section,
+    find_orbit,
+    return_map,
+)
+from shaftpad.cli import main
+from shaftpad.model.hybrid import HybridModel
+from shaftpad.model.modes import Mode
+from shaftpad.model.parameters import ParameterError, Parameters
+from shaftpad.model.run import HybridState
+from shaftpad.simulation import integrate
+
+#: the paper's acceleration load without wear: a stick-slip cycle with one stick per period
+CYCLE = Parameters(m0=0.5, omega1_0=0.0, k_z=0.0, n_cells=8, output_step=0.05)
+
+
+@pytest.fixture(scope="module")
+def orbit():
+    return find_orbit(CYCLE)
+
+
+def _distance(section: Section, a: HybridState, b: HybridState) -> float:
+    return float(np.max(np.abs(section.coords(a) - section.coords(b))))
+
+
+def test_orbit_returns_to_its_section_point(orbit):
+    sec = Section(orbit.params, orbit.section)
+    runs = return_map(orbit.params, orbit.state, orbit.section, orbit.returns)
+    scale = max(1.0, float(np.max(np.abs(sec.coords(orbit.state)))))
+    # Newton stopped at NEWTON_TOL (100 × the runs' rtol); a repeat run adds only IDA's error
+    assert _distance(sec, runs[-1].final, orbit.state) <= NEWTON_TOL * scale
+    assert runs[-1].final.t - T_AUTONOMOUS == pytest.approx(orbit.period, rel=1e-12)
+    assert orbit.sticks_per_period == 1 and orbit.returns == 1
+    assert 0.0 < orbit.stick_fraction < 1.0
+
+
+def test_period_is_converged_in_rtol(orbit):
+    tighter = find_orbit(CYCLE.replace(rtol=1e-11, atol=1e-13), guess=orbit.state)
+    assert abs(tighter.period - orbit.period) <= 1e-6 * orbit.period
+
+
+def test_long_run_from_rest_settles_onto_the_orbit(orbit):
+    """An independent run (default tolerances tightened to 1e-9, from τ = 0 with the true
+    forcing) over 300 τ: its last stick-onset intervals and state are the shooting result's.
+    The transient decays like |μ|^45 ≈ 1e-14, so only the run's own error is left."""
+    pr = CYCLE.replace(rtol=1e-9, atol=1e-11, t_end=300.0)
+    start = HybridState.at_rest(pr, HybridModel(pr).initial_mode(0.0))
+    run = integrate(pr, start)
+    onsets = np.array([t for t, a, b in run.events
+                       if b == Mode.STICK and a in (Mode.SLIP_FORWARD, Mode.SLIP_BACKWARD)])
+    assert onsets.size > 40
+    np.testing.assert_allclose(np.diff(onsets[-5:]), orbit.period, rtol=1e-6)
+    last = integrate(pr, run.final, run.final.t + 2 * orbit.period, until="stick").final
+    sec = Section(orbit.params, orbit.section)
+    assert _distance(sec, last, orbit.state) <= 1e-6
+    dt = np.diff(onsets[-5:])
+    assert orbit.report()["period"] == pytest.approx(float(np.mean(dt)), rel=1e-6)
+
+
+def test_leading_multiplier_predicts_the_decay(orbit):
+    """A perturbation of φ2 on the section decays per period like max |μ| (measured over 8
+    periods: the eigenvector's shape factor enters only as its 8th root)."""
+    assert orbit.stable
+    mu = float(np.max(np.abs(orbit.multipliers)))
+    sec = Section(orbit.params, orbit.section)
+    x = sec.coords(orbit.state)
+    dx = np.zeros_like(x)
+    dx[0] = 1e-4
+    s, d = sec.state(x + dx, orbit.state), []
+    for _ in range(9):
+        s = return_map(orbit.params, s)[-1].final
+        d.append(_distance(sec, s, orbit.state))
+    rate = (d[-1] / d[0]) ** (1.0 / 8.0)
+    assert rate == pytest.approx(mu, rel=0.05)
+
+
+def test_wear_is_refused():
+    with pytest.raises(ParameterError, match="k_z"):
+        find_orbit(CYCLE.replace(k_z=0.01))
+
+
+def test_cli_orbit_json_and_file(orbit, tmp_path, capsys):
+    case = tmp_path / "cycle.toml"
+    case.write_text("m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\noutput_step = 0.05\n")
+    out = tmp_path / "orbit.nc"
+    assert main(["orbit", str(case), "--json", "-o", str(out)]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["period"] == pytest.approx(orbit.period, rel=1e-6)
+    assert report["sticks_per_period"] == 1 and report["stable"] is True
+    assert len(report["multipliers"]) == CYCLE.n_cells + 2
+    with xr.open_dataset(out) as ds:
+        assert float(ds.time[-1] - ds.time[0]) == pytest.approx(orbit.period, rel=1e-6)
+        assert int((ds.mode == Mode.STICK).sum()) > 0
+        assert float(ds.attrs["period"]) == pytest.approx(orbit.period, rel=1e-6)
+
+
+def test_cli_orbit_refuses_wear(tmp_path, capsys):
+    case = tmp_path / "wear.toml"
+    case.write_text("m0 = 0.5\nk_z = 0.01\n")
+    assert main(["orbit", str(case)]) == 2
+    err = capsys.readouterr().err
+    assert "k_z" in err and len(err.strip().splitlines()) == 1
