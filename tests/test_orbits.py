@@ -20,7 +20,7 @@ from shaftpad.cli import main
 from shaftpad.model.hybrid import HybridModel
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
-from shaftpad.model.run import HybridState
+from shaftpad.model.run import HybridState, Hyperplane
 from shaftpad.simulation import integrate
 
 #: the paper's acceleration load without wear: a stick-slip cycle with one stick per period
@@ -72,7 +72,8 @@ def test_long_run_from_rest_settles_onto_the_orbit(orbit):
 
 def test_leading_multiplier_predicts_the_decay(orbit):
     """A perturbation of φ2 on the section decays per period like max |μ| (measured over 8
-    periods: the eigenvector's shape factor enters only as its 8th root)."""
+    periods: the eigenvectors' shape factor c enters only as c^(1/8), within 2 % for
+    c in [0.85, 1.17])."""
     assert orbit.stable
     mu = float(np.max(np.abs(orbit.multipliers)))
     sec = Section(orbit.params, orbit.section)
@@ -84,7 +85,27 @@ def test_leading_multiplier_predicts_the_decay(orbit):
         s = return_map(orbit.params, s)[-1].final
         d.append(_distance(sec, s, orbit.state))
     rate = (d[-1] / d[0]) ** (1.0 / 8.0)
-    assert rate == pytest.approx(mu, rel=0.05)
+    assert rate == pytest.approx(mu, rel=0.02)
+
+
+def test_multipliers_do_not_depend_on_the_section(orbit):
+    """The same cycle on the section ω2 = 0 (rising, in slip): the same period, and the same
+    leading multipliers, which are invariants of the orbit (to the FD Jacobian's 1e-4)."""
+    other = find_orbit(CYCLE, section=Hyperplane({"omega2": 1.0}, 0.0, 1), returns=1)
+    assert other.state.mode is not Mode.STICK
+    assert other.period == pytest.approx(orbit.period, rel=1e-8)
+    np.testing.assert_allclose(np.abs(other.multipliers[:2]), np.abs(orbit.multipliers[:2]),
+                               rtol=1e-3)
+
+
+def test_stick_flow_is_the_trivial_multiplier(orbit):
+    """DP f = 0 for the stick flow f at the section point (the module docstring's μ = 0):
+    f by a forward difference over 1e-4 τ, so |DP f| = O(1e-4 |f|), against |μ|max = 0.5."""
+    sec, dt = Section(orbit.params, orbit.section), 1e-4
+    later = integrate(orbit.params, orbit.state, orbit.state.t + dt).final
+    assert later.mode is Mode.STICK
+    f = (sec.coords(later) - sec.coords(orbit.state)) / dt
+    assert np.linalg.norm(orbit.jacobian @ f) <= 1e-2 * np.linalg.norm(f)
 
 
 def test_wear_is_refused():

@@ -12,14 +12,18 @@ constant at k_z = 0). The return map P sends x to the state at the ``returns``-t
 crossing of Σ; a periodic orbit solves P(x) − x = 0, found here by Newton's method with the
 finite-difference Jacobian DP. The Floquet multipliers μ are the eigenvalues of DP.
 
-On this reduced section no multiplier is trivial. Of the full state's monodromy matrix the
-trivial ones are removed by construction: μ = 1 along the flow (a time shift; Σ is
-transversal to it), μ = 1 for φ1 and for u_z (both neutral at k_z = 0) and μ = 0 for w (every
-stick sets w to 0, whatever w was). The orbit is stable when every |μ| < 1.
+Trivial multipliers. Of the full state's monodromy matrix, μ = 1 along the flow (a time
+shift), μ = 1 for φ1 and μ = 1 for u_z (both neutral at k_z = 0) are removed by the
+construction of x. One trivial multiplier μ = 0 remains on the stick-onset section: its
+vector is the stick flow at the section point, since a state moved along the stick flow
+leaves the stick at the same point and so returns to the same P(x). On a hyperplane section
+of a cycle that sticks, μ = 0 likewise belongs to w, which every stick sets to 0. The orbit
+is stable when every |μ| < 1 (the trivial μ = 0 does not matter).
 
 A :class:`~shaftpad.model.run.Hyperplane` Σ (for cycles that never stick) may weigh
 ``phi2``, ``omega2``, ``omega1`` and ``slip_velocity``; its state is (φ2, ω2, w, θ) with the
-coordinate of largest weight solved from the plane's equation, so again no μ is trivial.
+coordinate of largest weight solved from the plane's equation; for a cycle that never
+sticks no μ is trivial there.
 """
 
 from __future__ import annotations
@@ -38,16 +42,17 @@ from shaftpad.model.run import FIELDS, STOP_AT_STICK, HybridState, Hyperplane, R
 from shaftpad.simulation import integrate
 
 __all__ = ["FD_STEP", "NEWTON_TOL", "SHOOT_ATOL", "SHOOT_RTOL", "T_AUTONOMOUS",
-           "OrbitError", "PeriodicOrbit", "autonomous_parameters", "find_orbit",
+           "OrbitError", "PeriodicOrbit", "Section", "autonomous_parameters", "find_orbit",
            "return_map", "settle"]
 
 #: start time of every shooting run: the forcing is saturated to the last bit there
 T_AUTONOMOUS = T_STATIONARY
 #: IDA tolerances of the shooting runs: the return map must be far more accurate than FD_STEP
 SHOOT_RTOL, SHOOT_ATOL = 1e-10, 1e-12
-#: finite-difference step of DP, relative to max(1, |x|): 1e4 × the runs' error, 1e-6 of
-#: the orbit's O(1) scale, so both the noise and the truncation error of DP stay ~1e-6
-FD_STEP = 1e-6
+#: finite-difference step of DP, relative to max(1, |x|): far above the runs' error, far
+#: below the orbit's O(1) scale; measured, the multipliers on two sections agree to 1e-4
+#: with it, to 5e-3 with 1e-6 (IDA's noise) and 2e-3 with 1e-4 (truncation)
+FD_STEP = 1e-5
 #: Newton stops when max |P(x) − x| ≤ NEWTON_TOL · max(1, |x|): 100 × SHOOT_RTOL
 NEWTON_TOL = 1e-8
 #: the most Newton iterations
