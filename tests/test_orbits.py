@@ -108,6 +108,26 @@ def test_stick_flow_is_the_trivial_multiplier(orbit):
     assert np.linalg.norm(orbit.jacobian @ f) <= 1e-2 * np.linalg.norm(f)
 
 
+def test_newton_converges_to_an_unstable_orbit():
+    """At m0 = 1 the one-stick orbit has lost its stability through μ = −1 (a long run
+    alternates between two return times). Newton still converges to it, and a perturbation
+    along the leading eigenvector grows per period like |μ|: measured between periods 10
+    and 20, where the next multiplier (|μ| ≈ 0.5) has decayed by 1e-3."""
+    unstable = find_orbit(CYCLE.replace(m0=1.0), returns=1)
+    assert not unstable.stable
+    mu = unstable.multipliers[0]
+    assert abs(mu.imag) == 0.0 and mu.real < -1.0
+    sec = Section(unstable.params, unstable.section)
+    x = sec.coords(unstable.state)
+    vectors = np.linalg.eig(unstable.jacobian)[1]
+    v = np.real(vectors[:, np.argmax(np.abs(np.linalg.eigvals(unstable.jacobian)))])
+    s, d = sec.state(x + 1e-5 * v / np.max(np.abs(v)), unstable.state), []
+    for _ in range(20):
+        s = return_map(unstable.params, s)[-1].final
+        d.append(_distance(sec, s, unstable.state))
+    assert (d[19] / d[9]) ** 0.1 == pytest.approx(abs(mu), abs=1e-3)
+
+
 def test_wear_is_refused():
     with pytest.raises(ParameterError, match="k_z"):
         find_orbit(CYCLE.replace(k_z=0.01))
