@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from shaftpad.analysis.continuation import branch_dataset, continue_orbit
 from shaftpad.analysis.orbits import (
     NEWTON_TOL,
     T_AUTONOMOUS,
@@ -17,6 +18,7 @@ from shaftpad.analysis.orbits import (
     return_map,
 )
 from shaftpad.cli import main
+from shaftpad.io.dataset import write_netcdf
 from shaftpad.model.hybrid import HybridModel
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
@@ -154,3 +156,77 @@ def test_cli_orbit_refuses_wear(tmp_path, capsys):
     assert main(["orbit", str(case)]) == 2
     err = capsys.readouterr().err
     assert "k_z" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.fixture(scope="module")
+def branch():
+    """The one-stick orbit followed in m0 across its period doubling near m0 = 0.83."""
+    return continue_orbit(CYCLE.replace(m0=0.826), "m0", 0.832, ds=0.004, max_points=6,
+                          returns=1)
+
+
+@pytest.mark.slow  # shares a continuation across a period doubling: about 10 s
+def test_branch_points_are_periodic_orbits(branch):
+    assert len(branch) >= 3
+    for point in branch:
+        orbit = point.orbit
+        assert orbit.params.m0 == point.value
+        sec = Section(orbit.params, orbit.section)
+        end = return_map(orbit.params, orbit.state, orbit.section, orbit.returns)[-1].final
+        scale = max(1.0, float(np.max(np.abs(sec.coords(orbit.state)))))
+        assert _distance(sec, end, orbit.state) <= NEWTON_TOL * scale
+
+
+@pytest.mark.slow  # shares a continuation across a period doubling: about 10 s
+def test_branch_tags_the_period_doubling(branch):
+    """One point is tagged; the leading real multiplier crosses −1 there; and independent
+    shooting just either side of the interpolated crossing finds μ on either side of −1."""
+    tags = [p.special for p in branch]
+    assert tags.count("period_doubling") == 1
+    k = tags.index("period_doubling")
+    lowest = [float(np.min(p.orbit.multipliers.real)) for p in branch]
+    assert lowest[k - 1] > -1.0 > lowest[k]
+    a, b = branch[k - 1].value, branch[k].value
+    m_pd = a + (b - a) * (lowest[k - 1] + 1.0) / (lowest[k - 1] - lowest[k])
+    for side, shift in ((1, -0.002), (-1, 0.002)):
+        near = find_orbit(CYCLE.replace(m0=m_pd + shift), guess=branch[k].orbit.state,
+                          returns=1)
+        assert side * (float(np.min(near.multipliers.real)) + 1.0) > 0.0
+
+
+@pytest.mark.slow  # shares a continuation across a period doubling: about 10 s
+def test_branch_file_and_figure(branch, tmp_path):
+    path = write_netcdf(branch_dataset(branch, "m0"), tmp_path / "branch.nc")
+    with xr.open_dataset(path) as ds:
+        assert ds.sizes["point"] == len(branch)
+        np.testing.assert_allclose(ds.m0.values, [p.value for p in branch])
+        assert ds.special.attrs["flag_meanings"].split()[int(ds.special.max())] == \
+            "period_doubling"
+        assert list(ds.stable.values) == [int(p.orbit.stable) for p in branch]
+    assert main(["plot", str(path), "-o", str(tmp_path / "branch.png")]) == 0
+    assert (tmp_path / "branch.png").stat().st_size > 0
+
+
+def test_cli_param_is_checked(tmp_path, capsys):
+    case = tmp_path / "cycle.toml"
+    case.write_text("m0 = 0.5\nk_z = 0.0\n")
+    assert main(["orbit", str(case), "--param", "delta=1:2"]) == 2
+    assert main(["orbit", str(case), "--param", "m0=0.5"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "delta" in err[0] and "START:STOP" in err[1]
+
+
+def test_cli_branch(tmp_path, capsys):
+    """Three points of the stable one-stick branch from the command line: the first is the
+    orbit of the case, and the table says what the file holds."""
+    case = tmp_path / "cycle.toml"
+    case.write_text("m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\noutput_step = 0.05\n")
+    out = tmp_path / "b.nc"
+    assert main(["orbit", str(case), "--param", "m0=0.5:0.55", "--max-points", "3",
+                 "-o", str(out)]) == 0
+    with xr.open_dataset(out) as ds:
+        assert ds.sizes["point"] == 3 and float(ds.m0[0]) == 0.5
+        assert np.all(np.diff(ds.m0.values) > 0.0)
+        assert (ds.stable.values == 1).all() and (ds.n_stick.values == 1).all()
+        table = capsys.readouterr().out
+        assert f"{float(ds.period[0]):12.8g}" in table

@@ -43,7 +43,7 @@ from shaftpad.simulation import integrate
 
 __all__ = ["FD_STEP", "NEWTON_TOL", "SHOOT_ATOL", "SHOOT_RTOL", "T_AUTONOMOUS",
            "OrbitError", "PeriodicOrbit", "Section", "autonomous_parameters", "find_orbit",
-           "return_map", "settle"]
+           "jacobian", "make_orbit", "return_map", "settle"]
 
 #: start time of every shooting run: the forcing is saturated to the last bit there
 T_AUTONOMOUS = T_STATIONARY
@@ -246,7 +246,7 @@ def _join(runs: Sequence[RunResult]) -> RunResult:
                      counters, sum(r.wall_time for r in runs), dict(first.info), runs[-1].final)
 
 
-def _jacobian(params: Parameters, section: Section, x: np.ndarray, px: np.ndarray,
+def jacobian(params: Parameters, section: Section, x: np.ndarray, px: np.ndarray,
               template: HybridState, returns: int) -> np.ndarray:
     """DP at x by forward differences of step FD_STEP · max(1, |x|∞)."""
     h = FD_STEP * max(1.0, float(np.max(np.abs(x))))
@@ -284,7 +284,7 @@ def find_orbit(params: Parameters, section: str | Hyperplane = STOP_AT_STICK,
         px = sec.coords(runs[-1].final)
         r = px - x
         residuals.append(float(np.max(np.abs(r))))
-        J = _jacobian(pr, sec, x, px, template, returns)
+        J = jacobian(pr, sec, x, px, template, returns)
         if residuals[-1] <= NEWTON_TOL * max(1.0, float(np.max(np.abs(x)))):
             break
         x = x - np.linalg.solve(J - np.eye(x.size), r)
@@ -292,8 +292,15 @@ def find_orbit(params: Parameters, section: str | Hyperplane = STOP_AT_STICK,
         raise OrbitError(f"Newton did not converge in {MAX_NEWTON} iterations (last "
                          f"|P(x) - x| = {residuals[-1]:.3g}): no isolated periodic orbit "
                          f"with {returns} crossing(s) of the section near the guess")
+    return make_orbit(pr, sec, x, template, returns, runs, J, residuals)
+
+
+def make_orbit(pr: Parameters, section: Section, x: np.ndarray, template: HybridState,
+               returns: int, runs: Sequence[RunResult], J: np.ndarray,
+               residuals: list[float]) -> PeriodicOrbit:
+    """The :class:`PeriodicOrbit` of a converged section point x, its period's ``runs`` and
+    DP = ``J`` (multipliers sorted by decreasing |μ|)."""
     mu = np.linalg.eigvals(J)
     mu = mu[np.argsort(-np.abs(mu), kind="stable")]
-    one = _join(runs)
-    return PeriodicOrbit(pr, section, sec.state(x, template), returns,
-                         float(runs[-1].final.t - T_AUTONOMOUS), one, J, mu, residuals)
+    return PeriodicOrbit(pr, section.until, section.state(x, template), returns,
+                         float(runs[-1].final.t - T_AUTONOMOUS), _join(runs), J, mu, residuals)

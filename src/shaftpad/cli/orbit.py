@@ -1,8 +1,12 @@
-"""``shaftpad orbit CASE.toml [--set NAME=VALUE]... [--json] [-o PATH]``.
+"""``shaftpad orbit CASE.toml [--set NAME=VALUE]... [--json] [-o PATH]
+[--param NAME=START:STOP [--max-points N]]``.
 
 The stick–slip periodic orbit of the autonomous system (k_z = 0, saturated forcing) by
 shooting on the stick-onset section (:mod:`shaftpad.analysis.orbits`): the report, and one
-period of rows written as a result netCDF file (default ``output/<case>_orbit.nc``).
+period of rows written as a result netCDF file (default ``output/<case>_orbit.nc``). With
+``--param`` the orbit at NAME = START is continued to STOP
+(:mod:`shaftpad.analysis.continuation`) and the branch table is written instead (default
+``output/<case>_branch.nc``; ``shaftpad plot`` draws it).
 """
 
 from __future__ import annotations
@@ -13,6 +17,11 @@ import json
 
 import numpy as np
 
+from shaftpad.analysis.continuation import (
+    CONTINUATION_PARAMETERS,
+    branch_dataset,
+    continue_orbit,
+)
 from shaftpad.analysis.orbits import find_orbit
 from shaftpad.cli.common import (
     add_case_arguments,
@@ -23,6 +32,7 @@ from shaftpad.cli.common import (
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.io.dataset import result_dataset, write_netcdf
 from shaftpad.io.files import check_output_path
+from shaftpad.model.parameters import ParameterError, Parameters
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -38,7 +48,61 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print the report as one JSON object")
     p.add_argument("-o", "--output", metavar="PATH",
                    help="netCDF file of one period (default output/<case>_orbit.nc)")
+    p.add_argument("--param", metavar="NAME=START:STOP",
+                   help="continue the orbit in NAME (one of "
+                        + ", ".join(CONTINUATION_PARAMETERS)
+                        + ") from START to STOP and write the branch table")
+    p.add_argument("--max-points", type=int, default=40, metavar="N",
+                   help="the most points of a branch (default 40)")
     p.set_defaults(func=run)
+
+
+def parse_param(text: str) -> tuple[str, float, float]:
+    """NAME=START:STOP of ``--param``; ParameterError naming the option otherwise."""
+    name, sep, span = text.partition("=")
+    parts = span.split(":")
+    try:
+        if not sep or len(parts) != 2:
+            raise ValueError
+        start, stop = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise ParameterError(f"--param {text!r}: must be NAME=START:STOP, e.g. "
+                             "m0=0.5:0.9") from None
+    if name not in CONTINUATION_PARAMETERS:
+        raise ParameterError(f"--param {name!r} is not allowed: must be one of "
+                             f"{CONTINUATION_PARAMETERS}")
+    return name, start, stop
+
+
+def branch_table(ds) -> str:
+    """One line per branch point: parameter, period, sticks, max |μ|, stability, tag."""
+    name = ds.attrs["parameter"]
+    mu = np.hypot(ds.multiplier_real.values, ds.multiplier_imag.values).max(axis=1)
+    meanings = ds.special.attrs["flag_meanings"].split()
+    lines = [f"{name:>10} {'period':>12} {'sticks':>6} {'max|mu|':>10}  stability  special"]
+    for k in range(ds.sizes["point"]):
+        special = meanings[int(ds.special[k])]
+        lines.append(f"{float(ds[name][k]):10.6g} {float(ds.period[k]):12.8g} "
+                     f"{int(ds.n_stick[k]):6d} {mu[k]:10.6f}  "
+                     f"{'stable' if ds.stable[k] else 'unstable':9}  "
+                     f"{'' if special == 'none' else special}")
+    return "\n".join(lines)
+
+
+def run_branch(args: argparse.Namespace, params: Parameters) -> int:
+    name, start, stop = parse_param(args.param)
+    if not 2 <= args.max_points <= 10_000:
+        raise ParameterError(f"--max-points = {args.max_points}: must be in [2, 10000]")
+    params = params.replace(**{name: start})
+    Parameters.check_value(name, stop, source="--param")
+    path = default_output(args, ".nc", "_branch")
+    inputs = case_inputs(args)
+    check_output_path(path, inputs)
+    ds = branch_dataset(continue_orbit(params, name, stop, max_points=args.max_points), name)
+    write_netcdf(ds, path, inputs)
+    print(branch_table(ds))
+    print(f"written {path}")
+    return 0
 
 
 def text(report: dict[str, object]) -> str:
@@ -62,6 +126,8 @@ def text(report: dict[str, object]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
+    if args.param:
+        return run_branch(args, params)
     path = default_output(args, ".nc", "_orbit")
     inputs = case_inputs(args)
     check_output_path(path, inputs)  # fail before the shooting, not after it

@@ -95,6 +95,14 @@ def plot(args: argparse.Namespace) -> int:
     if args.output:
         figure_format(args.output)  # refuse a bad suffix before any work
     datasets = [_load(path) for path in args.results]
+    if datasets[0].attrs.get("kind") == "branch":  # a bifurcation diagram
+        from shaftpad.plots.branch import branch_figure
+
+        first = Path(args.results[0])
+        out = Path(args.output) if args.output else first.with_name(f"{first.stem}.png")
+        save_figure(branch_figure(datasets[0]), out, dpi=args.dpi)
+        print(f"written {out}")
+        return 0
     is_sweep = datasets[0].attrs.get("kind") == "sweep"
     kind = args.kind or ("sweep" if is_sweep else "overview" if len(datasets) == 1
                          else "velocities")

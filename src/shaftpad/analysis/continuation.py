@@ -1,0 +1,243 @@
+"""Pseudo-arclength continuation of a stick–slip periodic orbit in one parameter, with its
+special points, and the branch table as a Dataset.
+
+The unknowns are X = (x, λ): the section point x of :mod:`shaftpad.analysis.orbits` and the
+parameter λ. A point of the branch solves G(X) = P(x; λ) − x = 0 (P the return map of the
+autonomous system, k_z = 0). From a point X_k with unit tangent t_k (the null vector of
+[DP − I | ∂P/∂λ]) the predictor is X_k + Δs t_k and the corrector Newton's method on
+G(X) = 0, t_k · W (X − X_k) = Δs (W weighs the state by its mean square, the parameter as
+it is), with DP and ∂P/∂λ by finite differences (step
+:data:`~shaftpad.analysis.orbits.FD_STEP`). Step control: Δs grows by :data:`GROW` after a
+corrector that needed at most two iterations, halves after a failed one, and the
+continuation stops below :data:`DS_MIN` of the range.
+
+Special points, tagged on the first point past them (the multipliers μ of both points):
+
+* ``fold``: a real multiplier through +1, a sign change of det(I − DP) = Π(1 − μ);
+* ``period_doubling``: a real multiplier through −1, a sign change of det(I + DP);
+* ``neimark_sacker``: the number of complex μ with |μ| > 1 changes;
+* ``stick_change``: the number of sticks per period changes (a grazing or sliding
+  bifurcation of the hybrid orbit).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from shaftpad.analysis.orbits import (
+    FD_STEP,
+    NEWTON_TOL,
+    OrbitError,
+    PeriodicOrbit,
+    Section,
+    autonomous_parameters,
+    find_orbit,
+    jacobian,
+    make_orbit,
+    return_map,
+)
+from shaftpad.io.dataset import global_attrs
+from shaftpad.io.provenance import python_history
+from shaftpad.model.errors import SimulationError
+from shaftpad.model.parameters import ParameterError, Parameters
+from shaftpad.model.run import STOP_AT_STICK, Hyperplane
+
+__all__ = ["CONTINUATION_PARAMETERS", "SPECIAL", "BranchPoint", "branch_dataset",
+           "continue_orbit"]
+
+#: the parameters a branch may follow
+CONTINUATION_PARAMETERS = ("m0", "gamma", "Bi", "h", "F0", "alpha", "beta", "epsilon", "a_M",
+                           "omega_tilde")
+#: the special-point flags of the branch table (index = flag value)
+SPECIAL = ("none", "fold", "period_doubling", "neimark_sacker", "stick_change")
+#: step growth after an easy corrector; the smallest and largest step (in the metric W, in
+#: which the state moves several times the parameter), as fractions of the range
+GROW, DS_MIN, DS_MAX = 1.5, 1e-4, 1.0
+#: corrector iterations before the step is halved
+CORRECTOR_MAX = 6
+
+
+@dataclass(frozen=True)
+class BranchPoint:
+    """One point of a branch: the parameter value, the orbit there, its special-point tag."""
+
+    value: float
+    orbit: PeriodicOrbit
+    special: str = "none"
+
+
+class _Branch:
+    """The augmented system of one continuation: G(x, λ) and its Jacobian [DP − I | G_λ]."""
+
+    def __init__(self, params: Parameters, name: str, orbit: PeriodicOrbit) -> None:
+        self.params, self.name = params, name
+        self.section = Section(orbit.params, orbit.section)
+        self.template, self.returns = orbit.state, orbit.returns
+
+    def parameters(self, value: float) -> Parameters:
+        return autonomous_parameters(self.params.replace(**{self.name: float(value)}))
+
+    def evaluate(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, list]:
+        """G(X), DP, ∂G/∂λ and the runs of one period at X."""
+        x, value = X[:-1], float(X[-1])
+        pr = self.parameters(value)
+        sec, tpl = self.section, self.template
+        runs = return_map(pr, sec.state(x, tpl), sec.until, self.returns)
+        px = sec.coords(runs[-1].final)
+        J = jacobian(pr, sec, x, px, tpl, self.returns)
+        h = FD_STEP * max(1.0, abs(value))
+        shifted = return_map(self.parameters(value + h), sec.state(x, tpl), sec.until,
+                             self.returns)[-1].final
+        return px - x, J, (sec.coords(shifted) - px) / h, runs
+
+    def orbit(self, X: np.ndarray, J: np.ndarray, runs: list,
+              residuals: list[float]) -> PeriodicOrbit:
+        return make_orbit(self.parameters(float(X[-1])), self.section, X[:-1], self.template,
+                          self.returns, runs, J, residuals)
+
+
+def _weights(size: int) -> np.ndarray:
+    """The arclength metric: the state by its mean square, so that the parameter, one
+    coordinate, is not swamped by the N + 2 coordinates of the section state."""
+    w = np.full(size, 1.0 / (size - 1))
+    w[-1] = 1.0
+    return w
+
+
+def _tangent(J: np.ndarray, g_lam: np.ndarray, previous: np.ndarray) -> np.ndarray:
+    """The null vector of [DP − I | G_λ], of unit length in the metric :func:`_weights`, on
+    the side of ``previous``."""
+    w = _weights(previous.size)
+    A = np.vstack([np.hstack([J - np.eye(J.shape[0]), g_lam[:, None]]),
+                   (w * previous)[None, :]])
+    b = np.zeros(A.shape[0])
+    b[-1] = 1.0
+    t = np.linalg.solve(A, b)
+    return t / np.sqrt(t @ (w * t))
+
+
+def _special(a: PeriodicOrbit, b: PeriodicOrbit) -> str:
+    """The special point between two consecutive orbits, if any (module docstring)."""
+    def det_sign(mu: np.ndarray, s: float) -> float:
+        return float(np.sign(np.prod(1.0 - s * mu).real))
+
+    def unstable_pairs(mu: np.ndarray) -> int:
+        return int(np.sum((np.abs(mu.imag) > 0.0) & (np.abs(mu) > 1.0)))
+
+    if det_sign(a.multipliers, 1.0) != det_sign(b.multipliers, 1.0):
+        return "fold"
+    if det_sign(a.multipliers, -1.0) != det_sign(b.multipliers, -1.0):
+        return "period_doubling"
+    if unstable_pairs(a.multipliers) != unstable_pairs(b.multipliers):
+        return "neimark_sacker"
+    if a.sticks_per_period != b.sticks_per_period:
+        return "stick_change"
+    return "none"
+
+
+def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None = None,
+                   max_points: int = 50, section: str | Hyperplane = STOP_AT_STICK,
+                   returns: int | None = None) -> list[BranchPoint]:
+    """Follow the periodic orbit of ``params`` (found by
+    :func:`~shaftpad.analysis.orbits.find_orbit`) in parameter ``name`` from its value
+    toward ``stop``, by pseudo-arclength steps (first step ``ds``, default 1/20 of the
+    range), until the parameter passes ``stop`` or leaves the range back past its start,
+    ``max_points`` points, or the step falls below :data:`DS_MIN` of the range.
+    """
+    if name not in CONTINUATION_PARAMETERS:
+        raise ParameterError(f"continuation parameter '{name}' is not allowed: must be one of "
+                             f"{CONTINUATION_PARAMETERS}")
+    start = float(getattr(params, name))
+    span = abs(stop - start)
+    if not span > 0.0:
+        raise ParameterError(f"the continuation end {name} = {stop!r} is out of range: must "
+                             f"differ from the start value {start!r}")
+    Parameters.check_value(name, stop, source="continuation end")
+    orbit = find_orbit(params, section, returns=returns)
+    branch = _Branch(params, name, orbit)
+    points = [BranchPoint(start, orbit)]
+    ds = span / 20.0 if ds is None else float(ds)
+    X = np.append(branch.section.coords(orbit.state), start)
+    previous = np.zeros(X.size)
+    previous[-1] = np.sign(stop - start)
+    _, J, g_lam, _ = branch.evaluate(X)
+    t = _tangent(J, g_lam, previous)
+    lo, hi = min(start, stop), max(start, stop)
+    while len(points) < max_points and ds >= DS_MIN * span:
+        point = _correct(branch, X, t, ds)
+        if point is None:
+            ds *= 0.5
+            continue
+        X_new, J, g_lam, runs, residuals = point
+        new = branch.orbit(X_new, J, runs, residuals)
+        points.append(BranchPoint(float(X_new[-1]), new, _special(points[-1].orbit, new)))
+        t = _tangent(J, g_lam, t)
+        X = X_new
+        if len(residuals) <= 2:
+            ds = min(ds * GROW, DS_MAX * span)
+        if not lo <= X[-1] <= hi:
+            break
+    return points
+
+
+def _correct(branch: _Branch, X: np.ndarray, t: np.ndarray, ds: float):
+    """The corrector from the predictor X + ds t; None when it fails."""
+    Y, wt = X + ds * t, _weights(t.size) * t
+    residuals: list[float] = []
+    for _ in range(CORRECTOR_MAX):
+        try:
+            G, J, g_lam, runs = branch.evaluate(Y)
+        except (OrbitError, SimulationError, ParameterError):
+            return None
+        arc = float(wt @ (Y - X) - ds)
+        residuals.append(float(np.max(np.abs(G))))
+        scale = max(1.0, float(np.max(np.abs(Y[:-1]))))
+        if residuals[-1] <= NEWTON_TOL * scale and abs(arc) <= NEWTON_TOL * scale:
+            return Y, J, g_lam, runs, residuals
+        A = np.vstack([np.hstack([J - np.eye(J.shape[0]), g_lam[:, None]]), wt[None, :]])
+        Y = Y - np.linalg.solve(A, np.append(G, arc))
+    return None
+
+
+def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
+    """The branch table: dimension ``point``; the parameter under its own name, ``period``,
+    ``n_stick``, ``stick_fraction``, the amplitude measures, ``multiplier_real`` and
+    ``multiplier_imag`` (point, multiplier), ``stable``, ``section_state`` (point,
+    section_coordinate) and ``special`` (CF flags of :data:`SPECIAL`)."""
+    reports = [p.orbit.report() for p in points]
+    mus = np.array([p.orbit.multipliers for p in points])
+    amp = ("omega1_min", "omega1_max", "omega2_min", "omega2_max", "p_min", "p_max",
+           "theta_s_min", "theta_s_max", "mean_frictional_power")
+    data = {
+        name: ("point", np.array([p.value for p in points]), {"long_name": f"parameter {name}"}),
+        "period": ("point", np.array([r["period"] for r in reports]),
+                   {"long_name": "period of the orbit", "units": "1"}),
+        "n_stick": ("point", np.array([r["sticks_per_period"] for r in reports], dtype=np.int32),
+                    {"long_name": "sticks per period"}),
+        "stick_fraction": ("point", np.array([r["stick_fraction"] for r in reports]),
+                           {"long_name": "fraction of the period in stick", "units": "1"}),
+        "multiplier_real": (("point", "multiplier"), mus.real,
+                            {"long_name": "Floquet multiplier, real part"}),
+        "multiplier_imag": (("point", "multiplier"), mus.imag,
+                            {"long_name": "Floquet multiplier, imaginary part"}),
+        "stable": ("point", np.array([int(r["stable"]) for r in reports], dtype=np.int8),
+                   {"long_name": "orbit stable (every |multiplier| < 1)",
+                    "flag_values": [0, 1], "flag_meanings": "unstable stable"}),
+        "section_state": (("point", "section_coordinate"),
+                          np.array([Section(p.orbit.params, p.orbit.section).coords(p.orbit.state)
+                                    for p in points]),
+                          {"long_name": "section point (phi2, omega2, theta cells)"}),
+        "special": ("point", np.array([SPECIAL.index(p.special) for p in points], dtype=np.int8),
+                    {"long_name": "special point", "flag_values": list(range(len(SPECIAL))),
+                     "flag_meanings": " ".join(SPECIAL)}),
+    }
+    for key in amp:
+        data[key] = ("point", np.array([r[key] for r in reports]), {"long_name": key})
+    attrs = global_attrs(points[0].orbit.params, "orbit continuation",
+                         python_history(f"shaftpad.analysis.continuation.continue_orbit("
+                                        f"name={name!r})"))
+    attrs.update(kind="branch", parameter=name)
+    return xr.Dataset(data, attrs=attrs)
