@@ -55,3 +55,7 @@ def test_mirrored_constants_match_their_sources():
     assert compare_cmd.DEFAULT_TOLERANCE == compare.DEFAULT_TOLERANCE
     assert compare_cmd.STRICT_FACTOR == compare.STRICT_FACTOR
     assert stability_cmd.DEFAULT_BOX == stability.DEFAULT_BOX
+    from shaftpad.analysis import continuation
+    from shaftpad.cli import orbit as orbit_cmd
+
+    assert orbit_cmd.CONTINUATION_PARAMETERS == continuation.CONTINUATION_PARAMETERS

@@ -1,0 +1,153 @@
+"""``shaftpad orbit CASE.toml [--set NAME=VALUE]... [--json] [-o PATH]
+[--param NAME=START:STOP [--max-points N]]``.
+
+The stick–slip periodic orbit of the autonomous system (k_z = 0, saturated forcing) by
+shooting on the stick-onset section (:mod:`shaftpad.analysis.orbits`): the report, and one
+period of rows written as a result netCDF file (default ``output/<case>_orbit.nc``). With
+``--param`` the orbit at NAME = START is continued to STOP
+(:mod:`shaftpad.analysis.continuation`) and the branch table is written instead (default
+``output/<case>_branch.nc``; ``shaftpad plot`` draws it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+
+from shaftpad.cli.common import (
+    add_case_arguments,
+    case_inputs,
+    default_output,
+    parameters_from_args,
+)
+from shaftpad.model.parameters import ParameterError, Parameters
+
+#: the parameters a branch may follow (those of ``analysis.continuation``, repeated here so
+#: that ``--help`` imports no solver; a test checks they agree)
+CONTINUATION_PARAMETERS = ("m0", "gamma", "Bi", "h", "F0", "alpha", "beta", "epsilon", "a_M",
+                           "omega_tilde")
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "orbit", help="the stick-slip periodic orbit (k_z = 0): period, multipliers, stability",
+        description="Find the periodic orbit of the autonomous system (k_z = 0, forcing "
+                    "saturated) by Newton shooting on the stick-onset section, starting from "
+                    "the end of a long run from rest; print the period, sticks per period, "
+                    "stick fraction, min/max of omega1, omega2, p and theta_s, the mean "
+                    "frictional power, the Floquet multipliers and the stability; write one "
+                    "period of rows to netCDF.")
+    add_case_arguments(p)
+    p.add_argument("--json", action="store_true", help="print the report as one JSON object")
+    p.add_argument("-o", "--output", metavar="PATH",
+                   help="netCDF file of one period (default output/<case>_orbit.nc)")
+    p.add_argument("--param", metavar="NAME=START:STOP",
+                   help="continue the orbit in NAME (one of "
+                        + ", ".join(CONTINUATION_PARAMETERS)
+                        + ") from START to STOP and write the branch table")
+    p.add_argument("--max-points", type=int, default=40, metavar="N",
+                   help="the most points of a branch (default 40)")
+    p.set_defaults(func=run)
+
+
+def parse_param(text: str) -> tuple[str, float, float]:
+    """NAME=START:STOP of ``--param``; ParameterError naming the option otherwise."""
+    name, sep, span = text.partition("=")
+    parts = span.split(":")
+    try:
+        if not sep or len(parts) != 2:
+            raise ValueError
+        start, stop = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise ParameterError(f"--param {text!r}: must be NAME=START:STOP, e.g. "
+                             "m0=0.5:0.9") from None
+    if name not in CONTINUATION_PARAMETERS:
+        raise ParameterError(f"--param {name!r} is not allowed: must be one of "
+                             f"{CONTINUATION_PARAMETERS}")
+    return name, start, stop
+
+
+def branch_table(ds) -> str:
+    import numpy as np
+
+    """One line per branch point: parameter, period, sticks, max |μ|, stability, tag."""
+    name = ds.attrs["parameter"]
+    mu = np.hypot(ds.multiplier_real.values, ds.multiplier_imag.values).max(axis=1)
+    meanings = ds.special.attrs["flag_meanings"].split()
+    lines = [f"{name:>10} {'period':>12} {'sticks':>6} {'max|mu|':>10}  stability  special"]
+    for k in range(ds.sizes["point"]):
+        special = meanings[int(ds.special[k])]
+        lines.append(f"{float(ds[name][k]):10.6g} {float(ds.period[k]):12.8g} "
+                     f"{int(ds.n_stick[k]):6d} {mu[k]:10.6f}  "
+                     f"{'stable' if ds.stable[k] else 'unstable':9}  "
+                     f"{'' if special == 'none' else special}")
+    return "\n".join(lines)
+
+
+def run_branch(args: argparse.Namespace, params: Parameters) -> int:
+    from shaftpad.analysis.continuation import branch_dataset, continue_orbit
+    from shaftpad.io.dataset import write_netcdf
+    from shaftpad.io.files import check_output_path
+
+    name, start, stop = parse_param(args.param)
+    if not 2 <= args.max_points <= 10_000:
+        raise ParameterError(f"--max-points = {args.max_points}: must be in [2, 10000]")
+    params = params.replace(**{name: start})
+    Parameters.check_value(name, stop, source="--param")
+    path = default_output(args, ".nc", "_branch")
+    inputs = case_inputs(args)
+    check_output_path(path, inputs)
+    ds = branch_dataset(continue_orbit(params, name, stop, max_points=args.max_points), name)
+    write_netcdf(ds, path, inputs)
+    print(branch_table(ds))
+    print(f"written {path}")
+    return 0
+
+
+def text(report: dict[str, object]) -> str:
+    """The report as aligned lines, the multipliers largest first."""
+    lines = [f"period                 {report['period']:.10g}",
+             f"sticks per period      {report['sticks_per_period']}",
+             f"stick fraction         {report['stick_fraction']:.6g}",
+             f"mean frictional power  {report['mean_frictional_power']:.6g}"]
+    for key in ("omega1", "omega2", "p", "theta_s"):
+        lines.append(f"{key:<8} min {report[f'{key}_min']:.6g}  max {report[f'{key}_max']:.6g}")
+    mus = report["multipliers"]
+    assert isinstance(mus, list)
+    lines.append("Floquet multipliers (largest |mu| first):")
+    for re, im in mus[:6]:
+        lines.append(f"  {re:+.6e} {im:+.6e}i   |mu| = {abs(complex(re, im)):.6e}")
+    if len(mus) > 6:
+        lines.append(f"  ... {len(mus) - 6} more, all smaller")
+    lines.append("stable" if report["stable"] else "unstable")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from shaftpad.analysis.orbits import find_orbit
+    from shaftpad.fv.mesh import RadialMesh
+    from shaftpad.io.dataset import result_dataset, write_netcdf
+    from shaftpad.io.files import check_output_path
+
+    params = parameters_from_args(args)
+    if args.param:
+        return run_branch(args, params)
+    path = default_output(args, ".nc", "_orbit")
+    inputs = case_inputs(args)
+    check_output_path(path, inputs)  # fail before the shooting, not after it
+    orbit = find_orbit(params)
+    report = orbit.report()
+    mus = np.asarray(report["multipliers"], dtype=float)
+    scalars = {k: v for k, v in report.items() if k not in ("multipliers", "n_stick")}
+    scalars.update(multipliers_real=mus[:, 0], multipliers_imag=mus[:, 1],
+                   section="stick onset")
+    result = dataclasses.replace(orbit.run, info={**orbit.run.info, **scalars})
+    mesh = RadialMesh.graded(orbit.params.n_cells)
+    write_netcdf(result_dataset(result, orbit.params, mesh.centres, mesh.faces), path, inputs)
+    print(json.dumps(report) if args.json else text(report))
+    if not args.json:
+        print(f"written {path}")
+    return 0
