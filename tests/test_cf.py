@@ -222,7 +222,8 @@ def test_compression_and_float32(tmp_path):
 
 def test_theta_is_stored_once_in_si_files(written):
     with xr.open_dataset(written["si"]) as ds:
-        assert [n for n in ds.data_vars if ds[n].dims == ("time", "r")] == ["theta"]
+        assert [n for n in ds.data_vars if ds[n].dims == ("time", "r")] == [
+            "theta", "sigma_r", "sigma_phi", "sigma_z", "von_mises"]
         assert "T0 θ" in ds.theta.attrs["comment"]
         t0, t_initial = ds.attrs["si_T0"], ds.attrs["si_T_initial"]
         np.testing.assert_allclose(temperature(ds), t_initial + t0 * ds.theta, rtol=1e-15)

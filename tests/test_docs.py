@@ -88,6 +88,11 @@ def _probes(text: str) -> tuple[list, list]:
     if m := re.fullmatch(r"integer in \[(\d+), (\d+)\]", text):
         lo, hi = int(m[1]), int(m[2])
         return [lo, hi], [lo - 1, hi + 1, lo + 0.5]
+    if m := re.fullmatch(r"\((\S+), (\S+)\)", text):
+        lo, hi = float(m[1]), float(m[2])
+        return [lo + 1e-9, hi - 1e-9], [lo, hi]
+    if m := re.fullmatch(r">= (\S+)", text):
+        return [float(m[1]), 1e300], [float(m[1]) * (1 - 1e-9)]
     if m := re.fullmatch(r"\[(\S+), (\S+)\]", text):
         lo, hi = float(m[1]), float(m[2])
         return [lo, hi], [lo * (1 - 1e-9), hi * (1 + 1e-9)]

@@ -332,9 +332,9 @@ def test_an_output_too_large_is_refused_before_the_work(command, settings, case,
 
 def test_max_output_is_settable_and_checked(case, tmp_path, capsys):
     out = tmp_path / "x.nc"
-    # 51 rows x 23 columns x 8 bytes = 9.4 kB: over 1kB, under 4GB
+    # 51 rows x 55 columns x 8 bytes = 22.4 kB: over 1kB, under 4GB
     code, _, err = cli(capsys, "run", case, "--max-output", "1kB", "-o", out)
-    one_line(code, err, 2, "estimated 9.38 kB", "--max-output 1 kB")
+    one_line(code, err, 2, "estimated 22.4 kB", "--max-output 1 kB")
     assert not out.exists()
     assert cli(capsys, "run", case, "-q", "--max-output", "4GB", "-o", out)[0] == 0
     code, _, err = cli(capsys, "run", case, "--max-output", "lots", "-o", tmp_path / "y.nc")

@@ -331,9 +331,9 @@ def test_any_exception_of_a_point_is_recorded_and_the_sweep_goes_on():
     assert ds.message.sel(k_z=0.1).item() == "MemoryError: injected: no memory left"
     # a point over the output limit fails before it runs, the others run
     ds = run_sweep(BASE, [parse_grid("n_cells=10,2000")], workers=1, progress=None,
-                   max_output=2_000_000)  # 1201 rows x 2015 columns x 8 B = 19 MB
+                   max_output=2_000_000)  # 1201 rows x 10015 columns x 8 B = 96 MB
     assert list(ds.status.values) == ["completed", "failed"]
-    assert "estimated 19.4 MB" in ds.message.sel(n_cells=2000).item()
+    assert "estimated 96.2 MB" in ds.message.sel(n_cells=2000).item()
 
 
 def test_a_killed_worker_fails_only_its_own_point(serial_sweep):

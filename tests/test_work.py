@@ -35,7 +35,7 @@ def test_parse_size_refuses_naming_the_option(text):
 def test_output_size_is_rows_times_columns_times_8():
     p = Parameters(t_end=60.0, output_step=0.01, n_cells=40)
     assert output_rows(60.0, 0.01) == 6001
-    assert output_size(p) == 6001 * (40 + 15) * 8
+    assert output_size(p) == 6001 * (5 * 40 + 15) * 8  # θ and four stress fields on r
     assert output_rows(1e308, 1e-300) == math.inf  # no overflow, no allocation
     assert sweep_size(10) == 2000 and sweep_size(10, 100) == 10 * (200 + 100 * 10 * 8)
 
@@ -46,15 +46,15 @@ def test_check_output_size_one_line_with_the_estimate():
         check_output_size(p)
     message = str(info.value)
     assert "\n" not in message
-    # 6e8 rows x 55 columns x 8 bytes = 264 GB
-    assert "estimated 264 GB" in message and "6e+08 rows x 55 columns" in message
+    # 6e8 rows x 215 columns x 8 bytes = 1.03 TB
+    assert "estimated 1.03 TB" in message and "6e+08 rows x 215 columns" in message
     assert "--max-output 2 GB" in message and "raise output_step" in message
     assert check_output_size(Parameters()) == output_size(Parameters()) < DEFAULT_MAX_OUTPUT
-    assert check_output_size(p, limit=300e9) == output_size(p)
-    # 1.2e6 rows x 55 x 8 = 528 MB: within the limit once, over it five times
-    fine = Parameters(t_end=60.0, output_step=5e-5)
+    assert check_output_size(p, limit=1.1e12) == output_size(p)
+    # 3e5 rows x 215 x 8 = 516 MB: within the limit once, over it five times
+    fine = Parameters(t_end=60.0, output_step=2e-4)
     assert check_output_size(fine) == output_size(fine)
-    with pytest.raises(ParameterError, match=r"x 5 results\).*estimated 2.64 GB"):
+    with pytest.raises(ParameterError, match=r"x 5 results\).*estimated 2.58 GB"):
         check_output_size(fine, copies=5)
 
 

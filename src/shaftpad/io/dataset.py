@@ -31,12 +31,15 @@ from shaftpad.io.files import atomic_write, check_output_path
 from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES, Mode
 from shaftpad.model.parameters import Parameters
 from shaftpad.model.run import RunResult
+from shaftpad.model.stresses import peak_von_mises, shaft_stresses
 
 __all__ = [
     "EVENT_VARIABLES",
+    "STRESS_VARIABLES",
     "VARIABLES",
     "build_dataset",
     "result_dataset",
+    "stress_fields",
     "check_output_path",
     "coordinate_attrs",
     "global_attrs",
@@ -59,6 +62,19 @@ VARIABLES: dict[str, tuple[str, str, str]] = {
     "theta": ("shaft temperature", "1", "θ"),
     "theta_surface": ("shaft surface temperature", "1", "θ(1, τ)"),
     "mode": ("contact mode", "1", "mode"),
+}
+
+#: the shaft's stresses, in units of P*, derived from θ, θ_s and p by
+#: :mod:`shaftpad.model.stresses` (a table apart from :data:`VARIABLES`, which lists what every
+#: solver returns and what ``compare`` and the sweeps resample)
+STRESS_VARIABLES: dict[str, tuple[str, str, str]] = {
+    "sigma_r": ("radial stress in the shaft, in units of P*", "1", "σ_r"),
+    "sigma_phi": ("hoop stress in the shaft, in units of P*", "1", "σ_φ"),
+    "sigma_z": ("axial stress in the shaft, in units of P*", "1", "σ_z"),
+    "von_mises": ("von Mises equivalent stress in the shaft, in units of P*", "1", "σ_vM"),
+    "von_mises_max": ("maximum over r of the von Mises stress (cell centres and r = 1)", "1",
+                      "max_r σ_vM"),
+    "von_mises_max_r": ("radius of the maximum von Mises stress", "1", "r at max_r σ_vM"),
 }
 
 EVENT_VARIABLES: dict[str, tuple[str, str]] = {
@@ -117,7 +133,7 @@ def netcdf_attr(value: Any) -> Any:
 
 
 def _attrs(name: str) -> dict[str, Any]:
-    long_name, units, symbol = VARIABLES[name]
+    long_name, units, symbol = VARIABLES[name] if name in VARIABLES else STRESS_VARIABLES[name]
     attrs = {"long_name": long_name, "units": units, "symbol": symbol}
     if name == "mode":
         attrs.update(_FLAG_ATTRS)
@@ -186,14 +202,15 @@ def build_dataset(
     ``fields["theta"]`` has shape (time, r); the others are 1-D over time. ``events`` holds
     (time, mode before, mode after) triples. ``r_faces`` (the len(r) + 1 cell faces) become
     the coordinate ``r_bounds(r, nv)``, from which p = Σ V_i θ_i − u_z of eq. (14) is rebuilt.
+    Fields named in :data:`STRESS_VARIABLES` are stored too when given.
     """
     missing = set(VARIABLES) - set(fields)
     if missing:
         raise ValueError(f"missing result fields: {sorted(missing)}")
     data_vars: dict[str, Any] = {}
-    for name in VARIABLES:
+    for name in (*VARIABLES, *(n for n in STRESS_VARIABLES if n in fields)):
         values = np.asarray(fields[name])
-        if name == "theta":
+        if values.ndim == 2:
             data_vars[name] = (("time", "r"), values.astype(float), _attrs(name))
         elif name == "mode":
             data_vars[name] = (("time",), values.astype(np.int8), _attrs(name))
@@ -224,13 +241,28 @@ def result_dataset(result: RunResult, params: Parameters, r: np.ndarray,
                    r_faces: np.ndarray | None = None) -> xr.Dataset:
     """The Dataset of a run of either method: its rows, switch table, status, the counters
     the method has and its description, on the radii ``r`` (cell centres, bounded by the
-    faces ``r_faces``)."""
+    faces ``r_faces``); with the faces, also the stresses of :data:`STRESS_VARIABLES`."""
     extra: dict[str, Any] = {"status": result.status, "n_events": len(result.events)}
     extra.update(result.counters)
     extra["wall_time"] = result.wall_time
     extra.update(result.info)
-    return build_dataset(result.time, r, result.fields, result.events, params,
+    fields = dict(result.fields)
+    if r_faces is not None:
+        fields.update(stress_fields(fields, params, r_faces))
+    return build_dataset(result.time, r, fields, result.events, params,
                          method=result.method, extra_attrs=extra, r_faces=r_faces)
+
+
+def stress_fields(fields: Mapping[str, np.ndarray], params: Parameters,
+                  r_faces: np.ndarray) -> dict[str, np.ndarray]:
+    """The :data:`STRESS_VARIABLES` of result ``fields`` on the cells bounded by ``r_faces``,
+    for the Poisson ratio ``nu`` and the ``axial`` condition of ``params``."""
+    theta, p = fields["theta"], fields["pressure"]
+    st = shaft_stresses(theta, p, r_faces, params.nu, params.axial)
+    vm_max, vm_r = peak_von_mises(theta, fields["theta_surface"], p, r_faces, params.nu,
+                                  params.axial, inner=st)
+    return {"sigma_r": st.sigma_r, "sigma_phi": st.sigma_phi, "sigma_z": st.sigma_z,
+            "von_mises": st.von_mises, "von_mises_max": vm_max, "von_mises_max_r": vm_r}
 
 
 def netcdf_encoding(ds: xr.Dataset, float32: bool = False) -> dict[str, dict[str, Any]]:

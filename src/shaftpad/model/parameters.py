@@ -30,6 +30,8 @@ __all__ = [
 ]
 
 FRICTION_MODELS = ("hybrid", "regularized")
+#: the axial conditions of the shaft's stresses (:mod:`shaftpad.model.stresses`)
+AXIAL_CONDITIONS = ("plane_strain", "free_ends")
 
 
 class ParameterError(ValueError):
@@ -130,6 +132,29 @@ def _friction(name: str, value: Any) -> str:
 RANGES[_friction] = " or ".join(repr(m) for m in FRICTION_MODELS)
 
 
+def _axial(name: str, value: Any) -> str:
+    if not isinstance(value, str) or value not in AXIAL_CONDITIONS:
+        allowed = ", ".join(repr(m) for m in AXIAL_CONDITIONS)
+        raise ParameterError(
+            f"parameter '{name}' = {value!r} is not allowed: must be one of {allowed}"
+        )
+    return str(value)
+
+
+RANGES[_axial] = " or ".join(repr(m) for m in AXIAL_CONDITIONS)
+
+
+def _poisson(name: str, value: Any) -> float:
+    value = _finite(name, value)
+    if not -1.0 < value < 0.5:
+        raise ParameterError(f"parameter '{name}' = {value!r} is out of range: must be in "
+                             "(-1, 0.5) (1 − 2ν > 0 in P*)")
+    return value
+
+
+RANGES[_poisson] = "(-1, 0.5)"
+
+
 def _param(default: Any, check: Callable[[str, Any], Any], doc: str, units: str = "1",
            allowed: str | None = None) -> Any:
     """A field whose metadata holds its validator, meaning, units and allowed range."""
@@ -177,6 +202,12 @@ class Parameters:
     friction: Literal["hybrid", "regularized"] = _param(
         "hybrid", _friction, "friction model: 'hybrid' (stick/slip modes) or 'regularized' (23)"
     )
+    nu: float = _param(0.3, _poisson, "Poisson's ratio ν of the shaft, for its stresses "
+                       "(eq. (14) and its hoop and axial companions)")
+    axial: Literal["plane_strain", "free_ends"] = _param(
+        "plane_strain", _axial,
+        "axial condition of the stresses: 'plane_strain' (ε_z = 0, eq. (14)) or 'free_ends' "
+        "(uniform ε_z, zero axial force)")
     max_events: int = _param(10_000, _integer(1, 10_000_000), "maximum number of mode switches")
     max_steps: int = _param(
         1_000_000, _integer(1, 1_000_000_000),

@@ -41,6 +41,7 @@ from shaftpad.model.parameters import (
     Parameters,
     _finite,
     _nonnegative,
+    _poisson,
     _positive,
 )
 
@@ -78,19 +79,12 @@ GROUP_FORMULAS: dict[str, str] = {
     "phi1_0": "φ1(0)",
     "omega1_0": "t* ω1(0)",
     "t_end": "t_end / t*",
+    "nu": "ν",
 }
 PHYSICAL_GROUPS: tuple[str, ...] = tuple(GROUP_FORMULAS)
 
 #: relative difference above which a group of a Dataset counts as changed (``--set``)
 _GROUP_RTOL = 1e-12
-
-
-def _poisson(name: str, value: Any) -> float:
-    value = _finite(name, value)
-    if not -1.0 < value < 0.5:
-        raise ParameterError(f"parameter '{name}' = {value!r} is out of range: must be in "
-                             "(-1, 0.5) (1 − 2ν > 0 in P*)")
-    return value
 
 
 def _optional_positive(name: str, value: Any) -> float | None:
@@ -219,6 +213,7 @@ class PhysicalParameters:
             "phi1_0": self.phi1_0,
             "omega1_0": t * self.omega1_0,
             "t_end": self.t_end / t,
+            "nu": self.nu,
         }
 
     def derive(self, **numerical: Any) -> Derived:
@@ -322,7 +317,13 @@ DIMENSIONAL_VARIABLES: dict[str, tuple[str, str, str, str]] = {
     "temperature_rise_surface": ("theta_surface", "T0", "K",
                                  "shaft surface temperature rise above its initial value"),
     "event_time_s": ("event_time", "t_star", "s", "time of a mode switch"),
+    "von_mises_max_si": ("von_mises_max", "P_star", "Pa",
+                         "maximum over r of the von Mises stress"),
 }
+
+
+#: the stress fields on (time, r), whose Pa values are si_P_star times them (not stored again)
+STRESS_FIELDS_ON_R = ("sigma_r", "sigma_phi", "sigma_z", "von_mises")
 
 
 def _companion(ds: xr.Dataset, source: str, factor: float, units: str, long_name: str
@@ -337,9 +338,11 @@ def add_dimensional(ds: xr.Dataset, physical: PhysicalParameters | None) -> xr.D
     """``ds`` with dimensional companions of its main variables and both parameter sets.
 
     Adds :data:`DIMENSIONAL_VARIABLES` (``time_s`` and ``radius_si`` as coordinates), and
-    ``temperature_surface`` [K] if ``T_initial`` is given; the attributes gain every physical
-    parameter as ``si_<name>``, the scales as ``si_<scale>``, ``si_units`` (name=units pairs),
-    ``si_parameters_doc`` (one ``name [units]: meaning`` line each) and
+    ``temperature_surface`` [K] if ``T_initial`` is given (the stress fields on (time, r),
+    like θ, get a comment naming their scale ``si_P_star`` instead of a copy); the attributes
+    gain every physical parameter as ``si_<name>``, the scales as ``si_<scale>``,
+    ``si_units`` (name=units pairs), ``si_parameters_doc`` (one ``name [units]: meaning``
+    line each) and
     ``si_groups_overridden`` (groups in ``ds`` that differ from those derived, e.g. after
     ``--set``: for them the ``si_`` values do not apply). The field θ(r, τ) is not stored
     again in K: its scale is ``si_T0`` (T1 = T0 θ, Section 2) and :func:`temperature`
@@ -368,6 +371,9 @@ def add_dimensional(ds: xr.Dataset, physical: PhysicalParameters | None) -> xr.D
         out["theta"].attrs["comment"] = (
             "in kelvin: temperature rise si_T0 * theta, temperature si_T_initial + si_T0 * "
             "theta (global attributes; T1 = T0 θ)")
+    for name in STRESS_FIELDS_ON_R:  # like θ, stored once: the scale is si_P_star
+        if name in out.variables:
+            out[name].attrs["comment"] = f"in Pa: si_P_star * {name} (global attribute)"
     units = PhysicalParameters.units()
     attrs = {f"si_{k}": ("" if v is None else v) for k, v in physical.as_dict().items()}
     attrs.update({f"si_{k}": v for k, v in scales.as_dict().items()

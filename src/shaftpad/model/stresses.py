@@ -1,0 +1,119 @@
+"""Thermal stresses of the solid shaft from θ(r, τ) and p(τ): uncoupled quasi-static
+thermoelasticity with the assumptions behind eqs. (8), (10) and (14).
+
+Stresses are in units of the pressure scale P* = 2 E1 α1 T0 / (1 − 2ν). With
+I(r) = ∫₀^r θ r' dr' and a = (1 − 2ν) / (2 (1 − ν)), integrating (8) once and putting U into
+Hooke's law (14) and its hoop and axial companions gives, for a surface traction σ_r(1) = −p,
+
+    C     = a I(1) − p
+    σ_r   = C − a I(r) / r²
+    σ_φ   = C + a (I(r) / r² − θ)
+    σ_z   = 2ν C − a θ            (``axial = "plane_strain"``, ε_z = 0, the paper's (14))
+    σ_z   = a (2 I(1) − θ)        (``axial = "free_ends"``, ε_z uniform, ∫₀¹ σ_z r dr = 0)
+
+In contact p = I(1) − u_z (the pressure of (14)), so C = u_z − I(1)/(2(1 − ν)); separated,
+p = 0 and the surface is traction free. σ_r and σ_φ do not depend on the axial condition: a
+uniform ε_z adds a uniform σ_r = σ_φ, which the surface traction fixes.
+
+θ is a cell value on the finite-volume mesh; I is integrated exactly for θ constant in each
+cell: at the faces I(r_{j+1/2}) = Σ_{i≤j} V_i θ_i with V_i = (r²_{i+1/2} − r²_{i−1/2}) / 2
+(so I(1) is the Σ V_i θ_i of the pressure and σ_r(1) = −p to round-off), and at a cell centre
+I(r_i) = I(r_{i−1/2}) + θ_i (r_i² − r²_{i−1/2}) / 2. Both are second order in the cell width.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from shaftpad.model.parameters import AXIAL_CONDITIONS
+
+__all__ = ["AXIAL_CONDITIONS", "Stresses", "peak_von_mises", "shaft_stresses", "surface_stresses",
+           "von_mises"]
+
+
+
+@dataclass(frozen=True)
+class Stresses:
+    """σ_r, σ_φ, σ_z and the von Mises stress, in units of P*, each of shape (time, r)."""
+
+    sigma_r: np.ndarray
+    sigma_phi: np.ndarray
+    sigma_z: np.ndarray
+    von_mises: np.ndarray
+
+
+def von_mises(s_r: ArrayLike, s_phi: ArrayLike, s_z: ArrayLike) -> np.ndarray:
+    """√(((σ_r − σ_φ)² + (σ_φ − σ_z)² + (σ_z − σ_r)²) / 2): no shear in the axisymmetric state."""
+    s_r, s_phi, s_z = (np.asarray(s, dtype=float) for s in (s_r, s_phi, s_z))
+    return np.sqrt(0.5 * ((s_r - s_phi) ** 2 + (s_phi - s_z) ** 2 + (s_z - s_r) ** 2))
+
+
+def _poisson_factor(nu: float) -> float:
+    """a = (1 − 2ν) / (2 (1 − ν)): the thermal stress αE T/(1 − ν) in units of P* T0."""
+    return (1.0 - 2.0 * nu) / (2.0 * (1.0 - nu))
+
+
+def _axial(C: np.ndarray, a: float, theta: np.ndarray, I1: np.ndarray, nu: float,
+           axial: str) -> np.ndarray:
+    if axial == "plane_strain":
+        return 2.0 * nu * C - a * theta
+    if axial == "free_ends":
+        return a * (2.0 * I1 - theta)
+    raise ValueError(f"axial = {axial!r} is not allowed: must be one of {AXIAL_CONDITIONS}")
+
+
+def shaft_stresses(theta: ArrayLike, p: ArrayLike, r_faces: ArrayLike, nu: float,
+                   axial: str = "plane_strain") -> Stresses:
+    """The stresses at the cell centres of the mesh with faces ``r_faces`` (module docstring).
+
+    ``theta`` has shape (time, n_cells) (or (n_cells,)), ``p`` shape (time,) (or scalar).
+    """
+    faces = np.asarray(r_faces, dtype=float)
+    theta = np.atleast_2d(np.asarray(theta, dtype=float))
+    p = np.atleast_1d(np.asarray(p, dtype=float))[:, None]
+    centres = 0.5 * (faces[1:] + faces[:-1])
+    volumes = 0.5 * (faces[1:] ** 2 - faces[:-1] ** 2)
+    I_faces = np.cumsum(theta * volumes, axis=1)
+    I1 = I_faces[:, -1:]
+    I_inner = np.concatenate([np.zeros_like(I1), I_faces[:, :-1]], axis=1)
+    I_centre = I_inner + theta * 0.5 * (centres**2 - faces[:-1] ** 2)
+    a = _poisson_factor(nu)
+    C = a * I1 - p
+    mean = I_centre / centres**2
+    s_r = C - a * mean
+    s_phi = C + a * (mean - theta)
+    s_z = _axial(C, a, theta, I1, nu, axial)
+    return Stresses(s_r, s_phi, s_z, von_mises(s_r, s_phi, s_z))
+
+
+def surface_stresses(theta: ArrayLike, theta_s: ArrayLike, p: ArrayLike, r_faces: ArrayLike,
+                     nu: float, axial: str = "plane_strain") -> Stresses:
+    """The stresses at r = 1 (shape (time,)), from the surface temperature θ_s = θ(1, τ)."""
+    faces = np.asarray(r_faces, dtype=float)
+    theta = np.atleast_2d(np.asarray(theta, dtype=float))
+    theta_s = np.atleast_1d(np.asarray(theta_s, dtype=float))
+    p = np.atleast_1d(np.asarray(p, dtype=float))
+    I1 = theta @ (0.5 * (faces[1:] ** 2 - faces[:-1] ** 2))
+    a = _poisson_factor(nu)
+    C = a * I1 - p
+    s_r = C - a * I1
+    s_phi = C + a * (I1 - theta_s)
+    s_z = _axial(C, a, theta_s, I1, nu, axial)
+    return Stresses(s_r, s_phi, s_z, von_mises(s_r, s_phi, s_z))
+
+
+def peak_von_mises(theta: ArrayLike, theta_s: ArrayLike, p: ArrayLike, r_faces: ArrayLike,
+                   nu: float, axial: str = "plane_strain",
+                   inner: Stresses | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(max over r, its radius) of the von Mises stress at each time, over the cell centres
+    and the surface r = 1, where the frictional heat makes the steepest gradient."""
+    faces = np.asarray(r_faces, dtype=float)
+    inner = inner if inner is not None else shaft_stresses(theta, p, faces, nu, axial)
+    surface = surface_stresses(theta, theta_s, p, faces, nu, axial)
+    vm = np.concatenate([inner.von_mises, surface.von_mises[:, None]], axis=1)
+    radii = np.append(0.5 * (faces[1:] + faces[:-1]), 1.0)
+    k = np.argmax(vm, axis=1)
+    return vm[np.arange(vm.shape[0]), k], radii[k]
