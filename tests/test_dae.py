@@ -18,13 +18,18 @@ def random_state(dae: ShaftPadDAE, rng) -> np.ndarray:
     return y
 
 
+#: the wear law (4) with every term of the general form (κ > 0, m, n ≠ 1)
+WEAR_LAW = dict(wear_m=1.5, wear_n=2.0, wear_kappa=0.8, k_z=0.3)
+
+
+@pytest.mark.parametrize("law", [{}, WEAR_LAW], ids=["archard", "wear_law_4"])
 @pytest.mark.parametrize("friction", ["hybrid", "regularized"])
 @pytest.mark.parametrize("mode", list(Mode))
-def test_jacobian_matches_finite_differences(friction, mode):
+def test_jacobian_matches_finite_differences(friction, mode, law):
     """∂F/∂y + cj ∂F/∂ẏ against central differences (error O(h²) ≈ 1e-9 relative)."""
     if friction == "regularized" and mode in (Mode.STICK, Mode.SLIP_BACKWARD):
         pytest.skip("the regularised model has only contact and separated modes")
-    dae = ShaftPadDAE(shaftpad.Parameters(n_cells=7, friction=friction))
+    dae = ShaftPadDAE(shaftpad.Parameters(n_cells=7, friction=friction, **law))
     dae.mode = mode
     rng = np.random.default_rng(1)
     y, yp, t, cj = random_state(dae, rng), rng.normal(size=dae.layout.size), 0.7, 3.0

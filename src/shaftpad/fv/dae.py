@@ -10,7 +10,8 @@ exactly). Residual F(τ, y, ẏ) = 0, one row per unknown:
 * φ̇1 − (w + ω2),  φ̇2 − ω2;
 * ω̇2 − (ελ − 2hω2 − φ2)                                   pad, eq. (15);
 * ẇ − (a_M (m0 h_M − λ) − (ελ − 2hω2 − φ2))               shaft (16) minus pad (15);
-* u̇_z − k_z |w| p                                          wear, eq. (18) in rate form;
+* u̇_z − k_z e^(κθ_s) |w|^m p^n                              wear, law (4) (Archard (18):
+  m = n = 1, κ = 0), from :meth:`HybridModel.wear_speed`;
 * θ̇_i − ω̃/V_i (…)                                          heat (9) in finite volumes;
 * c_s θ_s + c_N θ_N + c_{N−1}θ_{N−1} + Bi(θ_s − h_T) − γλw   Robin condition (11);
 * p − (Σ V_i θ_i − u_z)  in contact, p  when separated      pressure, from (8), (10), (14);
@@ -105,6 +106,7 @@ class ShaftPadDAE:
         #: A_mode of :meth:`residual` for each mode used so far (built on first use)
         self._linear: dict[Mode, np.ndarray | sp.csr_matrix] = {}
         self._switching = self.model.switching_values
+        self._wear = self.model.wear_speed
         self.mode = Mode.SLIP_FORWARD
 
     # --- mode-dependent pieces ---------------------------------------------------------
@@ -134,7 +136,7 @@ class ShaftPadDAE:
         one matrix per mode (:meth:`_linear_part`) — and M ẏ is ẏ on the differential
         unknowns. What is left is a handful of scalars: the forcing h_M(τ) (the shaft
         moment a_M m0 h_M, the pad temperature h_T = 2 h_M in the Robin condition), the
-        frictional heat γ λ w of (11), the wear k_z |w| p of (18) and the friction law
+        frictional heat γ λ w of (11), the wear rate (4) and the friction law
         λ − F(w) p beyond its linear part. The hot path: one matrix product (dense up to
         :data:`DENSE_LINEAR_LIMIT` unknowns, CSR above) and eight scalar updates.
         """
@@ -159,7 +161,7 @@ class ShaftPadDAE:
         if mode is Mode.STICK:
             res[k + 2] -= pr.a_M * pr.m0 * hm
             return
-        res[UZ] -= pr.k_z * abs(w) * p  # the wear speed |w| of HybridModel.wear_speed
+        res[UZ] -= self._wear(mode, w, p, float(y[k]) if self._wear_theta else 0.0)[0]
         law = self.law
         res[k + 2] -= p * (law.coefficient(w, self._sign) - law.offset(self._sign))
 
@@ -194,6 +196,9 @@ class ShaftPadDAE:
                               W, W, W, W, UZ, UZ, UZ],
                              [PHI1, W, OMEGA2, PHI2, OMEGA2, OMEGA2, lam, PHI2,
                               W, lam, OMEGA2, PHI2, UZ, W, p])
+        # the wear rate depends on θ_s only for κ ≠ 0: Archard's pattern stays as it was
+        self._wear_theta = self.params.wear_kappa != 0.0
+        self._s_wear_theta = block(UZ, ts) if self._wear_theta else slice(0, 0)
         i = np.arange(n)
         self._s_th_diag = block(t0 + i, t0 + i)
         self._s_th_low = block(t0 + i[1:], t0 + i[:-1])
@@ -218,11 +223,11 @@ class ShaftPadDAE:
         """∂F/∂y + cj ∂F/∂ẏ at the pattern entries (``jac_rows``, ``jac_cols``)."""
         pr, lay = self.params, self.layout
         w, p, lam = y[W], y[lay.p], y[lay.lam]
-        v, dv = self.model.wear_speed(self._mode, w)
+        _, dw, dp, dth = self._wear(self._mode, float(w), float(p), float(y[lay.theta_s]))
         J = self._jac_values
         J[self._s_mech] = (cj, -1.0, -1.0, cj, -1.0, cj + 2.0 * pr.h, -pr.epsilon, 1.0,
-                           cj, pr.a_M + pr.epsilon, -2.0 * pr.h, -1.0,
-                           cj, -pr.k_z * dv * p, -pr.k_z * v)
+                           cj, pr.a_M + pr.epsilon, -2.0 * pr.h, -1.0, cj, -dw, -dp)
+        J[self._s_wear_theta] = -dth
         J[self._s_th_diag] = cj - self._th_diag
         J[self._s_th_low] = -self._th_low
         J[self._s_th_up] = -self._th_up

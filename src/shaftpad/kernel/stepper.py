@@ -119,15 +119,38 @@ class KernelStepper:
         self.front: KernelState | None = None
         self.n_rejected = 0
         self.n_newton = 0
+        #: the wear law (4) depends on θ_s only for κ ≠ 0; then θ(1) = ω̃ a·c + T1 g − T2 ġ
+        self._wear_theta = params.wear_kappa != 0.0
+        surface = np.array([1.0])
+        self._surface_c = self.kernel.radial_coefficients(surface)[:, 0]
+        self._surface_tails = tuple(float(t[0]) for t in self.kernel.radial_tails(surface))
 
     # friction in the current mode ------------------------------------------------------
     def friction(self, w: float) -> tuple[float, float]:
         """(F(w), F'(w)) of the law on the current slip branch."""
         return (float(self.law.coefficient(w, slip_sign(self.mode))), float(self.law.slope(w)))
 
-    def wear_speed(self, w: float) -> tuple[float, float]:
-        """(v, dv/dw), u̇_z = k_z v p (:meth:`HybridModel.wear_speed`)."""
-        return self.model.wear_speed(self.mode, w)
+    def surface_temperature(self, y: KernelState) -> float:
+        """θ(1, τ) of (19) at y, as :meth:`result` computes it (0 at τ = 0)."""
+        if y.t == 0.0:
+            return 0.0
+        t1, t2 = self._surface_tails
+        return (self.params.omega_tilde * float(self._surface_c @ y.a) + t1 * y.g
+                - t2 * y.g_slope)
+
+    def wear_pressure(self, w: float, n_free: float, theta_s: float, p: float, hs: float
+                      ) -> tuple[float, float, float, float, float]:
+        """(p, u̇_z, ∂u̇_z/∂w, ∂u̇_z/∂p, ∂u̇_z/∂θ_s) with p + hs u̇_z(w, p, θ_s) = ``n_free``:
+        the trapezoidal wear (18) inside (17), solved by Newton from ``p`` (one step for the
+        laws linear in p, n = 1), the rate from :meth:`HybridModel.wear_speed`."""
+        wear, mode = self.model.wear_speed, self.mode
+        for _ in range(NEWTON_MAXITER):
+            rate, _, dp, _ = wear(mode, w, p, theta_s)
+            step = (p + hs * rate - n_free) / (1.0 + hs * dp)
+            p -= step
+            if abs(step) <= NEWTON_TOL * (1.0 + abs(p)):
+                return (p, *wear(mode, w, p, theta_s))
+        raise _NewtonFailure(w)
 
     def weights(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float]:
         cached = self._cache.get(s)
@@ -183,18 +206,29 @@ class KernelStepper:
             q1 = pr.epsilon - 2.0 * pr.h * xl_om - xl_phi
             W0 = y.w + hs * (f0 + pr.a_M * pr.m0 * hm1 - q0)
             W1 = -hs * (pr.a_M + q1)
-            v0, _ = self.wear_speed(y.w)
-            kw = hs * pr.k_z
-            C0 = gap0 + beta * pr.Bi * ht1 - y.uz - kw * v0 * y.p
-            lam = y.lam
+            # θ_s at t1 is affine in the new input, θ_s = S0 + S1 g1 (for κ ≠ 0 only)
+            S0 = S1 = theta0 = 0.0
+            if self._wear_theta:
+                t1_tail, t2_tail = self._surface_tails
+                c = self._surface_c
+                S0 = pr.omega_tilde * float(c @ a_pred)
+                S1 = pr.omega_tilde * float(c @ B) + t1_tail
+                if s > 0:  # ġ = (g1 − g)/s, as in the output rows; a zero step keeps ġ
+                    S0, S1 = S0 + t2_tail * y.g / s, S1 - t2_tail / s
+                else:
+                    S0 -= t2_tail * y.g_slope
+                theta0 = self.surface_temperature(y)
+            rate0 = self.model.wear_speed(mode, y.w, y.p, theta0)[0]
+            C0 = gap0 + beta * pr.Bi * ht1 - y.uz - hs * rate0
+            lam, p = y.lam, y.p
             for _ in range(NEWTON_MAXITER):
                 self.n_newton += 1
                 w = W0 + W1 * lam
-                v1, dv1 = self.wear_speed(w)
-                N = C0 + beta * pr.gamma * lam * w
-                D = 1.0 + kw * v1
-                p = N / D
-                dp = (beta * pr.gamma * (w + lam * W1) * D - N * kw * dv1 * W1) / (D * D)
+                dg = pr.gamma * (w + lam * W1)  # d g1 / dλ
+                theta1 = S0 + S1 * (pr.Bi * ht1 + pr.gamma * lam * w)
+                p, _, r_w, r_p, r_th = self.wear_pressure(
+                    w, C0 + beta * pr.gamma * lam * w, theta1, p, hs)
+                dp = (beta * dg - hs * (r_w * W1 + r_th * S1 * dg)) / (1.0 + hs * r_p)
                 F, dF = self.friction(w)
                 res = lam - F * p
                 jac = 1.0 - dF * W1 * p - F * dp
@@ -205,11 +239,11 @@ class KernelStepper:
             else:
                 raise _NewtonFailure(t1)
             w = W0 + W1 * lam
-            v1, _ = self.wear_speed(w)
-            p = (C0 + beta * pr.gamma * lam * w) / (1.0 + kw * v1)
-            phi2, omega2 = x0_phi + lam * xl_phi, x0_om + lam * xl_om
-            uz = y.uz + kw * (v0 * y.p + v1 * p)
             g1 = pr.Bi * ht1 + pr.gamma * lam * w
+            p, rate1, *_ = self.wear_pressure(w, C0 + beta * pr.gamma * lam * w,
+                                              S0 + S1 * g1, p, hs)
+            phi2, omega2 = x0_phi + lam * xl_phi, x0_om + lam * xl_om
+            uz = y.uz + hs * (rate0 + rate1)
             gap = p
         phi1 = y.phi1 + hs * (y.w + y.omega2 + w + omega2)
         a = a_pred + B * g1

@@ -139,6 +139,8 @@ class HybridModel:
         self.set_valued = self.law.set_valued
         self.slip_end_margin = SLIP_END_ATOLS * params.atol
         self._stick_den = params.a_M + params.epsilon
+        #: Archard's law (18), m = n = 1 and κ = 0: the cheap branch of :meth:`wear_speed`
+        self._archard = params.wear_m == params.wear_n == 1.0 and params.wear_kappa == 0.0
 
     @property
     def modes(self) -> tuple[Mode, ...]:
@@ -160,14 +162,32 @@ class HybridModel:
         return (pr.a_M * (pr.m0 * h_M(t, pr.delta) - lam)
                 - (pr.epsilon * lam - 2.0 * pr.h * omega2 - phi2))
 
-    @staticmethod
-    def wear_speed(mode: Mode, w: float) -> tuple[float, float]:
-        """(v, dv/dw) of the wear law (18), u̇_z = k_z v p: v = |w| in contact with slip (so
-        wear never decreases, even where w is a little on the wrong side of its slip
-        direction, inside the solver's error), 0 in stick and separation."""
+    def wear_speed(self, mode: Mode, w: float, p: float,
+                   theta_s: float = 0.0) -> tuple[float, float, float, float]:
+        """(u̇_z, ∂u̇_z/∂w, ∂u̇_z/∂p, ∂u̇_z/∂θ_s) of the wear law (4) in dimensionless form,
+
+          u̇_z = k_z e^(κ θ_s) |w|^m (p⁺)^n,   p⁺ = max(p, 0)   (``wear_kappa``, ``wear_m``,
+          ``wear_n``; m = n = 1, κ = 0 is Archard's law (18), u̇_z = k_z |w| p),
+
+        in contact with slip, and 0 in stick and separation. |w| makes wear never decrease
+        even where w is a little on the wrong side of its slip direction, inside the solver's
+        error; so does p⁺ for n ≠ 1 (Archard's law keeps p itself, as the paper's (18)).
+        m, n ≥ 1 keep the derivatives finite at w = 0 and p = 0.
+        """
         if mode is Mode.STICK or mode is Mode.SEPARATED:
-            return 0.0, 0.0
-        return abs(w), math.copysign(1.0, w)
+            return 0.0, 0.0, 0.0, 0.0
+        k_z = self.params.k_z
+        if self._archard:
+            sign = math.copysign(1.0, w)
+            return k_z * abs(w) * p, k_z * sign * p, k_z * abs(w), 0.0
+        pr = self.params
+        c = k_z * math.exp(pr.wear_kappa * theta_s) if pr.wear_kappa else k_z
+        m, n, aw, pp = pr.wear_m, pr.wear_n, abs(w), max(p, 0.0)
+        speed = aw**m
+        dspeed = math.copysign(m * aw ** (m - 1.0), w)
+        load, dload = (p, 1.0) if n == 1.0 else (pp**n, n * pp ** (n - 1.0))
+        rate = c * speed * load
+        return rate, c * dspeed * load, c * speed * dload, pr.wear_kappa * rate
 
     def friction_force(self, mode: Mode, t: ArrayLike, w: ArrayLike, p: ArrayLike,
                        phi2: ArrayLike, omega2: ArrayLike) -> float | np.ndarray:

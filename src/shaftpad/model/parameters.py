@@ -155,6 +155,19 @@ def _poisson(name: str, value: Any) -> float:
 RANGES[_poisson] = "(-1, 0.5)"
 
 
+def _wear_exponent(name: str, value: Any) -> float:
+    value = _number(name, value)
+    if value < 1.0:
+        raise ParameterError(
+            f"parameter '{name}' = {value!r} is out of range: must be >= 1 (below 1 the wear "
+            "rate's derivative is infinite at zero slip or pressure)"
+        )
+    return value
+
+
+RANGES[_wear_exponent] = ">= 1"
+
+
 def _param(default: Any, check: Callable[[str, Any], Any], doc: str, units: str = "1",
            allowed: str | None = None) -> Any:
     """A field whose metadata holds its validator, meaning, units and allowed range."""
@@ -186,6 +199,16 @@ class Parameters:
     delta: float = _param(10.0, _positive, "forcing rate δ: h_M = 1 - exp(-δ τ²), h_T = 2 h_M")
     m0: float = _param(0.5, _finite, "applied moment m0, eq. (16)")
     k_z: float = _param(0.01, _nonnegative, "wear constant k_z, eq. (18)")
+    wear_m: float = _param(
+        1.0, _wear_exponent,
+        "slip exponent m of the wear law (4), u̇_z = k_z e^(κθ_s) |w|^m p^n (>= 1: below, "
+        "the rate's derivative is infinite at w = 0, which the Jacobian cannot hold)")
+    wear_n: float = _param(
+        1.0, _wear_exponent,
+        "pressure exponent n of the wear law (4) (>= 1: below, the rate's derivative is "
+        "infinite at p = 0, where contact begins and ends)")
+    wear_kappa: float = _param(
+        0.0, _finite, "temperature coefficient κ of the wear law (4): k_z e^(κ θ_s)")
     F0: float = _param(0.3, _nonnegative, "static friction level F0, eq. (22)")
     alpha: float = _param(0.3, _finite, "linear friction coefficient α, eq. (22)")
     beta: float = _param(0.3, _nonnegative, "cubic friction coefficient β, eq. (22)")

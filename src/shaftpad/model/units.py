@@ -72,7 +72,7 @@ GROUP_FORMULAS: dict[str, str] = {
     "omega_tilde": "a1 t* / R1²",
     "delta": "(t* / t_forcing)²",
     "m0": "M0 / (2π R1² P*)",
-    "k_z": "K_z R1 P* / U*",
+    "k_z": "K_z t* (R1/t*)^m P*^n / U* (K_z R1 P* / U* for m = n = 1)",
     "F0": "f0",
     "alpha": "f_alpha R1 / t*",
     "beta": "f_beta (R1 / t*)³",
@@ -119,7 +119,8 @@ class PhysicalParameters:
     c: float = _si(_nonnegative, "N s m-2", "damper coefficient per unit length, eq. (5)")
     M0: float = _si(_finite, "N m m-1", "applied moment per unit length, eq. (6)")
     T0: float = _si(_positive, "K", "pad temperature scale: pad temperature T0 h_T(t)")
-    K_z: float = _si(_nonnegative, "Pa-1", "Archard wear constant, eq. (7)")
+    K_z: float = _si(_nonnegative, "Pa-1",
+                     "Archard wear constant, eq. (7) (law (4): units m^(1-m) s^(m-1) Pa^-n)")
     f0: float = _si(_nonnegative, "1", "friction coefficient at zero slip, f(0+), eq. (22)")
     f_alpha: float = _si(_finite, "s m-1", "linear coefficient of f(V) = f0 − f_alpha V + …")
     f_beta: float = _si(_nonnegative, "s3 m-3", "cubic coefficient of f(V) = … + f_beta V³")
@@ -189,9 +190,10 @@ class PhysicalParameters:
         U_star = 2.0 * self.alpha1 * self.T0 * (1.0 + self.nu) * self.R1
         return Scales(t_star=t_star, U_star=U_star, P_star=P_star, T0=self.T0, R1=self.R1)
 
-    def groups(self) -> dict[str, float]:
+    def groups(self, wear_m: float = 1.0, wear_n: float = 1.0) -> dict[str, float]:
         """The dimensionless physical parameters of :class:`Parameters` (keys:
-        :data:`PHYSICAL_GROUPS`), derived from eqs. (5)–(14)."""
+        :data:`PHYSICAL_GROUPS`), derived from eqs. (5)–(14); k_z for the wear law (4) with
+        exponents ``wear_m``, ``wear_n``: K_z t* (R1/t*)^m (P*)^n / U*."""
         s = self.scales()
         t, R1 = s.t_star, self.R1
         contact = 2.0 * math.pi * R1**2 * s.P_star  # moment scale of M_t
@@ -206,7 +208,8 @@ class PhysicalParameters:
             "omega_tilde": self.a1 * t / R1**2,
             "delta": (t / self.t_forcing) ** 2,
             "m0": self.M0 / contact,
-            "k_z": self.K_z * R1 * s.P_star / s.U_star,
+            "k_z": self.K_z * R1 * s.P_star / s.U_star * v ** (wear_m - 1.0)
+            * s.P_star ** (wear_n - 1.0),
             "F0": self.f0,
             "alpha": self.f_alpha * v,
             "beta": self.f_beta * v**3,
@@ -225,7 +228,7 @@ class PhysicalParameters:
                 f"parameter {clash[0]!r} is derived from the physical parameters "
                 f"({clash[0]} = {GROUP_FORMULAS[clash[0]]}); give the SI value instead"
             )
-        groups = self.groups()
+        groups = self.groups(*_wear_exponents(numerical))
         try:
             params = Parameters.from_mapping({**groups, **numerical})
         except ParameterError as exc:
@@ -279,6 +282,12 @@ class Derived:
     scales: Scales
 
 
+def _wear_exponents(values: Mapping[str, Any]) -> tuple[float, float]:
+    """(m, n) of the wear law (4) given in ``values`` (default 1, 1), validated."""
+    return tuple(float(Parameters.check_value(name, values.get(name, 1.0)))  # type: ignore
+                 for name in ("wear_m", "wear_n"))
+
+
 # --- case files ----------------------------------------------------------------------------
 
 
@@ -297,7 +306,7 @@ def merge_physical(values: Mapping[str, Any], physical: PhysicalParameters,
             f"is derived ({clash[0]} = {GROUP_FORMULAS[clash[0]]}); set the SI value in "
             f"[{TABLE}] instead"
         )
-    return {**physical.groups(), **values}
+    return {**physical.groups(*_wear_exponents(values)), **values}
 
 
 # --- dimensional companions of a result Dataset --------------------------------------------
@@ -382,7 +391,8 @@ def add_dimensional(ds: xr.Dataset, physical: PhysicalParameters | None) -> xr.D
     all_units = {**units, **SCALE_UNITS, "v_reg": "m s-1"}
     attrs["si_units"] = "; ".join(f"{k}={u}" for k, u in all_units.items())
     attrs["si_parameters_doc"] = parameters_doc(PhysicalParameters)
-    attrs["si_groups_overridden"] = " ".join(_overridden(ds.attrs, physical.groups()))
+    groups = physical.groups(*_wear_exponents(ds.attrs))
+    attrs["si_groups_overridden"] = " ".join(_overridden(ds.attrs, groups))
     out.attrs.update(attrs)
     return out
 
