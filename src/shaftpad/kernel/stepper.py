@@ -150,7 +150,7 @@ class KernelStepper:
             p -= step
             if abs(step) <= NEWTON_TOL * (1.0 + abs(p)):
                 return (p, *wear(mode, w, p, theta_s))
-        raise _NewtonFailure(w)
+        raise _NewtonFailure("the wear pressure did not converge")
 
     def weights(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float]:
         cached = self._cache.get(s)
