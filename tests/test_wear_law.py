@@ -34,6 +34,12 @@ def test_rate_and_derivatives_match_the_law():
         assert d == pytest.approx(fd, rel=1e-8)
     for mode in (Mode.STICK, Mode.SEPARATED):
         assert model.wear_speed(mode, w, p, th) == (0.0, 0.0, 0.0, 0.0)
+    # the residual's rate-only path is the same law, for the general and Archard's branch
+    archard = HybridModel(Parameters(k_z=0.04))
+    for law in (model, archard):
+        for mode in Mode:
+            assert law.wear_rate(mode, w, p, th) == law.wear_speed(mode, w, p, th)[0]
+    assert archard.wear_rate(Mode.SLIP_BACKWARD, w, p) == 0.04 * abs(w) * p
     # n > 1 uses p⁺ = max(p, 0): no negative wear where p dips below 0 in the solver's error
     assert model.wear_speed(Mode.SLIP_FORWARD, 0.5, -1e-9, 0.0)[0] == 0.0
 

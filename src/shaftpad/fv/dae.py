@@ -107,6 +107,7 @@ class ShaftPadDAE:
         self._linear: dict[Mode, np.ndarray | sp.csr_matrix] = {}
         self._switching = self.model.switching_values
         self._wear = self.model.wear_speed
+        self._wear_rate = self.model.wear_rate
         self.mode = Mode.SLIP_FORWARD
 
     # --- mode-dependent pieces ---------------------------------------------------------
@@ -161,7 +162,7 @@ class ShaftPadDAE:
         if mode is Mode.STICK:
             res[k + 2] -= pr.a_M * pr.m0 * hm
             return
-        res[UZ] -= self._wear(mode, w, p, float(y[k]) if self._wear_theta else 0.0)[0]
+        res[UZ] -= self._wear_rate(mode, w, p, float(y[k]) if self._wear_theta else 0.0)
         law = self.law
         res[k + 2] -= p * (law.coefficient(w, self._sign) - law.offset(self._sign))
 

@@ -178,8 +178,7 @@ class HybridModel:
             return 0.0, 0.0, 0.0, 0.0
         k_z = self.params.k_z
         if self._archard:
-            sign = math.copysign(1.0, w)
-            return k_z * abs(w) * p, k_z * sign * p, k_z * abs(w), 0.0
+            return self.wear_rate(mode, w, p), k_z * math.copysign(1.0, w) * p, k_z * abs(w), 0.0
         pr = self.params
         c = k_z * math.exp(pr.wear_kappa * theta_s) if pr.wear_kappa else k_z
         m, n, aw, pp = pr.wear_m, pr.wear_n, abs(w), max(p, 0.0)
@@ -188,6 +187,14 @@ class HybridModel:
         load, dload = (p, 1.0) if n == 1.0 else (pp**n, n * pp ** (n - 1.0))
         rate = c * speed * load
         return rate, c * dspeed * load, c * speed * dload, pr.wear_kappa * rate
+
+    def wear_rate(self, mode: Mode, w: float, p: float, theta_s: float = 0.0) -> float:
+        """u̇_z of :meth:`wear_speed` alone, without derivatives: the residual's hot path."""
+        if self._archard:
+            if mode is Mode.STICK or mode is Mode.SEPARATED:
+                return 0.0
+            return self.params.k_z * abs(w) * p
+        return self.wear_speed(mode, w, p, theta_s)[0]
 
     def friction_force(self, mode: Mode, t: ArrayLike, w: ArrayLike, p: ArrayLike,
                        phi2: ArrayLike, omega2: ArrayLike) -> float | np.ndarray:
