@@ -42,11 +42,14 @@ def test_stick_force_keeps_the_slip_velocity_constant():
     assert float(m.stick_force(T, 0.0, 0.0)) == pytest.approx(0.25)
 
 
-def test_wear_speed_is_zero_without_slip():
+def test_wear_rate_is_zero_without_slip():
     m = model()
-    assert m.wear_speed(Mode.STICK, 0.5) == (0.0, 0.0)
-    assert m.wear_speed(Mode.SEPARATED, 0.5) == (0.0, 0.0)
-    assert m.wear_speed(Mode.SLIP_FORWARD, -0.5) == (0.5, -1.0)  # |w| even on the wrong side
+    assert m.wear_speed(Mode.STICK, 0.5, 2.0) == (0.0, 0.0, 0.0, 0.0)
+    assert m.wear_speed(Mode.SEPARATED, 0.5, 2.0) == (0.0, 0.0, 0.0, 0.0)
+    # Archard's law (18): k_z |w| p, |w| even on the wrong side of the slip direction
+    rate, dw, dp, dtheta = m.wear_speed(Mode.SLIP_FORWARD, -0.5, 2.0)
+    k_z = PAPER.k_z
+    assert (rate, dw, dp, dtheta) == pytest.approx((k_z * 1.0, -k_z * 2.0, k_z * 0.5, 0.0))
 
 
 # --- switching functions -------------------------------------------------------------------

@@ -41,6 +41,7 @@ from shaftpad.model.parameters import (
     Parameters,
     _finite,
     _nonnegative,
+    _poisson,
     _positive,
 )
 
@@ -72,26 +73,19 @@ GROUP_FORMULAS: dict[str, str] = {
     "omega_tilde": "a1 t* / R1²",
     "delta": "(t* / t_forcing)²",
     "m0": "M0 / (2π R1² P*)",
-    "k_z": "K_z R1 P* / U*",
+    "k_z": "K_z t* (R1/t*)^m P*^n / U* (K_z R1 P* / U* for m = n = 1)",
     "F0": "f0",
     "alpha": "f_alpha R1 / t*",
     "beta": "f_beta (R1 / t*)³",
     "phi1_0": "φ1(0)",
     "omega1_0": "t* ω1(0)",
     "t_end": "t_end / t*",
+    "nu": "ν",
 }
 PHYSICAL_GROUPS: tuple[str, ...] = tuple(GROUP_FORMULAS)
 
 #: relative difference above which a group of a Dataset counts as changed (``--set``)
 _GROUP_RTOL = 1e-12
-
-
-def _poisson(name: str, value: Any) -> float:
-    value = _finite(name, value)
-    if not -1.0 < value < 0.5:
-        raise ParameterError(f"parameter '{name}' = {value!r} is out of range: must be in "
-                             "(-1, 0.5) (1 − 2ν > 0 in P*)")
-    return value
 
 
 def _optional_positive(name: str, value: Any) -> float | None:
@@ -126,7 +120,8 @@ class PhysicalParameters:
     c: float = _si(_nonnegative, "N s m-2", "damper coefficient per unit length, eq. (5)")
     M0: float = _si(_finite, "N m m-1", "applied moment per unit length, eq. (6)")
     T0: float = _si(_positive, "K", "pad temperature scale: pad temperature T0 h_T(t)")
-    K_z: float = _si(_nonnegative, "Pa-1", "Archard wear constant, eq. (7)")
+    K_z: float = _si(_nonnegative, "Pa-1",
+                     "Archard wear constant, eq. (7) (law (4): units m^(1-m) s^(m-1) Pa^-n)")
     f0: float = _si(_nonnegative, "1", "friction coefficient at zero slip, f(0+), eq. (22)")
     f_alpha: float = _si(_finite, "s m-1", "linear coefficient of f(V) = f0 − f_alpha V + …")
     f_beta: float = _si(_nonnegative, "s3 m-3", "cubic coefficient of f(V) = … + f_beta V³")
@@ -196,9 +191,10 @@ class PhysicalParameters:
         U_star = 2.0 * self.alpha1 * self.T0 * (1.0 + self.nu) * self.R1
         return Scales(t_star=t_star, U_star=U_star, P_star=P_star, T0=self.T0, R1=self.R1)
 
-    def groups(self) -> dict[str, float]:
+    def groups(self, wear_m: float = 1.0, wear_n: float = 1.0) -> dict[str, float]:
         """The dimensionless physical parameters of :class:`Parameters` (keys:
-        :data:`PHYSICAL_GROUPS`), derived from eqs. (5)–(14)."""
+        :data:`PHYSICAL_GROUPS`), derived from eqs. (5)–(14); k_z for the wear law (4) with
+        exponents ``wear_m``, ``wear_n``: K_z t* (R1/t*)^m (P*)^n / U*."""
         s = self.scales()
         t, R1 = s.t_star, self.R1
         contact = 2.0 * math.pi * R1**2 * s.P_star  # moment scale of M_t
@@ -213,13 +209,15 @@ class PhysicalParameters:
             "omega_tilde": self.a1 * t / R1**2,
             "delta": (t / self.t_forcing) ** 2,
             "m0": self.M0 / contact,
-            "k_z": self.K_z * R1 * s.P_star / s.U_star,
+            "k_z": self.K_z * R1 * s.P_star / s.U_star * v ** (wear_m - 1.0)
+            * s.P_star ** (wear_n - 1.0),
             "F0": self.f0,
             "alpha": self.f_alpha * v,
             "beta": self.f_beta * v**3,
             "phi1_0": self.phi1_0,
             "omega1_0": t * self.omega1_0,
             "t_end": self.t_end / t,
+            "nu": self.nu,
         }
 
     def derive(self, **numerical: Any) -> Derived:
@@ -231,7 +229,7 @@ class PhysicalParameters:
                 f"parameter {clash[0]!r} is derived from the physical parameters "
                 f"({clash[0]} = {GROUP_FORMULAS[clash[0]]}); give the SI value instead"
             )
-        groups = self.groups()
+        groups = self.groups(*_wear_exponents(numerical))
         try:
             params = Parameters.from_mapping({**groups, **numerical})
         except ParameterError as exc:
@@ -285,6 +283,12 @@ class Derived:
     scales: Scales
 
 
+def _wear_exponents(values: Mapping[str, Any]) -> tuple[float, float]:
+    """(m, n) of the wear law (4) given in ``values`` (default 1, 1), validated."""
+    return tuple(float(Parameters.check_value(name, values.get(name, 1.0)))  # type: ignore
+                 for name in ("wear_m", "wear_n"))
+
+
 # --- case files ----------------------------------------------------------------------------
 
 
@@ -303,7 +307,7 @@ def merge_physical(values: Mapping[str, Any], physical: PhysicalParameters,
             f"is derived ({clash[0]} = {GROUP_FORMULAS[clash[0]]}); set the SI value in "
             f"[{TABLE}] instead"
         )
-    return {**physical.groups(), **values}
+    return {**physical.groups(*_wear_exponents(values)), **values}
 
 
 def split_overrides(overrides: Mapping[str, Any], physical: PhysicalParameters | None,
@@ -354,7 +358,13 @@ DIMENSIONAL_VARIABLES: dict[str, tuple[str, str, str, str]] = {
     "temperature_rise_surface": ("theta_surface", "T0", "K",
                                  "shaft surface temperature rise above its initial value"),
     "event_time_s": ("event_time", "t_star", "s", "time of a mode switch"),
+    "von_mises_max_si": ("von_mises_max", "P_star", "Pa",
+                         "maximum over r of the von Mises stress"),
 }
+
+
+#: the stress fields on (time, r), whose Pa values are si_P_star times them (not stored again)
+STRESS_FIELDS_ON_R = ("sigma_r", "sigma_phi", "sigma_z", "von_mises")
 
 
 def _companion(ds: xr.Dataset, source: str, factor: float, units: str, long_name: str
@@ -369,9 +379,11 @@ def add_dimensional(ds: xr.Dataset, physical: PhysicalParameters | None) -> xr.D
     """``ds`` with dimensional companions of its main variables and both parameter sets.
 
     Adds :data:`DIMENSIONAL_VARIABLES` (``time_s`` and ``radius_si`` as coordinates), and
-    ``temperature_surface`` [K] if ``T_initial`` is given; the attributes gain every physical
-    parameter as ``si_<name>``, the scales as ``si_<scale>``, ``si_units`` (name=units pairs),
-    ``si_parameters_doc`` (one ``name [units]: meaning`` line each) and
+    ``temperature_surface`` [K] if ``T_initial`` is given (the stress fields on (time, r),
+    like θ, get a comment naming their scale ``si_P_star`` instead of a copy); the attributes
+    gain every physical parameter as ``si_<name>``, the scales as ``si_<scale>``,
+    ``si_units`` (name=units pairs), ``si_parameters_doc`` (one ``name [units]: meaning``
+    line each) and
     ``si_groups_overridden`` (groups in ``ds`` that differ from those derived, e.g. after
     ``--set``: for them the ``si_`` values do not apply). The field θ(r, τ) is not stored
     again in K: its scale is ``si_T0`` (T1 = T0 θ, Section 2) and :func:`temperature`
@@ -400,6 +412,9 @@ def add_dimensional(ds: xr.Dataset, physical: PhysicalParameters | None) -> xr.D
         out["theta"].attrs["comment"] = (
             "in kelvin: temperature rise si_T0 * theta, temperature si_T_initial + si_T0 * "
             "theta (global attributes; T1 = T0 θ)")
+    for name in STRESS_FIELDS_ON_R:  # like θ, stored once: the scale is si_P_star
+        if name in out.variables:
+            out[name].attrs["comment"] = f"in Pa: si_P_star * {name} (global attribute)"
     units = PhysicalParameters.units()
     attrs = {f"si_{k}": ("" if v is None else v) for k, v in physical.as_dict().items()}
     attrs.update({f"si_{k}": v for k, v in scales.as_dict().items()
@@ -408,7 +423,8 @@ def add_dimensional(ds: xr.Dataset, physical: PhysicalParameters | None) -> xr.D
     all_units = {**units, **SCALE_UNITS, "v_reg": "m s-1"}
     attrs["si_units"] = "; ".join(f"{k}={u}" for k, u in all_units.items())
     attrs["si_parameters_doc"] = parameters_doc(PhysicalParameters)
-    attrs["si_groups_overridden"] = " ".join(_overridden(ds.attrs, physical.groups()))
+    groups = physical.groups(*_wear_exponents(ds.attrs))
+    attrs["si_groups_overridden"] = " ".join(_overridden(ds.attrs, groups))
     out.attrs.update(attrs)
     return out
 
