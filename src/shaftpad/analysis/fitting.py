@@ -1,0 +1,723 @@
+"""Fit model parameters to measured time series: weighted least squares with uncertainties.
+
+The measured records (:class:`Measurements`, read by :func:`read_measurements` from CSV or
+netCDF) are variables of the output schema (``omega1``, ``theta_surface``, ``pressure``,
+``wear``, …) on their own time grid. The model is the hybrid system (9), (11), (14)–(16),
+(18), (22) run by :func:`shaftpad.simulate`; its rows are sampled at the data times and
+the residuals r_i = (y_model(t_i; x) − y_i) / σ_var are minimised by
+:func:`scipy.optimize.least_squares` within bounds (:func:`fit`).
+
+Uncertainties. At the optimum x̂ the Jacobian J of the weighted residuals gives the
+covariance C = (JᵀJ)⁻¹, **not scaled by the residual variance**: the σ are the stated noise
+levels of the records, so C is the covariance of x̂ under that noise model (the Gauss–Newton
+linearisation). The reduced χ² = 2 cost / (m − n) is reported beside it: a value far from 1
+says the stated σ (or the model) are wrong, and C · χ²_red is then the better estimate.
+A parameter whose standard error exceeds its value is reported as *not determined* by the
+data (e.g. k_z from a run too short for wear to matter).
+
+Non-smoothness. Switch times (stick onset, breakaway, contact loss) move with the
+parameters, and the samples near a switch have a kink there, so the objective is only
+piecewise smooth. Each finite-difference step is checked: the switch sequence (the modes
+before and after each switch) of the perturbed run must equal the base run's; a step that
+changes it is halved (:data:`FD_HALVINGS` times), then tried in the other direction, and a
+step that still straddles a change is reported in ``FitResult.straddled``.
+
+Which parameters this affects, measured on the paper's cases (each free parameter moved by
+±1e-3, ±1e-2 and ±5e-2 of its value, switch sequences compared): with steps of 1e-3
+(:data:`FD_RELATIVE_STEP`) no parameter changes the sequence of ``braking`` (13 switches),
+of ``braking`` cut to τ = 10 (3 switches) or of ``braking_wear`` (13); on ``acceleration``
+only omega1_0 does, at its value 0, where a step down starts the shaft in backward slip
+(the forward step goes up and keeps it). At 1e-2 the wear-driven end of ``braking_wear`` (short
+stick phases before contact loss) changes with nearly every parameter (epsilon, a_M, Bi,
+gamma, omega_tilde, k_z, F0, omega1_0), and omega1_0 changes ``acceleration``; at 5e-2 so do
+epsilon, gamma, omega_tilde, alpha (``braking``) and F0, alpha (``acceleration``). So the
+objective has kinks within about 1 % of the parameters of wear-driven records, and the
+standard errors there hold only inside the kink-free neighbourhood.
+
+Finite-difference runs go to the sweep executors (:mod:`shaftpad.analysis.sweep.executors`):
+in this process (``workers=1``) or on a local process pool.
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+import math
+import re
+import time as _time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+from scipy.optimize import least_squares
+
+from shaftpad.analysis.sweep.executors import check_workers, run_pool, run_serial
+from shaftpad.io.dataset import VARIABLES
+from shaftpad.model.errors import SimulationError
+from shaftpad.model.parameters import ParameterError, Parameters, parse_value
+from shaftpad.model.units import DIMENSIONAL_VARIABLES, PhysicalParameters
+from shaftpad.simulation import simulate
+
+__all__ = [
+    "FD_HALVINGS",
+    "FD_RELATIVE_STEP",
+    "FITTABLE",
+    "MEASURABLE",
+    "FitResult",
+    "Measurements",
+    "fit",
+    "fit_dataset",
+    "parse_bounds",
+    "parse_free",
+    "parse_sigma",
+    "read_measurements",
+]
+
+#: the schema variables a record may hold (1-D time series of the output)
+MEASURABLE = ("phi1", "omega1", "phi2", "omega2", "slip_velocity", "pressure", "wear",
+              "friction_force", "theta_surface")
+#: parameters that may be free: the physical ones of (9)–(23), not numerical settings
+FITTABLE = ("epsilon", "a_M", "Bi", "gamma", "h", "omega_tilde", "delta", "m0", "k_z", "F0",
+            "alpha", "beta", "phi1_0", "omega1_0")
+#: relative finite-difference step: about √rtol, so that solver error (≈ rtol) stays
+#: small against the change the step makes
+FD_RELATIVE_STEP = 1e-3
+#: times a step that changes the switch sequence is halved before the other side is tried
+FD_HALVINGS = 3
+#: output grid spacing for data off a uniform grid, as a fraction of the smallest data gap
+OFF_GRID_REFINEMENT = 8
+#: relative size of the lower bound of a parameter that must be > 0 (no bound given)
+POSITIVE_FLOOR = 1e-6
+#: singular values of J below this fraction of the largest count as zero
+RANK_TOLERANCE = 1e-10
+#: the SI unit of each measurable variable and its scale in :class:`Scales` attributes
+SI_UNITS = {source: (units, scale) for source, scale, units, _ in DIMENSIONAL_VARIABLES.values()}
+_SCALE_ATTRS = {"t_star": "t_star", "omega": "omega", "velocity": "velocity",
+                "P_star": "P_star", "U_star": "U_star", "moment": "moment", "T0": "T0"}
+_HEADER = re.compile(r"^\s*(?P<name>[A-Za-z_][A-Za-z0-9_]*)\s*(?:\[(?P<units>[^\]]*)\])?\s*$")
+
+
+# --- measured data ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Measurements:
+    """Measured records in the model's dimensionless variables: ``time`` (τ, increasing)
+    and ``values[name]`` on it, for names of :data:`MEASURABLE`; ``source`` names the file."""
+
+    time: np.ndarray
+    values: Mapping[str, np.ndarray]
+    source: str = "data"
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.time, dtype=float)
+        where = self.source
+        if t.ndim != 1 or t.size < 2:
+            raise ParameterError(f"{where}: needs at least 2 times, has {t.size}")
+        if not np.all(np.isfinite(t)):
+            raise ParameterError(f"{where}: 'time' has NaN or infinite values")
+        if np.any(np.diff(t) <= 0):
+            k = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
+            raise ParameterError(f"{where}: times are not increasing: row {k + 1} has time "
+                                 f"{t[k]!r} after {t[k - 1]!r}")
+        if not self.values:
+            raise ParameterError(f"{where}: no measured variable: give one of {MEASURABLE}")
+        for name, v in self.values.items():
+            if name not in MEASURABLE:
+                raise ParameterError(f"{where}: unknown variable {name!r}: must be one of "
+                                     + ", ".join(MEASURABLE))
+            if np.shape(v) != t.shape:
+                raise ParameterError(f"{where}: variable {name!r} has {np.size(v)} values "
+                                     f"for {t.size} times")
+            if not np.all(np.isfinite(v)):
+                raise ParameterError(f"{where}: variable {name!r} has NaN or infinite values")
+        object.__setattr__(self, "time", t)
+        object.__setattr__(self, "values", {k: np.asarray(v, dtype=float)
+                                            for k, v in self.values.items()})
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.values)
+
+
+def _to_model(name: str, units: str | None, data: np.ndarray,
+              physical: PhysicalParameters | None, where: str) -> np.ndarray:
+    """``data`` of variable ``name`` in ``units`` as the dimensionless model variable."""
+    if units in (None, "", "1"):
+        return data
+    si = SI_UNITS.get(name)
+    if si is None or units != si[0] or physical is None:
+        allowed = "'1' (dimensionless)"
+        if si is not None:
+            allowed += f", or '{si[0]}' for a case with a [physical] table"
+        raise ParameterError(f"{where}: variable {name!r} has units {units!r}: must be "
+                             + allowed)
+    return data / getattr(physical.scales(), _SCALE_ATTRS[si[1]])
+
+
+def _time_from(column: str, units: str | None, data: np.ndarray,
+               physical: PhysicalParameters | None, where: str) -> np.ndarray:
+    if column == "time":
+        return _to_model("time", units, data, physical, where)
+    if physical is None:
+        raise ParameterError(f"{where}: 'time_s' (seconds) needs a case with a [physical] "
+                             "table; give 'time' (dimensionless τ) instead")
+    if units not in (None, "", "s"):
+        raise ParameterError(f"{where}: 'time_s' has units {units!r}: must be 's'")
+    return data / physical.scales().t_star
+
+
+def _read_csv(path: Path, physical: PhysicalParameters | None) -> Measurements:
+    where = f"data file '{path}'"
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = [row for row in csv.reader(f) if row and not row[0].lstrip().startswith("#")]
+    if len(rows) < 2:
+        raise ParameterError(f"{where}: needs a header row and data rows")
+    columns = []
+    for cell in rows[0]:
+        match = _HEADER.match(cell)
+        if match is None:
+            raise ParameterError(f"{where}: header cell {cell!r} is not NAME or NAME [UNITS]")
+        columns.append((match["name"], match["units"]))
+    try:
+        table = np.array([[float(c) for c in row] for row in rows[1:]], dtype=float)
+    except ValueError as exc:
+        raise ParameterError(f"{where}: a value is not a number ({exc})") from None
+    if table.shape[1] != len(columns):
+        raise ParameterError(f"{where}: rows have {table.shape[1]} values for "
+                             f"{len(columns)} header names")
+    return _assemble(dict(zip([c for c, _ in columns], table.T, strict=True)),
+                     dict(columns), physical, where)
+
+
+def _read_netcdf(path: Path, physical: PhysicalParameters | None) -> Measurements:
+    where = f"data file '{path}'"
+    try:
+        with xr.open_dataset(path) as ds:
+            ds.load()
+    except (OSError, ValueError) as exc:
+        raise ParameterError(f"{where}: cannot be read as netCDF ({exc})") from None
+    names = [str(n) for n in ds.variables if ds[n].ndim == 1]
+    return _assemble({n: ds[n].values.astype(float) for n in names},
+                     {n: ds[n].attrs.get("units") for n in names}, physical, where)
+
+
+def _assemble(columns: Mapping[str, np.ndarray], units: Mapping[str, str | None],
+              physical: PhysicalParameters | None, where: str) -> Measurements:
+    """Measurements from named columns: one time column, every other a variable."""
+    times = [c for c in ("time", "time_s") if c in columns]
+    if len(times) != 1:
+        raise ParameterError(f"{where}: needs exactly one time column, 'time' (τ) or "
+                             f"'time_s' (seconds), has {times or 'none'}")
+    t = _time_from(times[0], units.get(times[0]), columns[times[0]], physical, where)
+    values = {name: _to_model(name, units.get(name), np.asarray(v, dtype=float), physical,
+                              where)
+              for name, v in columns.items() if name not in ("time", "time_s")}
+    for name in values:
+        if name not in MEASURABLE:
+            raise ParameterError(f"{where}: unknown variable {name!r}: must be one of "
+                                 + ", ".join(MEASURABLE))
+    return Measurements(t, values, where)
+
+
+def read_measurements(path: str | Path, physical: PhysicalParameters | None = None
+                      ) -> Measurements:
+    """The records of a CSV (header row: ``time`` or ``time_s``, then variables, each
+    ``NAME`` or ``NAME [UNITS]``) or netCDF file (1-D variables with ``units`` attributes
+    on a ``time`` or ``time_s`` coordinate), converted to the dimensionless model variables.
+
+    SI units (those of the dimensional output, e.g. ``omega1 [rad s-1]``, ``time_s`` in s)
+    need the case's ``physical`` parameters; unitless columns are taken as dimensionless.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError(f"data file '{path}' does not exist")
+    if path.suffix.lower() == ".csv":
+        return _read_csv(path, physical)
+    if path.suffix.lower() in (".nc", ".nc4", ".netcdf"):
+        return _read_netcdf(path, physical)
+    raise ParameterError(f"data file '{path}' has suffix {path.suffix!r}: must be .csv or .nc")
+
+
+# --- options ---------------------------------------------------------------------------------
+
+
+def parse_free(text: str | Sequence[str]) -> tuple[str, ...]:
+    """The free parameters of ``--free k_z,F0,Bi`` (or a sequence of names), checked."""
+    names = [n.strip() for n in (text.split(",") if isinstance(text, str) else text)]
+    if not names or any(not n for n in names):
+        raise ParameterError(f"--free = {text!r}: give parameter names separated by commas")
+    for name in names:
+        if name not in FITTABLE:
+            what = "a numerical setting" if name in Parameters.names() else "not a parameter"
+            raise ParameterError(f"--free {name!r} is {what}: free parameters must be among "
+                                 + ", ".join(FITTABLE))
+    if len(set(names)) != len(names):
+        raise ParameterError(f"--free = {text!r} names a parameter twice")
+    return tuple(names)
+
+
+def _assignment(text: str, option: str) -> tuple[str, str]:
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip() or not value.strip():
+        raise ParameterError(f"{option} expects NAME=VALUE, got {text!r}")
+    return name.strip(), value.strip()
+
+
+def _number(text: str, option: str) -> float:
+    value = parse_value(text)
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise ParameterError(f"{option}: {text!r} is not a finite number")
+    return float(value)
+
+
+def parse_sigma(items: Sequence[str]) -> dict[str, float]:
+    """``--sigma VAR=VALUE`` items → {variable: σ > 0} (dimensionless, as the model)."""
+    out = {}
+    for text in items:
+        name, raw = _assignment(text, "--sigma")
+        value = _number(raw, f"--sigma {name}")
+        if value <= 0:
+            raise ParameterError(f"--sigma {name} = {value!r} is out of range: must be > 0")
+        out[name] = value
+    return out
+
+
+def parse_bounds(items: Sequence[str]) -> dict[str, tuple[float, float]]:
+    """``--bounds NAME=LO:HI`` items → {name: (lo, hi)}."""
+    out = {}
+    for text in items:
+        name, raw = _assignment(text, "--bounds")
+        lo, sep, hi = raw.partition(":")
+        if not sep:
+            raise ParameterError(f"--bounds {name}={raw!r}: expects LO:HI, e.g. {name}=0.1:0.5")
+        out[name] = (_number(lo, f"--bounds {name}"), _number(hi, f"--bounds {name}"))
+    return out
+
+
+def _bounds(params: Parameters, free: Sequence[str],
+            bounds: Mapping[str, tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper bounds of the free parameters: given, or the parameter's range."""
+    extra = sorted(set(bounds) - set(free))
+    if extra:
+        raise ParameterError(f"--bounds {extra[0]!r} is not a free parameter: free are "
+                             + ", ".join(free))
+    lo, hi = [], []
+    for name in free:
+        x0 = getattr(params, name)
+        rng = Parameters.__dataclass_fields__[name].metadata["range"]
+        if name in bounds:
+            a, b = bounds[name]
+            for v in (a, b):
+                Parameters.check_value(name, v, source=f"--bounds {name}")
+            if not a < b:
+                raise ParameterError(f"--bounds {name}={a!r}:{b!r}: LO must be < HI")
+        else:
+            a = POSITIVE_FLOOR * abs(x0) if rng == "> 0" else (0.0 if rng == ">= 0" else -np.inf)
+            b = np.inf
+        if not a <= x0 <= b:
+            raise ParameterError(f"--bounds {name}={a!r}:{b!r} exclude the start value "
+                                 f"{name} = {x0!r}")
+        lo.append(a)
+        hi.append(b)
+    return np.array(lo), np.array(hi)
+
+
+def _sigmas(data: Measurements, sigma: Mapping[str, float]) -> dict[str, float]:
+    unknown = sorted(set(sigma) - set(data.names))
+    if unknown:
+        raise ParameterError(f"--sigma {unknown[0]!r} is not a measured variable: the data "
+                             "have " + ", ".join(data.names))
+    missing = [n for n in data.names if n not in sigma]
+    if missing:
+        raise ParameterError(f"no noise level for {missing[0]!r}: give --sigma "
+                             f"{missing[0]}=VALUE (its standard deviation, dimensionless)")
+    return {n: float(sigma[n]) for n in data.names}
+
+
+# --- the model at the data times -------------------------------------------------------------
+
+
+def sampling(params: Parameters, data: Measurements) -> Parameters:
+    """The run that samples the data times: it ends at the last one, and its output grid
+    holds every data time when they are multiples of one step (exact samples), else is
+    :data:`OFF_GRID_REFINEMENT` times finer than their smallest gap (linear between rows).
+    """
+    t = data.time
+    if t[0] < 0 or t[-1] > params.t_end:
+        raise ParameterError(f"{data.source}: times {t[0]!r} to {t[-1]!r} are outside the run "
+                             f"[0, t_end = {params.t_end!r}]")
+    gap = float(np.min(np.diff(t)))
+    k = t / gap
+    exact = np.max(np.abs(k - np.round(k))) <= 1e-6
+    step = gap if exact else gap / OFF_GRID_REFINEMENT
+    return params.replace(t_end=float(t[-1]), output_step=step)
+
+
+def _switch_sequence(ds: xr.Dataset) -> tuple[tuple[int, int], ...]:
+    return tuple(zip(ds["event_mode_before"].values.tolist(),
+                     ds["event_mode_after"].values.tolist(), strict=True))
+
+
+def evaluate_model(values: Mapping[str, Any], times: np.ndarray,
+                   names: Sequence[str]) -> dict[str, Any]:
+    """One model run (a full parameter mapping) sampled at ``times``: the record
+    ``{"samples": {name: array}, "switches": switch sequence}``, or ``{"error": text}``
+    when the run failed. Module-level, so that a process pool can run it."""
+    try:
+        ds = simulate(Parameters.from_mapping(values, source="fit"))
+    except (SimulationError, ParameterError) as exc:
+        return {"error": " ".join(f"{type(exc).__name__}: {exc}".split())}
+    t = ds["time"].values
+    samples = {n: np.interp(times, t, ds[n].values) for n in names}
+    return {"samples": samples, "switches": _switch_sequence(ds)}
+
+
+# --- the result ------------------------------------------------------------------------------
+
+
+@dataclass
+class FitResult:
+    """The outcome of :func:`fit` (see the module docstring for what each estimate means)."""
+
+    free: tuple[str, ...]
+    parameters: dict[str, float]
+    standard_errors: dict[str, float]
+    covariance: np.ndarray
+    correlation: np.ndarray
+    determined: dict[str, bool]
+    initial: dict[str, float]
+    lower: dict[str, float]
+    upper: dict[str, float]
+    cost: float
+    chi2: float
+    reduced_chi2: float
+    n_data: int
+    n_evaluations: int
+    status: int
+    message: str
+    success: bool
+    residual_stats: dict[str, dict[str, float]]
+    data: Measurements
+    sigma: dict[str, float]
+    model: dict[str, np.ndarray]
+    params: Parameters
+    straddled: list[str] = field(default_factory=list)
+    starts: list[dict[str, Any]] = field(default_factory=list)
+    wall_time: float = 0.0
+
+    def summary_json(self) -> dict[str, Any]:
+        """The ``--json`` object: parameters, standard errors, cost, evaluations, status."""
+        return {"parameters": dict(self.parameters),
+                "standard_errors": {k: _json_float(v) for k, v in self.standard_errors.items()},
+                "cost": self.cost, "n_evaluations": self.n_evaluations,
+                "status": self.status}
+
+    def report(self) -> str:
+        """A human-readable table of the estimates, the correlations and the residuals."""
+        lines = [f"{'parameter':>12}  {'start':>12}  {'estimate':>12}  {'std error':>10}  note"]
+        for n in self.free:
+            note = "" if self.determined[n] else "not determined by the data"
+            lines.append(f"{n:>12}  {self.initial[n]:12.6g}  {self.parameters[n]:12.6g}  "
+                         f"{self.standard_errors[n]:10.3g}  {note}")
+        if len(self.free) > 1:
+            lines.append("correlation matrix:")
+            lines.append(" " * 12 + "".join(f"{n:>9}" for n in self.free))
+            for n, row in zip(self.free, self.correlation, strict=True):
+                lines.append(f"{n:>12}" + "".join(f"{v:9.3f}" for v in row))
+        lines.append(f"{'variable':>16}  {'n':>5}  {'sigma':>9}  {'rms resid':>10}  "
+                     f"{'mean resid':>10}  {'max |resid|':>11}")
+        for n, s in self.residual_stats.items():
+            lines.append(f"{n:>16}  {int(s['n']):5d}  {self.sigma[n]:9.3g}  {s['rms']:10.3g}  "
+                         f"{s['mean']:10.3g}  {s['max_abs']:11.3g}")
+        lines.append(f"cost {self.cost:.6g}, chi2 {self.chi2:.6g}, reduced chi2 "
+                     f"{self.reduced_chi2:.4g} ({self.n_data} data, {len(self.free)} free), "
+                     f"{self.n_evaluations} model runs, {self.wall_time:.1f} s")
+        lines.append(f"status {self.status}: {self.message}")
+        for text in self.straddled:
+            lines.append(f"warning: {text}")
+        return "\n".join(lines)
+
+
+def _json_float(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+# --- the fit ---------------------------------------------------------------------------------
+
+
+class _Objective:
+    """The weighted residuals and their finite-difference Jacobian, with a run cache."""
+
+    def __init__(self, params: Parameters, free: Sequence[str], data: Measurements,
+                 sigma: Mapping[str, float], lower: np.ndarray, upper: np.ndarray,
+                 workers: int) -> None:
+        self.base = sampling(params, data).as_dict()
+        self.free, self.data, self.sigma = tuple(free), data, sigma
+        self.lower, self.upper, self.workers = lower, upper, workers
+        self.job = functools.partial(evaluate_model, times=data.time, names=data.names)
+        self.cache: dict[tuple[float, ...], dict[str, Any]] = {}
+        self.n_runs = 0
+        self.straddled: dict[str, str] = {}
+
+    def _values(self, x: np.ndarray) -> dict[str, Any]:
+        return {**self.base, **dict(zip(self.free, map(float, x), strict=True))}
+
+    def runs(self, points: Sequence[np.ndarray]) -> list[dict[str, Any]]:
+        """The records of the model at ``points`` (cached), new ones run on the executor."""
+        keys = [tuple(map(float, x)) for x in points]
+        todo = [k for k in dict.fromkeys(keys) if k not in self.cache]
+        tasks = [((i,), self._values(np.array(k))) for i, k in enumerate(todo)]
+        if len(tasks) > 1 and self.workers > 1:
+            outcomes = run_pool(tasks, self.job, self.workers)
+        else:
+            outcomes = run_serial(tasks, self.job)
+        for (i,), record in outcomes:
+            if isinstance(record, BaseException):
+                record = {"error": f"{type(record).__name__}: {record}"}
+            self.cache[todo[i]] = record
+        self.n_runs += len(todo)
+        return [self.cache[k] for k in keys]
+
+    def weighted(self, record: Mapping[str, Any]) -> np.ndarray:
+        if "error" in record:
+            raise SimulationError(f"the model run failed during the fit: {record['error']}")
+        return np.concatenate([(record["samples"][n] - self.data.values[n]) / self.sigma[n]
+                               for n in self.data.names])
+
+    def residuals(self, x: np.ndarray) -> np.ndarray:
+        return self.weighted(self.runs([x])[0])
+
+    def jacobian(self, x: np.ndarray) -> np.ndarray:
+        """Forward differences whose steps keep the base run's switch sequence: each step
+        that changes it is halved :data:`FD_HALVINGS` times, then reversed."""
+        base = self.runs([x])[0]
+        r0 = self.weighted(base)
+        n = len(x)
+        h = FD_RELATIVE_STEP * np.maximum(np.abs(x), 1e-3)
+        h = np.where(x + h > self.upper, -h, h)  # stay inside the bounds
+        jac = np.empty((r0.size, n))
+        pending = list(range(n))
+        tries = 0
+        while pending:
+            points = []
+            for j in pending:
+                xp = x.copy()
+                xp[j] += h[j]
+                points.append(xp)
+            records = self.runs(points)
+            still = []
+            for j, rec in zip(pending, records, strict=True):
+                same = "error" not in rec and rec["switches"] == base["switches"]
+                if same or tries >= 2 * FD_HALVINGS + 1:
+                    jac[:, j] = (self.weighted(rec) - r0) / h[j]
+                    if not same:
+                        self.straddled[self.free[j]] = (
+                            f"{self.free[j]} = {x[j]:.6g}: every finite-difference step "
+                            f"down to {abs(h[j]):.3g} changes the switch sequence; its "
+                            "derivative (and standard error) is one-sided")
+                    else:
+                        self.straddled.pop(self.free[j], None)
+                    continue
+                h[j] = -h[j] * 2 ** FD_HALVINGS if tries == FD_HALVINGS else h[j] / 2
+                if not self.lower[j] <= x[j] + h[j] <= self.upper[j]:
+                    h[j] = -h[j]
+                still.append(j)
+            pending = still
+            tries += 1
+        return jac
+
+
+def _starts(x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, k: int,
+            seed: int) -> list[np.ndarray]:
+    """``x0`` and k − 1 random points: uniform in finite bounds, else x0 · 3^U(−1, 1)."""
+    rng = np.random.default_rng(seed)
+    points = [x0]
+    for _ in range(k - 1):
+        x = np.empty_like(x0)
+        for j, (a, b, c) in enumerate(zip(lower, upper, x0, strict=True)):
+            if np.isfinite(a) and np.isfinite(b):
+                x[j] = rng.uniform(a, b)
+            else:
+                x[j] = np.clip(c * 3.0 ** rng.uniform(-1, 1) if c else rng.uniform(-1, 1),
+                               a, b)
+        points.append(x)
+    return points
+
+
+def _uncertainty(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """C = (JᵀJ)⁻¹ by the SVD (directions of zero singular value get infinite variance)
+    and the correlation matrix (NaN where a variance is infinite)."""
+    _, s, vt = np.linalg.svd(jac, full_matrices=False)
+    keep = s > RANK_TOLERANCE * (s[0] if s.size else 0.0)
+    inv = np.where(keep, 1.0 / np.where(keep, s, 1.0) ** 2, np.inf)
+    with np.errstate(invalid="ignore"):
+        cov = (vt.T * inv) @ vt if keep.all() else _rank_deficient(vt, inv)
+        se = np.sqrt(np.diag(cov))
+        corr = cov / np.outer(se, se)
+    corr[~np.isfinite(corr)] = np.nan
+    np.fill_diagonal(corr, 1.0)
+    return cov, corr
+
+
+def _rank_deficient(vt: np.ndarray, inv: np.ndarray) -> np.ndarray:
+    """The covariance when J is singular: infinite for every parameter that enters a null
+    direction, finite among the others."""
+    finite = np.isfinite(inv)
+    cov = (vt[finite].T * inv[finite]) @ vt[finite]
+    touched = np.any(np.abs(vt[~finite]) > 1e-8, axis=0)
+    cov[touched, :] = np.inf
+    cov[:, touched] = np.inf
+    return cov
+
+
+def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str] | str,
+        bounds: Mapping[str, tuple[float, float]] | None = None,
+        sigma: Mapping[str, float] | None = None, multistart: int = 1,
+        workers: int | None = 1, seed: int = 0,
+        physical: PhysicalParameters | None = None) -> FitResult:
+    """Fit the ``free`` parameters of ``params`` to ``data`` (weighted least squares).
+
+    Parameters
+    ----------
+    params
+        The case; the free parameters' values are the first starting point.
+    data
+        :class:`Measurements`, or a CSV / netCDF path (:func:`read_measurements`, with
+        ``physical`` for SI units).
+    free
+        Names of :data:`FITTABLE` parameters (``"k_z,F0,Bi"`` or a sequence).
+    bounds
+        {name: (lo, hi)}; default the parameter's range (> 0: from 1e-6 · start).
+    sigma
+        {variable: noise standard deviation}, dimensionless, for every measured variable.
+    multistart
+        Number of starting points: the case's values and ``multistart − 1`` random ones.
+    workers
+        Processes for the finite-difference runs (1: this process; None: one per core).
+
+    Returns the :class:`FitResult` of the best start. The model is (9), (11), (14)–(16),
+    (18), (22) solved by :func:`shaftpad.simulate`; see the module docstring for the
+    covariance, the identifiability rule and the handling of switch-time kinks.
+    """
+    start_time = _time.perf_counter()
+    if not isinstance(data, Measurements):
+        data = read_measurements(data, physical)
+    free = parse_free(free)
+    sig = _sigmas(data, sigma or {})
+    if isinstance(multistart, bool) or not isinstance(multistart, int) or multistart < 1:
+        raise ParameterError(f"--multistart = {multistart!r} must be an integer >= 1")
+    lower, upper = _bounds(params, free, bounds or {})
+    obj = _Objective(params, free, data, sig, lower, upper, check_workers(workers))
+    x0 = np.array([float(getattr(params, n)) for n in free])
+    best, starts = None, []
+    for xs in _starts(x0, lower, upper, multistart, seed):
+        try:
+            sol = least_squares(obj.residuals, xs, jac=obj.jacobian, bounds=(lower, upper),
+                                x_scale="jac", method="trf")
+        except SimulationError as exc:
+            starts.append({"start": xs.tolist(), "cost": math.nan, "message": str(exc)})
+            continue
+        starts.append({"start": xs.tolist(), "cost": float(sol.cost),
+                       "message": str(sol.message)})
+        if best is None or sol.cost < best.cost:
+            best = sol
+    if best is None:
+        raise SimulationError("every start of the fit failed: " + starts[0]["message"])
+    jac = obj.jacobian(best.x)  # at the optimum, with the switch-sequence check
+    cov, corr = _uncertainty(jac)
+    se = np.sqrt(np.diag(cov))
+    record = obj.runs([best.x])[0]
+    resid = obj.weighted(record)
+    m, n = resid.size, len(free)
+    chi2 = float(resid @ resid)
+    stats = {}
+    for name in data.names:
+        d = record["samples"][name] - data.values[name]
+        stats[name] = {"n": float(d.size), "rms": float(np.sqrt(np.mean(d**2))),
+                       "mean": float(np.mean(d)), "max_abs": float(np.max(np.abs(d))),
+                       "chi2": float(np.sum((d / sig[name]) ** 2))}
+    values = dict(zip(free, map(float, best.x), strict=True))
+    return FitResult(
+        free=free, parameters=values,
+        standard_errors=dict(zip(free, map(float, se), strict=True)),
+        covariance=cov, correlation=corr,
+        determined={k: bool(np.isfinite(e) and e < abs(values[k]))
+                    for k, e in zip(free, se, strict=True)},
+        initial=dict(zip(free, map(float, x0), strict=True)),
+        lower=dict(zip(free, map(float, lower), strict=True)),
+        upper=dict(zip(free, map(float, upper), strict=True)),
+        cost=0.5 * chi2, chi2=chi2, reduced_chi2=chi2 / max(m - n, 1), n_data=m,
+        n_evaluations=obj.n_runs, status=int(best.status), message=str(best.message),
+        success=bool(best.success), residual_stats=stats, data=data, sigma=sig,
+        model=record["samples"], params=params.replace(**values),
+        straddled=list(obj.straddled.values()), starts=starts,
+        wall_time=_time.perf_counter() - start_time)
+
+
+def fit_dataset(result: FitResult) -> xr.Dataset:
+    """The netCDF content of a fit: estimates, covariance, correlation, residual statistics,
+    the data with the fitted model at the data times, and the settings as attributes."""
+    p = list(result.free)
+    names = list(result.data.names)
+    one = {"units": "1"}
+    data_vars: dict[str, Any] = {
+        "estimate": ("parameter", [result.parameters[k] for k in p],
+                     {"long_name": "best-fit parameter value", **one}),
+        "standard_error": ("parameter", [result.standard_errors[k] for k in p],
+                           {"long_name": "standard error, sqrt(diag((J^T J)^-1))", **one}),
+        "initial": ("parameter", [result.initial[k] for k in p],
+                    {"long_name": "starting value (the case's)", **one}),
+        "lower_bound": ("parameter", [result.lower[k] for k in p],
+                        {"long_name": "lower bound", **one}),
+        "upper_bound": ("parameter", [result.upper[k] for k in p],
+                        {"long_name": "upper bound", **one}),
+        "determined": ("parameter", np.array([result.determined[k] for k in p], np.int8),
+                       {"long_name": "1 if the standard error is below the value",
+                        "flag_values": np.array([0, 1], np.int8),
+                        "flag_meanings": "not_determined determined"}),
+        "covariance": (("parameter", "parameter_2"), result.covariance,
+                       {"long_name": "covariance (J^T J)^-1, not scaled by reduced chi2",
+                        **one}),
+        "correlation": (("parameter", "parameter_2"), result.correlation,
+                        {"long_name": "correlation matrix", **one}),
+        "sigma": ("variable", [result.sigma[k] for k in names],
+                  {"long_name": "stated noise standard deviation", **one}),
+    }
+    for stat, long_name in (("rms", "root mean square residual"),
+                            ("mean", "mean residual"),
+                            ("max_abs", "largest absolute residual"),
+                            ("chi2", "sum of squared weighted residuals")):
+        data_vars[f"residual_{stat}"] = ("variable",
+                                         [result.residual_stats[k][stat] for k in names],
+                                         {"long_name": long_name, **one})
+    for name in names:
+        long_name, units, _ = VARIABLES[name]
+        data_vars[f"data_{name}"] = ("data_time", result.data.values[name],
+                                     {"long_name": f"measured {long_name}", "units": units})
+        data_vars[f"model_{name}"] = ("data_time", result.model[name],
+                                      {"long_name": f"fitted model {long_name}",
+                                       "units": units})
+        data_vars[f"residual_{name}"] = ("data_time", result.model[name]
+                                         - result.data.values[name],
+                                         {"long_name": f"model minus data, {long_name}",
+                                          "units": units})
+    coords = {"parameter": ("parameter", p), "parameter_2": ("parameter_2", p),
+              "variable": ("variable", names),
+              "data_time": ("data_time", result.data.time,
+                            {"long_name": "dimensionless time of the data", "units": "1"})}
+    attrs = {"title": "shaftpad parameter fit", "Conventions": "CF-1.10",
+             "free_parameters": " ".join(p), "cost": result.cost, "chi2": result.chi2,
+             "reduced_chi2": result.reduced_chi2, "n_data": result.n_data,
+             "n_evaluations": result.n_evaluations, "status": result.status,
+             "message": result.message, "success": int(result.success),
+             "covariance_scaling": "none: the stated sigma are taken as the noise levels",
+             "fd_straddled": "; ".join(result.straddled), "n_starts": len(result.starts),
+             "wall_time": result.wall_time, "data_source": result.data.source}
+    attrs.update({f"fitted_{k}": v for k, v in result.parameters.items()})
+    for k, v in result.params.as_dict().items():
+        attrs[k] = v
+    return xr.Dataset(data_vars, coords, attrs)

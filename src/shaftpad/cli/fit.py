@@ -1,0 +1,75 @@
+"""``shaftpad fit CASE.toml --data MEASURED.(nc|csv) --free k_z,F0,Bi [--bounds NAME=LO:HI]...
+[--sigma VAR=VALUE]... [--multistart K] [-o fit.nc] [--json]``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from shaftpad.analysis.fitting import (
+    FITTABLE,
+    MEASURABLE,
+    fit,
+    fit_dataset,
+    parse_bounds,
+    parse_sigma,
+    read_measurements,
+)
+from shaftpad.cli.common import add_case_arguments, case_inputs, parameters_from_args
+from shaftpad.io.dataset import write_netcdf
+from shaftpad.io.files import check_output_path
+from shaftpad.model.casefile import load_physical
+from shaftpad.model.parameters import ParameterError
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "fit", help="fit model parameters to measured time series, with uncertainties",
+        description="Weighted least-squares fit of some parameters of a case to measured "
+                    "records (CSV or netCDF, variables named as in the output): prints the "
+                    "estimates, standard errors, correlations and residual statistics and "
+                    "writes them, with the fitted model at the data times, to netCDF.")
+    add_case_arguments(p)
+    p.add_argument("--data", required=True, metavar="MEASURED.(nc|csv)",
+                   help="measured records: a 'time' (τ) or 'time_s' (seconds, [physical] "
+                        "cases) column and columns among " + ", ".join(MEASURABLE))
+    p.add_argument("--free", required=True, metavar="NAME,NAME,...",
+                   help="parameters to fit, among " + ", ".join(FITTABLE))
+    p.add_argument("--bounds", action="append", default=[], metavar="NAME=LO:HI",
+                   help="bounds of a free parameter (repeatable; default its allowed range)")
+    p.add_argument("--sigma", action="append", default=[], metavar="VAR=VALUE",
+                   help="noise standard deviation of a measured variable, dimensionless "
+                        "(repeatable; one for every variable in the data)")
+    p.add_argument("--multistart", type=int, default=1, metavar="K",
+                   help="start from the case's values and K-1 random points (default 1)")
+    p.add_argument("--workers", type=int, default=1, metavar="N",
+                   help="processes for the finite-difference runs (default 1: no pool)")
+    p.add_argument("-o", "--output", metavar="PATH",
+                   help="netCDF file for the fit (none written if not given)")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object: parameters, standard_errors, cost, "
+                        "n_evaluations, status")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    params = parameters_from_args(args)
+    physical = load_physical(args.case)
+    inputs = [*case_inputs(args), args.data]
+    if args.output:
+        check_output_path(args.output, inputs)  # fail before the fit, not after it
+    if args.multistart < 1:
+        raise ParameterError(f"--multistart = {args.multistart} must be an integer >= 1")
+    data = read_measurements(args.data, physical)
+    result = fit(params, data, free=args.free, bounds=parse_bounds(args.bounds),
+                 sigma=parse_sigma(args.sigma), multistart=args.multistart,
+                 workers=args.workers)
+    if args.output:
+        write_netcdf(fit_dataset(result), args.output, inputs)
+    if args.json:
+        print(json.dumps(result.summary_json()))
+    else:
+        print(result.report())
+        if args.output:
+            print(f"written {args.output}")
+    return 0

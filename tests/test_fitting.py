@@ -1,0 +1,243 @@
+"""Parameter fitting: recovery of known parameters from synthetic noisy records, the
+covariance against the linearised theory, the data readers, the command and its refusals.
+
+The synthetic records come from the paper's braking case cut to τ = 10 on a coarse mesh
+(10 cells, one run ≈ 0.1–0.2 s), sampled every Δτ = 0.1 from the result rows that lie on
+the output grid, with Gaussian noise of known σ from a fixed seed.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import shaftpad
+from shaftpad.analysis.fitting import (
+    Measurements,
+    fit,
+    fit_dataset,
+    read_measurements,
+)
+from shaftpad.cli import main
+from shaftpad.model.casefile import load_physical
+from shaftpad.model.parameters import ParameterError
+
+CASES = Path(__file__).resolve().parents[1] / "cases"
+TRUE = {"F0": 0.3, "Bi": 1.0, "alpha": 0.3}
+START = {"F0": 0.33, "Bi": 1.2, "alpha": 0.27}
+SIGMA = {"omega1": 0.02, "theta_surface": 0.02, "pressure": 0.01}
+STEP = 0.1
+CASE_TEXT = "m0 = 0.0\nomega1_0 = 4.0\nk_z = 0.01\nt_end = 10.0\nn_cells = 10\n"
+
+
+def truth() -> shaftpad.Parameters:
+    return shaftpad.load_case(CASES / "braking.toml", t_end=10.0, n_cells=10,
+                              output_step=STEP, **TRUE)
+
+
+@pytest.fixture(scope="module")
+def clean() -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The noise-free records at τ = 0.1, 0.2, …, 10, from the result's grid rows."""
+    ds = shaftpad.simulate(truth())
+    t = np.round(np.arange(1, 101) * STEP, 12)
+    rows = ds.sel(time=t, method="nearest")
+    assert np.allclose(rows.time.values, t, atol=1e-12)  # grid rows, not interpolated
+    return t, {name: rows[name].values for name in SIGMA}
+
+
+def noisy(clean, seed: int) -> Measurements:
+    t, values = clean
+    rng = np.random.default_rng(seed)
+    return Measurements(t, {n: v + rng.normal(0.0, SIGMA[n], v.size)
+                            for n, v in values.items()})
+
+
+@pytest.fixture(scope="module")
+def fitted(clean):
+    return fit(truth().replace(**START), noisy(clean, seed=7), free="F0,Bi,alpha",
+               sigma=SIGMA)
+
+
+def test_recovery_within_three_standard_errors(fitted):
+    assert fitted.success
+    for name, value in TRUE.items():
+        assert abs(fitted.parameters[name] - value) < 3 * fitted.standard_errors[name], name
+        assert fitted.determined[name]
+    # the stated σ are right, so χ²/(m − n) has mean 1 and sd √(2/297) ≈ 0.08
+    assert abs(fitted.reduced_chi2 - 1.0) < 4 * np.sqrt(2 / 297)
+
+
+def test_standard_errors_match_the_linearised_theory(fitted):
+    """sqrt(diag((JᵀJ)⁻¹)) with J by central differences of the clean model at the truth,
+    an independent computation with another step: the fit's errors agree within 10 %."""
+    t = fitted.data.time
+    base = truth()
+    cols = []
+    for name in fitted.free:
+        h = 5e-3 * TRUE[name]
+        rows = []
+        for sign in (1, -1):
+            ds = shaftpad.simulate(base.replace(**{name: TRUE[name] + sign * h}))
+            rows.append(np.concatenate([np.interp(t, ds.time.values, ds[n].values) / SIGMA[n]
+                                        for n in SIGMA]))
+        cols.append((rows[0] - rows[1]) / (2 * h))
+    jac = np.column_stack(cols)
+    se_theory = np.sqrt(np.diag(np.linalg.inv(jac.T @ jac)))
+    se_fit = np.array([fitted.standard_errors[n] for n in fitted.free])
+    np.testing.assert_allclose(se_fit, se_theory, rtol=0.1)
+
+
+def test_correlation_symmetric_unit_diagonal(fitted):
+    c = fitted.correlation
+    np.testing.assert_allclose(c, c.T, atol=1e-12)
+    np.testing.assert_allclose(np.diag(c), 1.0, atol=1e-12)
+    assert np.all(np.abs(c) <= 1 + 1e-12)
+    assert np.all(np.linalg.eigvalsh(fitted.covariance) > 0)
+
+
+def test_fit_dataset_holds_the_estimates(fitted, tmp_path):
+    path = shaftpad.write_netcdf(fit_dataset(fitted), tmp_path / "fit.nc")
+    with xr.open_dataset(path) as ds:
+        np.testing.assert_allclose(ds.estimate.values,
+                                   [fitted.parameters[n] for n in fitted.free])
+        np.testing.assert_allclose(ds.residual_omega1.values,
+                                   ds.model_omega1.values - ds.data_omega1.values)
+        assert ds.attrs["n_evaluations"] == fitted.n_evaluations
+
+
+def test_short_run_does_not_determine_k_z(clean):
+    """Over τ ≤ 1 the wear u_z = k_z ∫|w| p dτ is far below the noise of ω1: k_z is
+    reported as not determined, F0 (which sets the braking rate) as determined."""
+    ds = shaftpad.simulate(truth().replace(t_end=1.0))
+    t = np.round(np.arange(1, 11) * STEP, 12)
+    w = ds.sel(time=t, method="nearest").omega1.values
+    data = Measurements(t, {"omega1": w + np.random.default_rng(3).normal(0, 0.02, t.size)})
+    result = fit(truth().replace(t_end=1.0), data, free="k_z,F0", sigma={"omega1": 0.02})
+    assert not result.determined["k_z"]
+    assert result.standard_errors["k_z"] > result.parameters["k_z"]
+    assert result.determined["F0"]
+
+
+def write_csv(path: Path, t, values, time_name="time", units=None) -> Path:
+    units = units or {}
+    names = list(values)
+    head = [time_name] + [f"{n} [{units[n]}]" if n in units else n for n in names]
+    lines = [",".join(head)]
+    lines += [",".join(repr(float(x)) for x in row)
+              for row in zip(t, *(values[n] for n in names), strict=True)]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_csv_and_netcdf_readers_agree(clean, tmp_path):
+    data = noisy(clean, seed=1)
+    csv = write_csv(tmp_path / "d.csv", data.time, data.values)
+    ds = xr.Dataset({n: ("time", v, {"units": "1"}) for n, v in data.values.items()},
+                    coords={"time": ("time", data.time, {"units": "1"})})
+    ds.to_netcdf(tmp_path / "d.nc")
+    a, b = read_measurements(csv), read_measurements(tmp_path / "d.nc")
+    assert a.names == b.names == tuple(SIGMA)
+    np.testing.assert_array_equal(a.time, b.time)
+    for n in SIGMA:
+        np.testing.assert_array_equal(a.values[n], b.values[n])
+
+
+def test_si_records_are_scaled_by_the_case(tmp_path):
+    case = CASES / "steel_shaft_bronze_bush.toml"
+    scales = load_physical(case).scales()
+    tau = np.array([1.0, 2.0, 3.0])
+    w = np.array([0.5, 0.4, 0.3])
+    path = write_csv(tmp_path / "si.csv", tau * scales.t_star, {"omega1": w / scales.t_star},
+                     time_name="time_s", units={"omega1": "rad s-1"})
+    data = read_measurements(path, load_physical(case))
+    np.testing.assert_allclose(data.time, tau, rtol=1e-14)
+    np.testing.assert_allclose(data.values["omega1"], w, rtol=1e-14)
+    with pytest.raises(ParameterError, match="needs a case with a \\[physical\\] table"):
+        read_measurements(path)
+
+
+def run_cli(capsys, *argv) -> tuple[int, str, str]:
+    code = main([str(a) for a in argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+@pytest.fixture
+def case_and_data(clean, tmp_path) -> tuple[Path, Path]:
+    case = tmp_path / "braking10.toml"
+    case.write_text(CASE_TEXT)
+    data = noisy(clean, seed=2)
+    return case, write_csv(tmp_path / "data.csv", data.time, {"omega1": data.values["omega1"]})
+
+
+def test_cli_json_and_output(case_and_data, capsys, tmp_path):
+    case, data = case_and_data
+    out = tmp_path / "fit.nc"
+    code, stdout, err = run_cli(capsys, "fit", case, "--data", data, "--free", "F0",
+                                "--sigma", "omega1=0.02", "--bounds", "F0=0.2:0.4",
+                                "-o", out, "--json")
+    assert code == 0, err
+    obj = json.loads(stdout)
+    assert set(obj) == {"parameters", "standard_errors", "cost", "n_evaluations", "status"}
+    assert abs(obj["parameters"]["F0"] - 0.3) < 3 * obj["standard_errors"]["F0"]
+    with xr.open_dataset(out) as ds:
+        assert float(ds.estimate.sel(parameter="F0")) == pytest.approx(obj["parameters"]["F0"])
+
+
+BAD = {
+    "unknown variable": ("time,spin\n0.1,1\n0.2,2\n", ["--free", "F0"], ["'spin'", "omega1"]),
+    "not increasing": ("time,omega1\n0.2,1\n0.1,2\n", ["--free", "F0"],
+                       ["not increasing", "0.1"]),
+    "NaN": ("time,omega1\n0.1,nan\n0.2,2\n", ["--free", "F0"], ["'omega1'", "NaN"]),
+    "units": ("time,omega1 [rad s-1]\n0.1,1\n0.2,2\n", ["--free", "F0"],
+              ["'omega1'", "'rad s-1'", "[physical]"]),
+    "free not a parameter": ("time,omega1\n0.1,1\n0.2,2\n", ["--free", "mu"],
+                             ["'mu'", "not a parameter"]),
+    "free a setting": ("time,omega1\n0.1,1\n0.2,2\n", ["--free", "rtol"],
+                       ["'rtol'", "numerical setting"]),
+    "bounds exclude start": ("time,omega1\n0.1,1\n0.2,2\n",
+                             ["--free", "F0", "--bounds", "F0=0.4:0.5"],
+                             ["F0", "exclude the start value", "0.3"]),
+    "bounds outside range": ("time,omega1\n0.1,1\n0.2,2\n",
+                             ["--free", "F0", "--bounds", "F0=-1:0.5"],
+                             ["'F0'", "-1.0", ">= 0"]),
+    "times outside the run": ("time,omega1\n0.1,1\n20,2\n", ["--free", "F0"],
+                              ["outside the run", "t_end = 10.0"]),
+    "missing sigma": ("time,omega1\n0.1,1\n0.2,2\n", ["--free", "F0", "--sigma", "wear=1"],
+                      ["'wear'", "not a measured variable"]),
+}
+
+
+@pytest.mark.parametrize("label", BAD)
+def test_cli_refuses_bad_input(label, capsys, tmp_path):
+    text, options, fragments = BAD[label]
+    case = tmp_path / "c.toml"
+    case.write_text(CASE_TEXT)
+    data = tmp_path / "d.csv"
+    data.write_text(text)
+    sigma = [] if "--sigma" in options else ["--sigma", "omega1=0.02"]
+    code, _, err = run_cli(capsys, "fit", case, "--data", data, *options, *sigma)
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    for fragment in fragments:
+        assert fragment in lines[0], (fragment, lines[0])
+
+
+@pytest.mark.slow(reason="10 fits of ~1 s each")
+def test_recovery_table_over_seeds(clean):
+    """In at least 9 of 10 seeds every parameter lies within 3 standard errors, and the
+    scatter of the estimates matches the stated errors within a factor 2."""
+    results = [fit(truth().replace(**START), noisy(clean, seed), free="F0,Bi,alpha",
+                   sigma=SIGMA) for seed in range(10)]
+    hits = sum(all(abs(r.parameters[n] - v) < 3 * r.standard_errors[n]
+                   for n, v in TRUE.items()) for r in results)
+    assert hits >= 9
+    for name in TRUE:
+        scatter = np.std([r.parameters[name] for r in results], ddof=1)
+        stated = np.mean([r.standard_errors[name] for r in results])
+        assert 0.5 < scatter / stated < 2.0, (name, scatter, stated)
