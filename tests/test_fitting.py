@@ -21,6 +21,7 @@ from shaftpad.analysis.fitting import (
     fit,
     fit_dataset,
     read_measurements,
+    sampling,
 )
 from shaftpad.cli import main
 from shaftpad.model.casefile import load_physical
@@ -179,13 +180,14 @@ def test_cli_json_and_output(case_and_data, capsys, tmp_path):
     out = tmp_path / "fit.nc"
     code, stdout, err = run_cli(capsys, "fit", case, "--data", data, "--free", "F0",
                                 "--sigma", "omega1=0.02", "--bounds", "F0=0.2:0.4",
-                                "-o", out, "--json")
+                                "--multistart", "2", "-o", out, "--json")
     assert code == 0, err
     obj = json.loads(stdout)
     assert set(obj) == {"parameters", "standard_errors", "cost", "n_evaluations", "status"}
     assert abs(obj["parameters"]["F0"] - 0.3) < 3 * obj["standard_errors"]["F0"]
     with xr.open_dataset(out) as ds:
         assert float(ds.estimate.sel(parameter="F0")) == pytest.approx(obj["parameters"]["F0"])
+        assert ds.attrs["n_starts"] == 2
 
 
 BAD = {
@@ -207,7 +209,9 @@ BAD = {
                              ["'F0'", "-1.0", ">= 0"]),
     "times outside the run": ("time,omega1\n0.1,1\n20,2\n", ["--free", "F0"],
                               ["outside the run", "t_end = 10.0"]),
-    "missing sigma": ("time,omega1\n0.1,1\n0.2,2\n", ["--free", "F0", "--sigma", "wear=1"],
+    "profile not free": ("time,omega1\n0.1,1\n0.2,2\n",
+                         ["--free", "F0", "--profile", "Bi"], ["'Bi'", "not a free parameter"]),
+    "sigma not measured": ("time,omega1\n0.1,1\n0.2,2\n", ["--free", "F0", "--sigma", "wear=1"],
                       ["'wear'", "not a measured variable"]),
 }
 
@@ -241,3 +245,46 @@ def test_recovery_table_over_seeds(clean):
         scatter = np.std([r.parameters[name] for r in results], ddof=1)
         stated = np.mean([r.standard_errors[name] for r in results])
         assert 0.5 < scatter / stated < 2.0, (name, scatter, stated)
+
+
+def test_profile_matches_the_linearised_parabola(clean):
+    """With σ this small the model is close to linear in (F0, Bi) over ±3 se, so the
+    profile (Bi refitted at each fixed F0) follows Δχ² = ((F0 − F̂0)/se)² and its 95 %
+    interval is F̂0 ± 1.96 se; 10 % allows the curvature seen at these values. The first
+    half of the records (τ ≤ 5) keeps the 13 refits short."""
+    start = truth().replace(F0=START["F0"], Bi=START["Bi"])
+    full = noisy(clean, seed=5)
+    half = Measurements(full.time[:50], {n: v[:50] for n, v in full.values.items()})
+    result = fit(start, half, free="F0,Bi", sigma=SIGMA, profile="F0")  # runs to τ = 5
+    pr, x, se = result.profile, result.parameters["F0"], result.standard_errors["F0"]
+    assert pr.name == "F0" and pr.values.size == 13
+    assert np.all(pr.delta_chi2 > -1e-2)  # the optimum is the profile's minimum
+    np.testing.assert_allclose(pr.delta_chi2, ((pr.values - x) / se) ** 2, rtol=0.1,
+                               atol=0.05)
+    np.testing.assert_allclose(pr.interval, [x - 1.96 * se, x + 1.96 * se], atol=0.1 * se)
+
+
+def test_finite_difference_step_keeps_the_switch_sequence():
+    """Starting the acceleration case at ω1(0) = −5e-7 (backward slip), a first step of
+    +1e-6 would start it in forward slip; the step actually used keeps the base run's
+    switch table, and the Jacobian column is the difference over that step."""
+    from shaftpad.analysis.fitting import _Objective
+
+    params = shaftpad.load_case(CASES / "acceleration.toml", t_end=2.0, n_cells=10,
+                                omega1_0=-5e-7)
+    t = np.round(np.arange(1, 21) * STEP, 12)
+    data = Measurements(t, {"omega1": np.zeros(t.size)})
+    obj = _Objective(params, ("omega1_0",), data, {"omega1": 1.0}, np.array([-1.0]),
+                     np.array([1.0]), workers=1)
+    x = np.array([params.omega1_0])
+    column = obj.jacobian(x)[:, 0]
+    h = float(obj.steps[0])
+    base, first, moved = (shaftpad.simulate(sampling(params, data).replace(omega1_0=v))
+                          for v in (x[0], x[0] + 1e-6, x[0] + h))
+    assert first.sizes["event"] != base.sizes["event"]  # the first step would straddle
+    assert x[0] + h < 0  # the step used stays in backward slip
+    for name in ("event_mode_before", "event_mode_after"):
+        np.testing.assert_array_equal(base[name].values, moved[name].values)
+    expect = (np.interp(t, moved.time, moved.omega1) - np.interp(t, base.time, base.omega1)) / h
+    np.testing.assert_allclose(column, expect, rtol=1e-9, atol=1e-9)
+    assert not obj.straddled

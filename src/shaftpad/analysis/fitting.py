@@ -66,8 +66,11 @@ __all__ = [
     "FD_RELATIVE_STEP",
     "FITTABLE",
     "MEASURABLE",
+    "PROFILE_POINTS",
+    "PROFILE_SPAN",
     "FitResult",
     "Measurements",
+    "Profile",
     "fit",
     "fit_dataset",
     "parse_bounds",
@@ -91,6 +94,11 @@ FD_HALVINGS = 3
 OFF_GRID_REFINEMENT = 8
 #: relative size of the lower bound of a parameter that must be > 0 (no bound given)
 POSITIVE_FLOOR = 1e-6
+#: points of a likelihood profile, and its half-width in standard errors of the estimate
+PROFILE_POINTS = 13
+PROFILE_SPAN = 3.0
+#: Δχ² of the 95 % likelihood interval of one parameter (χ² with 1 degree of freedom)
+CHI2_95 = 3.841458820694124
 #: singular values of J below this fraction of the largest count as zero
 RANK_TOLERANCE = 1e-10
 #: the SI unit of each measurable variable and its scale in :class:`Scales` attributes
@@ -379,6 +387,21 @@ def evaluate_model(values: Mapping[str, Any], times: np.ndarray,
 # --- the result ------------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class Profile:
+    """The likelihood profile of one parameter: at each fixed ``values[k]`` the other free
+    parameters are fitted again; ``delta_chi2[k]`` = χ²(k) − χ²(x̂). For a model linear in
+    the parameters Δχ² = ((v − x̂)/se)², so the curve's departure from that parabola shows
+    the non-linearity; ``interval`` is {v : Δχ² ≤ 3.84}, the 95 % likelihood interval
+    (NaN at an end the profile does not reach)."""
+
+    name: str
+    values: np.ndarray
+    delta_chi2: np.ndarray
+    interval: tuple[float, float]
+
+
+
 @dataclass
 class FitResult:
     """The outcome of :func:`fit` (see the module docstring for what each estimate means)."""
@@ -407,6 +430,7 @@ class FitResult:
     params: Parameters
     straddled: list[str] = field(default_factory=list)
     starts: list[dict[str, Any]] = field(default_factory=list)
+    profile: Profile | None = None
     wall_time: float = 0.0
 
     def summary_json(self) -> dict[str, Any]:
@@ -437,6 +461,12 @@ class FitResult:
                      f"{self.reduced_chi2:.4g} ({self.n_data} data, {len(self.free)} free), "
                      f"{self.n_evaluations} model runs, {self.wall_time:.1f} s")
         lines.append(f"status {self.status}: {self.message}")
+        if self.profile is not None:
+            pr = self.profile
+            lines.append(f"likelihood profile of {pr.name}: 95 % interval "
+                         f"[{pr.interval[0]:.6g}, {pr.interval[1]:.6g}]")
+            lines.extend(f"{v:16.6g}  delta chi2 {d:10.4g}"
+                         for v, d in zip(pr.values, pr.delta_chi2, strict=True))
         for text in self.straddled:
             lines.append(f"warning: {text}")
         return "\n".join(lines)
@@ -462,6 +492,7 @@ class _Objective:
         self.cache: dict[tuple[float, ...], dict[str, Any]] = {}
         self.n_runs = 0
         self.straddled: dict[str, str] = {}
+        self.steps = np.zeros(len(self.free))
 
     def _values(self, x: np.ndarray) -> dict[str, Any]:
         return {**self.base, **dict(zip(self.free, map(float, x), strict=True))}
@@ -528,7 +559,13 @@ class _Objective:
                 still.append(j)
             pending = still
             tries += 1
+        self.steps = h
         return jac
+
+    def minimise(self, x0: np.ndarray) -> Any:
+        """``least_squares`` from ``x0`` (trust-region reflective, within the bounds)."""
+        return least_squares(self.residuals, x0, jac=self.jacobian,
+                             bounds=(self.lower, self.upper), x_scale="jac", method="trf")
 
 
 def _starts(x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, k: int,
@@ -574,11 +611,53 @@ def _rank_deficient(vt: np.ndarray, inv: np.ndarray) -> np.ndarray:
     return cov
 
 
+def _profile(obj: _Objective, params: Parameters, name: str, best: np.ndarray,
+             se: np.ndarray, chi2_min: float) -> Profile:
+    """The profile of ``name``: the others refitted at each of :data:`PROFILE_POINTS`
+    values within :data:`PROFILE_SPAN` standard errors of ``best`` (inside the bounds)."""
+    j = obj.free.index(name)
+    width = PROFILE_SPAN * se[j] if np.isfinite(se[j]) else abs(best[j]) or 1.0
+    grid = np.linspace(max(best[j] - width, obj.lower[j]),
+                       min(best[j] + width, obj.upper[j]), PROFILE_POINTS)
+    rest = [k for k in range(len(best)) if k != j]
+    others = tuple(obj.free[k] for k in rest)
+    delta = np.empty(grid.size)
+    for k, v in enumerate(grid):
+        fixed = params.replace(**{name: float(v)})
+        if others:
+            sub = _Objective(fixed, others, obj.data, obj.sigma, obj.lower[rest],
+                             obj.upper[rest], obj.workers)
+            r = sub.minimise(best[rest]).fun
+            obj.n_runs += sub.n_runs
+        else:
+            x = best.copy()
+            x[j] = v
+            r = obj.residuals(x)
+        delta[k] = float(r @ r) - chi2_min
+    return Profile(name, grid, delta, (_crossing(grid, delta, side=-1),
+                                       _crossing(grid, delta, side=1)))
+
+
+def _crossing(grid: np.ndarray, delta: np.ndarray, side: int) -> float:
+    """Where Δχ² rises through :data:`CHI2_95` on one side of the profile's minimum
+    (linear between points); NaN if it does not within the profile."""
+    i0 = int(np.argmin(delta))
+    idx = range(i0, -1, -1) if side < 0 else range(i0, grid.size)
+    prev = i0
+    for i in idx:
+        if delta[i] > CHI2_95:
+            a, b = delta[prev], delta[i]
+            return float(grid[prev] + (CHI2_95 - a) / (b - a) * (grid[i] - grid[prev]))
+        prev = i
+    return math.nan
+
+
 def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str] | str,
         bounds: Mapping[str, tuple[float, float]] | None = None,
         sigma: Mapping[str, float] | None = None, multistart: int = 1,
         workers: int | None = 1, seed: int = 0,
-        physical: PhysicalParameters | None = None) -> FitResult:
+        physical: PhysicalParameters | None = None, profile: str | None = None
+        ) -> FitResult:
     """Fit the ``free`` parameters of ``params`` to ``data`` (weighted least squares).
 
     Parameters
@@ -598,6 +677,8 @@ def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str]
         Number of starting points: the case's values and ``multistart − 1`` random ones.
     workers
         Processes for the finite-difference runs (1: this process; None: one per core).
+    profile
+        A free parameter whose likelihood profile (:class:`Profile`) is computed.
 
     Returns the :class:`FitResult` of the best start. The model is (9), (11), (14)–(16),
     (18), (22) solved by :func:`shaftpad.simulate`; see the module docstring for the
@@ -610,14 +691,16 @@ def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str]
     sig = _sigmas(data, sigma or {})
     if isinstance(multistart, bool) or not isinstance(multistart, int) or multistart < 1:
         raise ParameterError(f"--multistart = {multistart!r} must be an integer >= 1")
+    if profile is not None and profile not in free:
+        raise ParameterError(f"--profile {profile!r} is not a free parameter: free are "
+                             + ", ".join(free))
     lower, upper = _bounds(params, free, bounds or {})
     obj = _Objective(params, free, data, sig, lower, upper, check_workers(workers))
     x0 = np.array([float(getattr(params, n)) for n in free])
     best, starts = None, []
     for xs in _starts(x0, lower, upper, multistart, seed):
         try:
-            sol = least_squares(obj.residuals, xs, jac=obj.jacobian, bounds=(lower, upper),
-                                x_scale="jac", method="trf")
+            sol = obj.minimise(xs)
         except SimulationError as exc:
             starts.append({"start": xs.tolist(), "cost": math.nan, "message": str(exc)})
             continue
@@ -641,6 +724,8 @@ def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str]
                        "mean": float(np.mean(d)), "max_abs": float(np.max(np.abs(d))),
                        "chi2": float(np.sum((d / sig[name]) ** 2))}
     values = dict(zip(free, map(float, best.x), strict=True))
+    straddled = list(obj.straddled.values())  # at the optimum, before any profile run
+    prof = None if profile is None else _profile(obj, params, profile, best.x, se, chi2)
     return FitResult(
         free=free, parameters=values,
         standard_errors=dict(zip(free, map(float, se), strict=True)),
@@ -654,7 +739,7 @@ def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str]
         n_evaluations=obj.n_runs, status=int(best.status), message=str(best.message),
         success=bool(best.success), residual_stats=stats, data=data, sigma=sig,
         model=record["samples"], params=params.replace(**values),
-        straddled=list(obj.straddled.values()), starts=starts,
+        straddled=straddled, starts=starts, profile=prof,
         wall_time=_time.perf_counter() - start_time)
 
 
@@ -720,4 +805,12 @@ def fit_dataset(result: FitResult) -> xr.Dataset:
     attrs.update({f"fitted_{k}": v for k, v in result.parameters.items()})
     for k, v in result.params.as_dict().items():
         attrs[k] = v
+    if result.profile is not None:
+        pr = result.profile
+        data_vars["profile_value"] = ("profile", pr.values,
+                                      {"long_name": f"fixed value of {pr.name}", **one})
+        data_vars["profile_delta_chi2"] = ("profile", pr.delta_chi2,
+                                           {"long_name": "chi2 minus its minimum, the other "
+                                            "free parameters refitted", **one})
+        attrs.update(profile_parameter=pr.name, profile_interval_95=list(pr.interval))
     return xr.Dataset(data_vars, coords, attrs)

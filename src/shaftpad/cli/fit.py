@@ -1,5 +1,5 @@
 """``shaftpad fit CASE.toml --data MEASURED.(nc|csv) --free k_z,F0,Bi [--bounds NAME=LO:HI]...
-[--sigma VAR=VALUE]... [--multistart K] [-o fit.nc] [--json]``."""
+[--sigma VAR=VALUE]... [--multistart K] [--profile NAME] [-o fit.nc] [--json]``."""
 
 from __future__ import annotations
 
@@ -42,6 +42,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "(repeatable; one for every variable in the data)")
     p.add_argument("--multistart", type=int, default=1, metavar="K",
                    help="start from the case's values and K-1 random points (default 1)")
+    p.add_argument("--profile", metavar="NAME",
+                   help="also compute the likelihood profile of free parameter NAME (the "
+                        "others refitted at 13 values within 3 standard errors) and its "
+                        "95 %% interval")
     p.add_argument("--workers", type=int, default=1, metavar="N",
                    help="processes for the finite-difference runs (default 1: no pool)")
     p.add_argument("-o", "--output", metavar="PATH",
@@ -63,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
     data = read_measurements(args.data, physical)
     result = fit(params, data, free=args.free, bounds=parse_bounds(args.bounds),
                  sigma=parse_sigma(args.sigma), multistart=args.multistart,
-                 workers=args.workers)
+                 workers=args.workers, profile=args.profile)
     if args.output:
         write_netcdf(fit_dataset(result), args.output, inputs)
     if args.json:
