@@ -110,6 +110,21 @@ def test_fit_dataset_holds_the_estimates(fitted, tmp_path):
         assert ds.attrs["n_evaluations"] == fitted.n_evaluations
 
 
+def test_fit_figure_draws_data_model_and_residuals(fitted):
+    from shaftpad.plots.fit import fit_figure
+
+    ds = fit_dataset(fitted)
+    fig = fit_figure(ds)
+    axes = fig.axes
+    assert len(axes) == 2 * len(SIGMA)  # a record panel and a residual panel per variable
+    data_line, model_line = axes[0].lines[:2]
+    np.testing.assert_array_equal(data_line.get_ydata(), ds.data_omega1.values)
+    np.testing.assert_array_equal(model_line.get_xdata(), ds.trajectory_time.values)
+    np.testing.assert_array_equal(axes[1].lines[0].get_ydata(), ds.residual_omega1.values)
+    with pytest.raises(ParameterError, match="not the result of a fit"):
+        fit_figure(shaftpad.simulate(truth().replace(t_end=0.5)))
+
+
 def test_short_run_does_not_determine_k_z(clean):
     """Over τ ≤ 1 the wear u_z = k_z ∫|w| p dτ is far below the noise of ω1: k_z is
     reported as not determined, F0 (which sets the braking rate) as determined."""
@@ -177,10 +192,11 @@ def case_and_data(clean, tmp_path) -> tuple[Path, Path]:
 
 def test_cli_json_and_output(case_and_data, capsys, tmp_path):
     case, data = case_and_data
-    out = tmp_path / "fit.nc"
+    out, figure = tmp_path / "fit.nc", tmp_path / "fit.png"
     code, stdout, err = run_cli(capsys, "fit", case, "--data", data, "--free", "F0",
                                 "--sigma", "omega1=0.02", "--bounds", "F0=0.2:0.4",
-                                "--multistart", "2", "-o", out, "--json")
+                                "--multistart", "2", "-o", out, "--figure", figure,
+                                "--json")
     assert code == 0, err
     obj = json.loads(stdout)
     assert set(obj) == {"parameters", "standard_errors", "cost", "n_evaluations", "status"}
@@ -188,6 +204,7 @@ def test_cli_json_and_output(case_and_data, capsys, tmp_path):
     with xr.open_dataset(out) as ds:
         assert float(ds.estimate.sel(parameter="F0")) == pytest.approx(obj["parameters"]["F0"])
         assert ds.attrs["n_starts"] == 2
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 BAD = {

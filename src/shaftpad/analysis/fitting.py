@@ -431,6 +431,7 @@ class FitResult:
     straddled: list[str] = field(default_factory=list)
     starts: list[dict[str, Any]] = field(default_factory=list)
     profile: Profile | None = None
+    trajectory: xr.Dataset | None = None
     wall_time: float = 0.0
 
     def summary_json(self) -> dict[str, Any]:
@@ -725,6 +726,7 @@ def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str]
                        "chi2": float(np.sum((d / sig[name]) ** 2))}
     values = dict(zip(free, map(float, best.x), strict=True))
     straddled = list(obj.straddled.values())  # at the optimum, before any profile run
+    trajectory = simulate(sampling(params.replace(**values), data))
     prof = None if profile is None else _profile(obj, params, profile, best.x, se, chi2)
     return FitResult(
         free=free, parameters=values,
@@ -739,7 +741,7 @@ def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str]
         n_evaluations=obj.n_runs, status=int(best.status), message=str(best.message),
         success=bool(best.success), residual_stats=stats, data=data, sigma=sig,
         model=record["samples"], params=params.replace(**values),
-        straddled=straddled, starts=starts, profile=prof,
+        straddled=straddled, starts=starts, profile=prof, trajectory=trajectory,
         wall_time=_time.perf_counter() - start_time)
 
 
@@ -790,10 +792,21 @@ def fit_dataset(result: FitResult) -> xr.Dataset:
                                          - result.data.values[name],
                                          {"long_name": f"model minus data, {long_name}",
                                           "units": units})
+    if result.trajectory is not None:  # the fitted run on its own rows, switches included
+        for name in names:
+            long_name, units, _ = VARIABLES[name]
+            data_vars[f"trajectory_{name}"] = (
+                "trajectory_time", result.trajectory[name].values,
+                {"long_name": f"fitted model {long_name}, every row of the run",
+                 "units": units})
     coords = {"parameter": ("parameter", p), "parameter_2": ("parameter_2", p),
               "variable": ("variable", names),
               "data_time": ("data_time", result.data.time,
                             {"long_name": "dimensionless time of the data", "units": "1"})}
+    if result.trajectory is not None:
+        coords["trajectory_time"] = ("trajectory_time", result.trajectory["time"].values,
+                                     {"long_name": "dimensionless time of the fitted run",
+                                      "units": "1"})
     attrs = {"title": "shaftpad parameter fit", "Conventions": "CF-1.10",
              "free_parameters": " ".join(p), "cost": result.cost, "chi2": result.chi2,
              "reduced_chi2": result.reduced_chi2, "n_data": result.n_data,

@@ -1,5 +1,6 @@
 """``shaftpad fit CASE.toml --data MEASURED.(nc|csv) --free k_z,F0,Bi [--bounds NAME=LO:HI]...
-[--sigma VAR=VALUE]... [--multistart K] [--profile NAME] [-o fit.nc] [--json]``."""
+[--sigma VAR=VALUE]... [--multistart K] [--profile NAME] [-o fit.nc] [--figure FIG.png]
+[--json]``."""
 
 from __future__ import annotations
 
@@ -17,9 +18,10 @@ from shaftpad.analysis.fitting import (
 )
 from shaftpad.cli.common import add_case_arguments, case_inputs, parameters_from_args
 from shaftpad.io.dataset import write_netcdf
-from shaftpad.io.files import check_output_path
+from shaftpad.io.files import check_outputs
 from shaftpad.model.casefile import load_physical
 from shaftpad.model.parameters import ParameterError
+from shaftpad.plots.runs import figure_format, save_figure
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -47,9 +49,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "others refitted at 13 values within 3 standard errors) and its "
                         "95 %% interval")
     p.add_argument("--workers", type=int, default=1, metavar="N",
-                   help="processes for the finite-difference runs (default 1: no pool)")
+                   help="processes for the finite-difference runs (default 1: no pool; each "
+                        "Jacobian starts a new pool, so for runs of a fraction of a second 1 "
+                        "is fastest)")
     p.add_argument("-o", "--output", metavar="PATH",
                    help="netCDF file for the fit (none written if not given)")
+    p.add_argument("--figure", metavar="FIGURE",
+                   help="also draw the data with the fitted model and the residuals (.png, "
+                        ".pdf, .svg)")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: parameters, standard_errors, cost, "
                         "n_evaluations, status")
@@ -60,20 +67,27 @@ def run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     physical = load_physical(args.case)
     inputs = [*case_inputs(args), args.data]
-    if args.output:
-        check_output_path(args.output, inputs)  # fail before the fit, not after it
+    outputs = [path for path in (args.output, args.figure) if path]
+    if args.figure:
+        figure_format(args.figure)  # refuse a bad suffix before any work
+    check_outputs(outputs, inputs)  # fail before the fit, not after it
     if args.multistart < 1:
         raise ParameterError(f"--multistart = {args.multistart} must be an integer >= 1")
     data = read_measurements(args.data, physical)
     result = fit(params, data, free=args.free, bounds=parse_bounds(args.bounds),
                  sigma=parse_sigma(args.sigma), multistart=args.multistart,
                  workers=args.workers, profile=args.profile)
+    ds = fit_dataset(result)
     if args.output:
-        write_netcdf(fit_dataset(result), args.output, inputs)
+        write_netcdf(ds, args.output, inputs)
+    if args.figure:
+        from shaftpad.plots.fit import fit_figure  # noqa: PLC0415  (matplotlib only when asked)
+
+        save_figure(fit_figure(ds), args.figure)
     if args.json:
         print(json.dumps(result.summary_json()))
     else:
         print(result.report())
-        if args.output:
-            print(f"written {args.output}")
+        for path in outputs:
+            print(f"written {path}")
     return 0
