@@ -305,3 +305,26 @@ def test_finite_difference_step_keeps_the_switch_sequence():
     expect = (np.interp(t, moved.time, moved.omega1) - np.interp(t, base.time, base.omega1)) / h
     np.testing.assert_allclose(column, expect, rtol=1e-9, atol=1e-9)
     assert not obj.straddled
+
+
+def test_parallel_jacobians_equal_the_serial_one(clean):
+    """The finite-difference runs on a process pool and on a dask cluster give the serial
+    Jacobian exactly: the same runs, only elsewhere."""
+    from shaftpad.analysis.fitting import _Objective
+
+    distributed = pytest.importorskip("distributed")
+    t, values = clean
+    data = Measurements(t[:20], {"omega1": values["omega1"][:20]})  # τ ≤ 2: short runs
+    x = np.array([START["F0"], START["Bi"]])
+    bounds = np.array([0.0, 1e-6]), np.array([np.inf, np.inf])
+
+    def jacobian(**where):
+        obj = _Objective(truth(), ("F0", "Bi"), data, {"omega1": 0.02}, *bounds, **where)
+        return obj.jacobian(x)
+
+    serial = jacobian(workers=1)
+    np.testing.assert_array_equal(jacobian(workers=2), serial)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        np.testing.assert_array_equal(jacobian(workers=1, client=client), serial)

@@ -35,7 +35,8 @@ objective has kinks within about 1 % of the parameters of wear-driven records, a
 standard errors there hold only inside the kink-free neighbourhood.
 
 Finite-difference runs go to the sweep executors (:mod:`shaftpad.analysis.sweep.executors`):
-in this process (``workers=1``) or on a local process pool.
+in this process (``workers=1``), on a local process pool (a new one for each Jacobian), or
+on a dask.distributed cluster (``scheduler``).
 """
 
 from __future__ import annotations
@@ -54,7 +55,13 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import least_squares
 
-from shaftpad.analysis.sweep.executors import check_workers, run_pool, run_serial
+from shaftpad.analysis.sweep.executors import (
+    check_workers,
+    connect,
+    run_dask,
+    run_pool,
+    run_serial,
+)
 from shaftpad.io.dataset import VARIABLES
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError, Parameters, parse_value
@@ -485,8 +492,9 @@ class _Objective:
 
     def __init__(self, params: Parameters, free: Sequence[str], data: Measurements,
                  sigma: Mapping[str, float], lower: np.ndarray, upper: np.ndarray,
-                 workers: int) -> None:
+                 workers: int, client: Any = None) -> None:
         self.base = sampling(params, data).as_dict()
+        self.client = client
         self.free, self.data, self.sigma = tuple(free), data, sigma
         self.lower, self.upper, self.workers = lower, upper, workers
         self.job = functools.partial(evaluate_model, times=data.time, names=data.names)
@@ -503,7 +511,9 @@ class _Objective:
         keys = [tuple(map(float, x)) for x in points]
         todo = [k for k in dict.fromkeys(keys) if k not in self.cache]
         tasks = [((i,), self._values(np.array(k))) for i, k in enumerate(todo)]
-        if len(tasks) > 1 and self.workers > 1:
+        if len(tasks) > 1 and self.client is not None:
+            outcomes = run_dask(tasks, self.job, self.client)
+        elif len(tasks) > 1 and self.workers > 1:
             outcomes = run_pool(tasks, self.job, self.workers)
         else:
             outcomes = run_serial(tasks, self.job)
@@ -627,7 +637,7 @@ def _profile(obj: _Objective, params: Parameters, name: str, best: np.ndarray,
         fixed = params.replace(**{name: float(v)})
         if others:
             sub = _Objective(fixed, others, obj.data, obj.sigma, obj.lower[rest],
-                             obj.upper[rest], obj.workers)
+                             obj.upper[rest], obj.workers, obj.client)
             r = sub.minimise(best[rest]).fun
             obj.n_runs += sub.n_runs
         else:
@@ -657,8 +667,8 @@ def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str]
         bounds: Mapping[str, tuple[float, float]] | None = None,
         sigma: Mapping[str, float] | None = None, multistart: int = 1,
         workers: int | None = 1, seed: int = 0,
-        physical: PhysicalParameters | None = None, profile: str | None = None
-        ) -> FitResult:
+        physical: PhysicalParameters | None = None, profile: str | None = None,
+        scheduler: Any = None) -> FitResult:
     """Fit the ``free`` parameters of ``params`` to ``data`` (weighted least squares).
 
     Parameters
@@ -680,6 +690,9 @@ def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str]
         Processes for the finite-difference runs (1: this process; None: one per core).
     profile
         A free parameter whose likelihood profile (:class:`Profile`) is computed.
+    scheduler
+        A ``distributed.Client`` or a dask scheduler address: the finite-difference runs
+        go to that cluster instead (``workers`` is then ignored).
 
     Returns the :class:`FitResult` of the best start. The model is (9), (11), (14)–(16),
     (18), (22) solved by :func:`shaftpad.simulate`; see the module docstring for the
@@ -696,7 +709,20 @@ def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str]
         raise ParameterError(f"--profile {profile!r} is not a free parameter: free are "
                              + ", ".join(free))
     lower, upper = _bounds(params, free, bounds or {})
-    obj = _Objective(params, free, data, sig, lower, upper, check_workers(workers))
+    client = None if scheduler is None else connect(scheduler)
+    try:
+        return _fit(params, data, free, sig, lower, upper, multistart, seed, profile,
+                    _Objective(params, free, data, sig, lower, upper, check_workers(workers),
+                               client), start_time)
+    finally:
+        if client is not None and client is not scheduler:  # a client made here ends here
+            client.close()
+
+
+def _fit(params: Parameters, data: Measurements, free: tuple[str, ...],
+         sig: Mapping[str, float], lower: np.ndarray, upper: np.ndarray, multistart: int,
+         seed: int, profile: str | None, obj: _Objective, start_time: float) -> FitResult:
+    """:func:`fit` once its inputs are checked and its objective is built."""
     x0 = np.array([float(getattr(params, n)) for n in free])
     best, starts = None, []
     for xs in _starts(x0, lower, upper, multistart, seed):

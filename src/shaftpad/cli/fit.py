@@ -48,10 +48,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="also compute the likelihood profile of free parameter NAME (the "
                         "others refitted at 13 values within 3 standard errors) and its "
                         "95 %% interval")
-    p.add_argument("--workers", type=int, default=1, metavar="N",
-                   help="processes for the finite-difference runs (default 1: no pool; each "
-                        "Jacobian starts a new pool, so for runs of a fraction of a second 1 "
-                        "is fastest)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run the finite-difference runs on the dask.distributed "
+                            "scheduler at ADDRESS, e.g. tcp://10.0.0.5:8786")
+    where.add_argument("--workers", type=int, default=1, metavar="N",
+                       help="processes for the finite-difference runs (default 1: no pool; "
+                            "each Jacobian starts a new pool, so for runs of a fraction of a "
+                            "second 1 is fastest)")
     p.add_argument("-o", "--output", metavar="PATH",
                    help="netCDF file for the fit (none written if not given)")
     p.add_argument("--figure", metavar="FIGURE",
@@ -76,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     data = read_measurements(args.data, physical)
     result = fit(params, data, free=args.free, bounds=parse_bounds(args.bounds),
                  sigma=parse_sigma(args.sigma), multistart=args.multistart,
-                 workers=args.workers, profile=args.profile)
+                 workers=args.workers, profile=args.profile, scheduler=args.scheduler)
     ds = fit_dataset(result)
     if args.output:
         write_netcdf(ds, args.output, inputs)
