@@ -162,6 +162,14 @@ def test_csv_and_netcdf_readers_agree(clean, tmp_path):
         np.testing.assert_array_equal(a.values[n], b.values[n])
 
 
+def test_netcdf_units_must_match_the_case(tmp_path):
+    ds = xr.Dataset({"omega1": ("time", [1.0, 2.0], {"units": "rad s-1"})},
+                    coords={"time": ("time", [0.1, 0.2], {"units": "1"})})
+    ds.to_netcdf(tmp_path / "si.nc")
+    with pytest.raises(ParameterError, match="'omega1' has units 'rad s-1'"):
+        read_measurements(tmp_path / "si.nc")
+
+
 def test_si_records_are_scaled_by_the_case(tmp_path):
     case = CASES / "steel_shaft_bronze_bush.toml"
     scales = load_physical(case).scales()
@@ -328,3 +336,29 @@ def test_parallel_jacobians_equal_the_serial_one(clean):
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
         np.testing.assert_array_equal(jacobian(workers=1, client=client), serial)
+
+
+def test_step_that_always_straddles_is_reported(monkeypatch):
+    """A stub model, linear in F0, whose switch sequence differs from the base one at
+    every other F0: the rule tries h, h/2, h/4, h/8 and then −h … −h/8 (eight runs beside
+    the base), reports the straddle, and still returns the slope of the last step."""
+    import shaftpad.analysis.fitting as fitting
+
+    x0, slope = 0.3, 7.0
+
+    def stub(values, times, names):
+        f0 = values["F0"]
+        return {"samples": {"omega1": slope * f0 * np.ones(times.size)},
+                "switches": () if f0 == x0 else ((2, 1),)}
+
+    monkeypatch.setattr(fitting, "evaluate_model", stub)
+    t = np.array([0.5, 1.0])
+    data = Measurements(t, {"omega1": np.zeros(2)})
+    obj = fitting._Objective(truth(), ("F0",), data, {"omega1": 1.0}, np.array([0.0]),
+                             np.array([1.0]), workers=1)
+    column = obj.jacobian(np.array([x0]))[:, 0]
+    assert obj.n_runs == 9
+    h = fitting.FD_RELATIVE_STEP * x0
+    assert obj.steps[0] == pytest.approx(-h / 2 ** fitting.FD_HALVINGS)
+    np.testing.assert_allclose(column, slope, rtol=1e-9)
+    assert list(obj.straddled) == ["F0"] and "changes the switch sequence" in obj.straddled["F0"]

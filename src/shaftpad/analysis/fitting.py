@@ -78,12 +78,14 @@ __all__ = [
     "FitResult",
     "Measurements",
     "Profile",
+    "evaluate_model",
     "fit",
     "fit_dataset",
     "parse_bounds",
     "parse_free",
     "parse_sigma",
     "read_measurements",
+    "sampling",
 ]
 
 #: the schema variables a record may hold (1-D time series of the output)
