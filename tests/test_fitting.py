@@ -18,6 +18,7 @@ import xarray as xr
 import shaftpad
 from shaftpad.analysis.fitting import (
     Measurements,
+    evaluate_model,
     fit,
     fit_dataset,
     read_measurements,
@@ -362,3 +363,24 @@ def test_step_that_always_straddles_is_reported(monkeypatch):
     assert obj.steps[0] == pytest.approx(-h / 2 ** fitting.FD_HALVINGS)
     np.testing.assert_allclose(column, slope, rtol=1e-9)
     assert list(obj.straddled) == ["F0"] and "changes the switch sequence" in obj.straddled["F0"]
+
+
+def test_off_grid_times_are_sampled_within_the_interpolation_bound():
+    """Irregular data times: the samples are linear between the run's rows, so each one
+    is within Δ²/8 · max|y''| of the model (Δ its row interval; y'' from second
+    differences of a run 16 times finer; ×1.5 for that estimate of y'')."""
+    params = truth().replace(t_end=3.0)
+    t = np.sort(np.random.default_rng(0).uniform(0.05, 3.0, 30))
+    run = sampling(params, Measurements(t, {"pressure": np.zeros(t.size)}))
+    assert run.output_step < np.median(np.diff(t)) and run.t_end == t[-1]
+    samples = evaluate_model(run.as_dict(), t, ["pressure"])["samples"]["pressure"]
+    rows = shaftpad.simulate(run).time.values
+    fine = shaftpad.simulate(run.replace(output_step=run.output_step / 16))
+    tt, y = fine.time.values, fine.pressure.values
+    h = np.diff(tt)
+    d2 = np.abs(2 * ((y[2:] - y[1:-1]) / h[1:] - (y[1:-1] - y[:-2]) / h[:-1]) / (h[1:] + h[:-1]))
+    j = np.searchsorted(rows, t)
+    bound = np.array([(b - a) ** 2 / 8 * d2[(tt[1:-1] > a) & (tt[1:-1] < b)].max()
+                      for a, b in zip(rows[j - 1], rows[j], strict=True)])
+    error = np.abs(samples - np.interp(t, tt, y))
+    assert np.all(error <= 1.5 * bound + 1e-9)

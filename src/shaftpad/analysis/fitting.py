@@ -99,8 +99,8 @@ FITTABLE = ("epsilon", "a_M", "Bi", "gamma", "h", "omega_tilde", "delta", "m0", 
 FD_RELATIVE_STEP = 1e-3
 #: times a step that changes the switch sequence is halved before the other side is tried
 FD_HALVINGS = 3
-#: output grid spacing for data off a uniform grid, as a fraction of the smallest data gap
-OFF_GRID_REFINEMENT = 8
+#: output grid spacing for data off a uniform grid, as a fraction of the median data gap
+OFF_GRID_REFINEMENT = 32
 #: relative size of the lower bound of a parameter that must be > 0 (no bound given)
 POSITIVE_FLOOR = 1e-6
 #: points of a likelihood profile, and its half-width in standard errors of the estimate
@@ -360,8 +360,11 @@ def _sigmas(data: Measurements, sigma: Mapping[str, float]) -> dict[str, float]:
 
 def sampling(params: Parameters, data: Measurements) -> Parameters:
     """The run that samples the data times: it ends at the last one, and its output grid
-    holds every data time when they are multiples of one step (exact samples), else is
-    :data:`OFF_GRID_REFINEMENT` times finer than their smallest gap (linear between rows).
+    holds every data time when they are multiples of one step (samples exactly as the
+    solver gives them), else it is :data:`OFF_GRID_REFINEMENT` times finer than their median
+    gap (at most the case's ``output_step``) and the samples are linear between the rows,
+    with an error of at most Δ²/8 · max|y''| (the switch times are rows, so no kink lies
+    between two rows).
     """
     t = data.time
     if t[0] < 0 or t[-1] > params.t_end:
@@ -369,8 +372,10 @@ def sampling(params: Parameters, data: Measurements) -> Parameters:
                              f"[0, t_end = {params.t_end!r}]")
     gap = float(np.min(np.diff(t)))
     k = t / gap
-    exact = np.max(np.abs(k - np.round(k))) <= 1e-6
-    step = gap if exact else gap / OFF_GRID_REFINEMENT
+    if np.max(np.abs(k - np.round(k))) <= 1e-6:
+        step = gap
+    else:  # one close pair of times must not make the whole grid fine
+        step = min(params.output_step, float(np.median(np.diff(t))) / OFF_GRID_REFINEMENT)
     return params.replace(t_end=float(t[-1]), output_step=step)
 
 
