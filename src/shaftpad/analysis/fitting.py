@@ -1,11 +1,12 @@
 """Fit model parameters to measured time series: weighted least squares with uncertainties.
 
-The measured records (:class:`Measurements`, read by :func:`read_measurements` from CSV or
-netCDF) are variables of the output schema (``omega1``, ``theta_surface``, ``pressure``,
-``wear``, …) on their own time grid. The model is the hybrid system (9), (11), (14)–(16),
-(18), (22) run by :func:`shaftpad.simulate`; its rows are sampled at the data times and
-the residuals r_i = (y_model(t_i; x) − y_i) / σ_var are minimised by
-:func:`scipy.optimize.least_squares` within bounds (:func:`fit`).
+The measured records (:class:`~shaftpad.io.measurements.Measurements`, read by
+:func:`~shaftpad.io.measurements.read_measurements` from CSV or netCDF) are variables of the
+output schema (``omega1``, ``theta_surface``, ``pressure``, ``wear``, …) on their own time
+grid. The model is the hybrid system (9), (11), (14)–(16), (18), (22) run by
+:func:`shaftpad.simulate`; its rows are sampled at the data times and the residuals
+r_i = (y_model(t_i; x) − y_i) / σ_var are minimised by :func:`scipy.optimize.least_squares`
+within bounds (:func:`fit`).
 
 Uncertainties. At the optimum x̂ the Jacobian J of the weighted residuals gives the
 covariance C = (JᵀJ)⁻¹, **not scaled by the residual variance**: the σ are the stated noise
@@ -41,10 +42,8 @@ on a dask.distributed cluster (``scheduler``).
 
 from __future__ import annotations
 
-import csv
 import functools
 import math
-import re
 import time as _time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -63,9 +62,10 @@ from shaftpad.analysis.sweep.executors import (
     run_serial,
 )
 from shaftpad.io.dataset import VARIABLES
+from shaftpad.io.measurements import MEASURABLE, Measurements, read_measurements
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError, Parameters, parse_value
-from shaftpad.model.units import DIMENSIONAL_VARIABLES, PhysicalParameters
+from shaftpad.model.units import PhysicalParameters
 from shaftpad.simulation import simulate
 
 __all__ = [
@@ -88,9 +88,6 @@ __all__ = [
     "sampling",
 ]
 
-#: the schema variables a record may hold (1-D time series of the output)
-MEASURABLE = ("phi1", "omega1", "phi2", "omega2", "slip_velocity", "pressure", "wear",
-              "friction_force", "theta_surface")
 #: parameters that may be free: the physical ones of (9)–(23), not numerical settings
 FITTABLE = ("epsilon", "a_M", "Bi", "gamma", "h", "omega_tilde", "delta", "m0", "k_z", "F0",
             "alpha", "beta", "phi1_0", "omega1_0")
@@ -110,153 +107,6 @@ PROFILE_SPAN = 3.0
 CHI2_95 = 3.841458820694124
 #: singular values of J below this fraction of the largest count as zero
 RANK_TOLERANCE = 1e-10
-#: the SI unit of each measurable variable and its scale in :class:`Scales` attributes
-SI_UNITS = {source: (units, scale) for source, scale, units, _ in DIMENSIONAL_VARIABLES.values()}
-_SCALE_ATTRS = {"t_star": "t_star", "omega": "omega", "velocity": "velocity",
-                "P_star": "P_star", "U_star": "U_star", "moment": "moment", "T0": "T0"}
-_HEADER = re.compile(r"^\s*(?P<name>[A-Za-z_][A-Za-z0-9_]*)\s*(?:\[(?P<units>[^\]]*)\])?\s*$")
-
-
-# --- measured data ---------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Measurements:
-    """Measured records in the model's dimensionless variables: ``time`` (τ, increasing)
-    and ``values[name]`` on it, for names of :data:`MEASURABLE`; ``source`` names the file."""
-
-    time: np.ndarray
-    values: Mapping[str, np.ndarray]
-    source: str = "data"
-
-    def __post_init__(self) -> None:
-        t = np.asarray(self.time, dtype=float)
-        where = self.source
-        if t.ndim != 1 or t.size < 2:
-            raise ParameterError(f"{where}: needs at least 2 times, has {t.size}")
-        if not np.all(np.isfinite(t)):
-            raise ParameterError(f"{where}: 'time' has NaN or infinite values")
-        if np.any(np.diff(t) <= 0):
-            k = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
-            raise ParameterError(f"{where}: times are not increasing: row {k + 1} has time "
-                                 f"{t[k]!r} after {t[k - 1]!r}")
-        if not self.values:
-            raise ParameterError(f"{where}: no measured variable: give one of {MEASURABLE}")
-        for name, v in self.values.items():
-            if name not in MEASURABLE:
-                raise ParameterError(f"{where}: unknown variable {name!r}: must be one of "
-                                     + ", ".join(MEASURABLE))
-            if np.shape(v) != t.shape:
-                raise ParameterError(f"{where}: variable {name!r} has {np.size(v)} values "
-                                     f"for {t.size} times")
-            if not np.all(np.isfinite(v)):
-                raise ParameterError(f"{where}: variable {name!r} has NaN or infinite values")
-        object.__setattr__(self, "time", t)
-        object.__setattr__(self, "values", {k: np.asarray(v, dtype=float)
-                                            for k, v in self.values.items()})
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        return tuple(self.values)
-
-
-def _to_model(name: str, units: str | None, data: np.ndarray,
-              physical: PhysicalParameters | None, where: str) -> np.ndarray:
-    """``data`` of variable ``name`` in ``units`` as the dimensionless model variable."""
-    if units in (None, "", "1"):
-        return data
-    si = SI_UNITS.get(name)
-    if si is None or units != si[0] or physical is None:
-        allowed = "'1' (dimensionless)"
-        if si is not None:
-            allowed += f", or '{si[0]}' for a case with a [physical] table"
-        raise ParameterError(f"{where}: variable {name!r} has units {units!r}: must be "
-                             + allowed)
-    return data / getattr(physical.scales(), _SCALE_ATTRS[si[1]])
-
-
-def _time_from(column: str, units: str | None, data: np.ndarray,
-               physical: PhysicalParameters | None, where: str) -> np.ndarray:
-    if column == "time":
-        return _to_model("time", units, data, physical, where)
-    if physical is None:
-        raise ParameterError(f"{where}: 'time_s' (seconds) needs a case with a [physical] "
-                             "table; give 'time' (dimensionless τ) instead")
-    if units not in (None, "", "s"):
-        raise ParameterError(f"{where}: 'time_s' has units {units!r}: must be 's'")
-    return data / physical.scales().t_star
-
-
-def _read_csv(path: Path, physical: PhysicalParameters | None) -> Measurements:
-    where = f"data file '{path}'"
-    with open(path, newline="", encoding="utf-8") as f:
-        rows = [row for row in csv.reader(f) if row and not row[0].lstrip().startswith("#")]
-    if len(rows) < 2:
-        raise ParameterError(f"{where}: needs a header row and data rows")
-    columns = []
-    for cell in rows[0]:
-        match = _HEADER.match(cell)
-        if match is None:
-            raise ParameterError(f"{where}: header cell {cell!r} is not NAME or NAME [UNITS]")
-        columns.append((match["name"], match["units"]))
-    try:
-        table = np.array([[float(c) for c in row] for row in rows[1:]], dtype=float)
-    except ValueError as exc:
-        raise ParameterError(f"{where}: a value is not a number ({exc})") from None
-    if table.shape[1] != len(columns):
-        raise ParameterError(f"{where}: rows have {table.shape[1]} values for "
-                             f"{len(columns)} header names")
-    return _assemble(dict(zip([c for c, _ in columns], table.T, strict=True)),
-                     dict(columns), physical, where)
-
-
-def _read_netcdf(path: Path, physical: PhysicalParameters | None) -> Measurements:
-    where = f"data file '{path}'"
-    try:
-        with xr.open_dataset(path) as ds:
-            ds.load()
-    except (OSError, ValueError) as exc:
-        raise ParameterError(f"{where}: cannot be read as netCDF ({exc})") from None
-    names = [str(n) for n in ds.variables if ds[n].ndim == 1]
-    return _assemble({n: ds[n].values.astype(float) for n in names},
-                     {n: ds[n].attrs.get("units") for n in names}, physical, where)
-
-
-def _assemble(columns: Mapping[str, np.ndarray], units: Mapping[str, str | None],
-              physical: PhysicalParameters | None, where: str) -> Measurements:
-    """Measurements from named columns: one time column, every other a variable."""
-    times = [c for c in ("time", "time_s") if c in columns]
-    if len(times) != 1:
-        raise ParameterError(f"{where}: needs exactly one time column, 'time' (τ) or "
-                             f"'time_s' (seconds), has {times or 'none'}")
-    t = _time_from(times[0], units.get(times[0]), columns[times[0]], physical, where)
-    values = {name: _to_model(name, units.get(name), np.asarray(v, dtype=float), physical,
-                              where)
-              for name, v in columns.items() if name not in ("time", "time_s")}
-    for name in values:
-        if name not in MEASURABLE:
-            raise ParameterError(f"{where}: unknown variable {name!r}: must be one of "
-                                 + ", ".join(MEASURABLE))
-    return Measurements(t, values, where)
-
-
-def read_measurements(path: str | Path, physical: PhysicalParameters | None = None
-                      ) -> Measurements:
-    """The records of a CSV (header row: ``time`` or ``time_s``, then variables, each
-    ``NAME`` or ``NAME [UNITS]``) or netCDF file (1-D variables with ``units`` attributes
-    on a ``time`` or ``time_s`` coordinate), converted to the dimensionless model variables.
-
-    SI units (those of the dimensional output, e.g. ``omega1 [rad s-1]``, ``time_s`` in s)
-    need the case's ``physical`` parameters; unitless columns are taken as dimensionless.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise ParameterError(f"data file '{path}' does not exist")
-    if path.suffix.lower() == ".csv":
-        return _read_csv(path, physical)
-    if path.suffix.lower() in (".nc", ".nc4", ".netcdf"):
-        return _read_netcdf(path, physical)
-    raise ParameterError(f"data file '{path}' has suffix {path.suffix!r}: must be .csv or .nc")
 
 
 # --- options ---------------------------------------------------------------------------------
