@@ -14,7 +14,8 @@ levels of the records, so C is the covariance of x̂ under that noise model (the
 linearisation). The reduced χ² = 2 cost / (m − n) is reported beside it: a value far from 1
 says the stated σ (or the model) are wrong, and C · χ²_red is then the better estimate.
 A parameter whose standard error exceeds its value is reported as *not determined* by the
-data (e.g. k_z from a run too short for wear to matter).
+data (e.g. k_z from a run too short for wear to matter); the rule is relative, so for a
+parameter whose value is near zero (m0 = 0 in braking) read the standard error itself.
 
 Non-smoothness. Switch times (stick onset, breakaway, contact loss) move with the
 parameters, and the samples near a switch have a kink there, so the objective is only

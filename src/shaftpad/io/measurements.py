@@ -6,7 +6,8 @@ A CSV file has a header row: a time column, ``time`` (dimensionless τ) or ``tim
 each ``NAME`` or ``NAME [UNITS]``; a netCDF file has the same names as 1-D variables with
 ``units`` attributes. SI units are those of the dimensional output
 (:data:`shaftpad.model.units.DIMENSIONAL_VARIABLES`: ``rad s-1``, ``Pa``, ``m``, ``K``, …),
-divided by the case's scales of Section 2 (t = t* τ, P = P* p, U_z = U* u_z, T1 = T0 θ).
+divided by the case's scales of Section 2 (t = t* τ, P = P* p, U_z = U* u_z, T1 = T0 θ);
+``theta_surface`` in K is the rise of the surface temperature above its initial value.
 """
 
 from __future__ import annotations
