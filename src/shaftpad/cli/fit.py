@@ -1,0 +1,99 @@
+"""``shaftpad fit CASE.toml --data MEASURED.(nc|csv) --free k_z,F0,Bi [--bounds NAME=LO:HI]...
+[--sigma VAR=VALUE]... [--multistart K] [--profile NAME] [-o fit.nc] [--figure FIG.png]
+[--json]``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from shaftpad.cli.common import add_case_arguments, case_inputs, history, parameters_from_args
+from shaftpad.model.parameters import ParameterError
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "fit", help="fit model parameters to measured time series, with uncertainties",
+        description="Weighted least-squares fit of some parameters of a case to measured "
+                    "records (CSV or netCDF, variables named as in the output): prints the "
+                    "estimates, standard errors, correlations and residual statistics and "
+                    "writes them, with the fitted model at the data times, to netCDF.")
+    add_case_arguments(p)
+    p.add_argument("--data", required=True, metavar="MEASURED.(nc|csv)",
+                   help="measured records: a 'time' (τ) or 'time_s' (seconds, [physical] "
+                        "cases) column and columns named as in the output: omega1, omega2, "
+                        "theta_surface, pressure, wear, …")
+    p.add_argument("--free", required=True, metavar="NAME,NAME,...",
+                   help="physical parameters to fit (see 'shaftpad params'; numerical "
+                        "settings are refused)")
+    p.add_argument("--bounds", action="append", default=[], metavar="NAME=LO:HI",
+                   help="bounds of a free parameter (repeatable; default its allowed range)")
+    p.add_argument("--sigma", action="append", default=[], metavar="VAR=VALUE",
+                   help="noise standard deviation of a measured variable, dimensionless "
+                        "(repeatable; one for every variable in the data)")
+    p.add_argument("--multistart", type=int, default=1, metavar="K",
+                   help="start from the case's values and K-1 random points (default 1)")
+    p.add_argument("--profile", metavar="NAME",
+                   help="also compute the likelihood profile of free parameter NAME (the "
+                        "others refitted at 13 values within 3 standard errors) and its "
+                        "95 %% interval")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run the finite-difference runs on the dask.distributed "
+                            "scheduler at ADDRESS, e.g. tcp://10.0.0.5:8786")
+    where.add_argument("--workers", type=int, default=1, metavar="N",
+                       help="processes for the finite-difference runs (default 1: no pool; "
+                            "each Jacobian starts a new pool, so for runs of a fraction of a "
+                            "second 1 is fastest)")
+    p.add_argument("-o", "--output", metavar="PATH",
+                   help="netCDF file for the fit (none written if not given)")
+    p.add_argument("--figure", metavar="FIGURE",
+                   help="also draw the data with the fitted model and the residuals (.png, "
+                        ".pdf, .svg)")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object: parameters, standard_errors, cost, "
+                        "n_evaluations, status")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from shaftpad.analysis.fitting import (
+        fit,
+        fit_dataset,
+        parse_bounds,
+        parse_sigma,
+        read_measurements,
+    )
+    from shaftpad.io.dataset import write_netcdf
+    from shaftpad.io.files import check_outputs
+    from shaftpad.model.casefile import load_physical
+    from shaftpad.plots.runs import figure_format, save_figure
+
+    params = parameters_from_args(args)
+    physical = load_physical(args.case)
+    inputs = [*case_inputs(args), args.data]
+    outputs = [path for path in (args.output, args.figure) if path]
+    if args.figure:
+        figure_format(args.figure)  # refuse a bad suffix before any work
+    check_outputs(outputs, inputs)  # fail before the fit, not after it
+    if args.multistart < 1:
+        raise ParameterError(f"--multistart = {args.multistart} must be an integer >= 1")
+    data = read_measurements(args.data, physical)
+    result = fit(params, data, free=args.free, bounds=parse_bounds(args.bounds),
+                 sigma=parse_sigma(args.sigma), multistart=args.multistart,
+                 workers=args.workers, profile=args.profile, scheduler=args.scheduler)
+    ds = fit_dataset(result)
+    ds.attrs["history"] = history(args)
+    if args.output:
+        write_netcdf(ds, args.output, inputs)
+    if args.figure:
+        from shaftpad.plots.fit import fit_figure
+
+        save_figure(fit_figure(ds), args.figure)
+    if args.json:
+        print(json.dumps(result.summary_json()))
+    else:
+        print(result.report())
+        for path in outputs:
+            print(f"written {path}")
+    return 0
