@@ -139,7 +139,7 @@ def test_cli_orbit_json_and_file(orbit, tmp_path, capsys):
     case = tmp_path / "cycle.toml"
     case.write_text("m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\noutput_step = 0.05\n")
     out = tmp_path / "orbit.nc"
-    assert main(["orbit", str(case), "--json", "-o", str(out)]) == 0
+    assert main(["cycles", str(case), "--json", "-o", str(out)]) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["period"] == pytest.approx(orbit.period, rel=1e-6)
     assert report["sticks_per_period"] == 1 and report["stable"] is True
@@ -153,7 +153,7 @@ def test_cli_orbit_json_and_file(orbit, tmp_path, capsys):
 def test_cli_orbit_refuses_wear(tmp_path, capsys):
     case = tmp_path / "wear.toml"
     case.write_text("m0 = 0.5\nk_z = 0.01\n")
-    assert main(["orbit", str(case)]) == 2
+    assert main(["cycles", str(case)]) == 2
     err = capsys.readouterr().err
     assert "k_z" in err and len(err.strip().splitlines()) == 1
 
@@ -210,8 +210,8 @@ def test_branch_file_and_figure(branch, tmp_path):
 def test_cli_param_is_checked(tmp_path, capsys):
     case = tmp_path / "cycle.toml"
     case.write_text("m0 = 0.5\nk_z = 0.0\n")
-    assert main(["orbit", str(case), "--param", "delta=1:2"]) == 2
-    assert main(["orbit", str(case), "--param", "m0=0.5"]) == 2
+    assert main(["continue", str(case), "--param", "delta=1:2"]) == 2
+    assert main(["continue", str(case), "--param", "m0=0.5"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "delta" in err[0] and "START:STOP" in err[1]
 
@@ -222,7 +222,7 @@ def test_cli_branch(tmp_path, capsys):
     case = tmp_path / "cycle.toml"
     case.write_text("m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\noutput_step = 0.05\n")
     out = tmp_path / "b.nc"
-    assert main(["orbit", str(case), "--param", "m0=0.5:0.55", "--max-points", "3",
+    assert main(["continue", str(case), "--param", "m0=0.5:0.55", "--max-points", "3",
                  "-o", str(out)]) == 0
     with xr.open_dataset(out) as ds:
         assert ds.sizes["point"] == 3 and float(ds.m0[0]) == 0.5

@@ -27,7 +27,7 @@ from shaftpad.model.parameters import ParameterError
 __all__ = ["main", "COMMANDS"]
 
 #: sub-command modules of this package, each with ``add_parser(subparsers)``
-COMMANDS = ("run", "compare", "stability", "plot", "groups", "sweep", "params", "orbit",
+COMMANDS = ("run", "compare", "stability", "plot", "groups", "sweep", "params", "cycles",
             "fit")
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2

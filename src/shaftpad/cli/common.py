@@ -70,12 +70,13 @@ def argv_of(args: argparse.Namespace) -> list[str]:
     return list(getattr(args, "argv", None) or [])
 
 
-def history(args: argparse.Namespace) -> str:
-    """The ``history`` attribute of a file written by this command: the time and the
-    command line with every ``--set``."""
+def history(args: argparse.Namespace, ds: xr.Dataset | None = None) -> str:
+    """The ``history`` attribute of a file written by this command: the time (that of the
+    Dataset ``ds`` when given, so the two agree) and the command line with every ``--set``."""
     from shaftpad.io.provenance import command_history
 
-    return command_history(argv_of(args))
+    when = None if ds is None else ds.attrs.get("date_created")
+    return command_history(argv_of(args), when=when)
 
 
 def load_result(path: str | Path) -> xr.Dataset:

@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     result = compare(params, tolerance=args.tolerance)
     print(result.table())
     ds = result.to_dataset()
-    ds.attrs["history"] = history(args)
+    ds.attrs["history"] = history(args, ds)
     write_netcdf(ds, path, inputs, float32=args.float32)
     print(f"written {path}")
     if not args.no_figure:

@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
                  sigma=parse_sigma(args.sigma), multistart=args.multistart,
                  workers=args.workers, profile=args.profile, scheduler=args.scheduler)
     ds = fit_dataset(result)
-    ds.attrs["history"] = history(args)
+    ds.attrs["history"] = history(args, ds)
     if args.output:
         write_netcdf(ds, args.output, inputs)
     if args.figure:

@@ -154,7 +154,7 @@ def run(args: argparse.Namespace) -> int:
 
     def finished(ds: xr.Dataset) -> xr.Dataset:
         ds = add_dimensional(ds, physical)
-        ds.attrs["history"] = history(args)
+        ds.attrs["history"] = history(args, ds)
         return ds
 
     try:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -16,6 +17,8 @@ from shaftpad.cli.common import CommandFailed, add_case_arguments, history, para
 from shaftpad.model.parameters import ParameterError, Parameters
 
 if TYPE_CHECKING:
+    import xarray as xr
+
     from shaftpad.analysis.characteristic import Box
     from shaftpad.analysis.stability import StabilityReport
 
@@ -111,10 +114,10 @@ def parse_size(text: str) -> tuple[int, int]:
     return a, b
 
 
-def run_map(params: Parameters, out: Path, size: str = "41,41",
-            checks: bool = False, history_line: str | None = None) -> list[Path]:
+def run_map(params: Parameters, out: Path, size: str = "41,41", checks: bool = False,
+            history_line: Callable[[xr.Dataset], str] | None = None) -> list[Path]:
     """Compute the map over M0_RANGE × GAMMA_RANGE, write ``out`` (netCDF) and its PNG;
-    ``history_line`` replaces the file's ``history`` (the command line)."""
+    ``history_line(ds)`` replaces the file's ``history`` (the command line)."""
     import numpy as np
 
     from shaftpad.analysis.stability_map import (
@@ -131,7 +134,7 @@ def run_map(params: Parameters, out: Path, size: str = "41,41",
     if checks:
         ds = add_checks(ds, params)
     if history_line is not None:
-        ds.attrs["history"] = history_line
+        ds.attrs["history"] = history_line(ds)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     nc = write_netcdf(ds, out)
@@ -143,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     if args.map:
         for path in run_map(params, Path(args.map), args.map_size, args.map_checks,
-                            history(args)):
+                            lambda ds: history(args, ds)):
             print(f"written {path}")
         return 0
     from shaftpad.analysis.rootfinding import ContourError

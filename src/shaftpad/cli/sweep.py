@@ -86,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
                    progress=None if args.quiet else sys.stderr, max_output=limit,
                    inputs=inputs)
     # the sweep's own checkpoints name no command line; the final file does
-    ds.attrs["history"] = history(args)
+    ds.attrs["history"] = history(args, ds)
     write_netcdf(ds, path, inputs, float32=args.float32)
     a = ds.attrs
     shape = " x ".join(f"{d} ({ds.sizes[d]})" for d in a["swept_parameters"].split())

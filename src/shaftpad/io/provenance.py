@@ -42,13 +42,15 @@ def date_created() -> str:
     return datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
-def command_history(argv: Sequence[str], program: str = "shaftpad") -> str:
-    """The ``history`` line of a command-line run: the time, then the command as typed.
+def command_history(argv: Sequence[str], program: str = "shaftpad",
+                    when: str | None = None) -> str:
+    """The ``history`` line of a command-line run: the time (``when``, e.g. the file's
+    ``date_created``; default now), then the command as typed.
 
     ``argv`` are the arguments after the program name (every ``--set`` included); they are
     quoted with :func:`shlex.join`, so the line can be pasted into a shell to run it again.
     """
-    return f"{date_created()} {shlex.join([program, *map(str, argv)])}"
+    return f"{when or date_created()} {shlex.join([program, *map(str, argv)])}"
 
 
 def python_history(call: str = "shaftpad.simulate(...)") -> str:

@@ -1,11 +1,11 @@
-"""``shaftpad orbit CASE.toml [--set NAME=VALUE]... [--json] [-o PATH]
-[--param NAME=START:STOP [--max-points N]]``.
+"""``shaftpad cycles CASE.toml [--set NAME=VALUE]... [--json] [-o PATH]`` and
+``shaftpad continue CASE.toml --param NAME=START:STOP [--max-points N] [-o BRANCH.nc]``.
 
-The stick–slip periodic orbit of the autonomous system (k_z = 0, saturated forcing) by
-shooting on the stick-onset section (:mod:`shaftpad.analysis.orbits`): the report, and one
-period of rows written as a result netCDF file (default ``output/<case>_orbit.nc``). With
-``--param`` the orbit at NAME = START is continued to STOP
-(:mod:`shaftpad.analysis.continuation`) and the branch table is written instead (default
+``cycles``: the stick–slip periodic orbit of the autonomous system (k_z = 0, saturated
+forcing) by shooting on the stick-onset section (:mod:`shaftpad.analysis.orbits`): the report,
+and one period of rows written as a result netCDF file (default ``output/<case>_orbit.nc``).
+``continue``: the orbit at NAME = START continued to STOP
+(:mod:`shaftpad.analysis.continuation`), the branch table written (default
 ``output/<case>_branch.nc``; ``shaftpad plot`` draws it).
 """
 
@@ -31,7 +31,7 @@ CONTINUATION_PARAMETERS = ("m0", "gamma", "Bi", "h", "F0", "alpha", "beta", "eps
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
-        "orbit", help="the stick-slip periodic orbit (k_z = 0): period, multipliers, stability",
+        "cycles", help="the stick-slip periodic orbit (k_z = 0): period, multipliers, stability",
         description="Find the periodic orbit of the autonomous system (k_z = 0, forcing "
                     "saturated) by Newton shooting on the stick-onset section, starting from "
                     "the end of a long run from rest; print the period, sticks per period, "
@@ -42,13 +42,23 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print the report as one JSON object")
     p.add_argument("-o", "--output", metavar="PATH",
                    help="netCDF file of one period (default output/<case>_orbit.nc)")
-    p.add_argument("--param", metavar="NAME=START:STOP",
+    p.set_defaults(func=run)
+    c = sub.add_parser(
+        "continue", help="follow the stick-slip orbit through a parameter (branch table)",
+        description="Continue the periodic orbit of 'shaftpad cycles' in one parameter by "
+                    "pseudo-arclength with step control; tag folds, period doublings, "
+                    "Neimark-Sacker points and changes of the number of sticks; write the "
+                    "branch table to netCDF ('shaftpad plot BRANCH.nc' draws it).")
+    add_case_arguments(c)
+    c.add_argument("--param", required=True, metavar="NAME=START:STOP",
                    help="continue the orbit in NAME (one of "
                         + ", ".join(CONTINUATION_PARAMETERS)
-                        + ") from START to STOP and write the branch table")
-    p.add_argument("--max-points", type=int, default=40, metavar="N",
+                        + ") from START to STOP")
+    c.add_argument("--max-points", type=int, default=40, metavar="N",
                    help="the most points of a branch (default 40)")
-    p.set_defaults(func=run)
+    c.add_argument("-o", "--output", metavar="PATH",
+                   help="netCDF branch file (default output/<case>_branch.nc)")
+    c.set_defaults(func=run_continue)
 
 
 def parse_param(text: str) -> tuple[str, float, float]:
@@ -69,9 +79,9 @@ def parse_param(text: str) -> tuple[str, float, float]:
 
 
 def branch_table(ds) -> str:
+    """One line per branch point: parameter, period, sticks, max |μ|, stability, tag."""
     import numpy as np
 
-    """One line per branch point: parameter, period, sticks, max |μ|, stability, tag."""
     name = ds.attrs["parameter"]
     mu = np.hypot(ds.multiplier_real.values, ds.multiplier_imag.values).max(axis=1)
     meanings = ds.special.attrs["flag_meanings"].split()
@@ -83,6 +93,10 @@ def branch_table(ds) -> str:
                      f"{'stable' if ds.stable[k] else 'unstable':9}  "
                      f"{'' if special == 'none' else special}")
     return "\n".join(lines)
+
+
+def run_continue(args: argparse.Namespace) -> int:
+    return run_branch(args, parameters_from_args(args))
 
 
 def run_branch(args: argparse.Namespace, params: Parameters) -> int:
@@ -133,8 +147,6 @@ def run(args: argparse.Namespace) -> int:
     from shaftpad.io.files import check_output_path
 
     params = parameters_from_args(args)
-    if args.param:
-        return run_branch(args, params)
     path = default_output(args, ".nc", "_orbit")
     inputs = case_inputs(args)
     check_output_path(path, inputs)  # fail before the shooting, not after it
