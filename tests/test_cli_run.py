@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -79,3 +81,19 @@ def test_parameter_error_names_range():
         shaftpad.Parameters(n_cells=2)
     with pytest.raises(shaftpad.ParameterError, match="'rtol'"):
         shaftpad.Parameters(rtol=0.5)
+
+
+def test_default_output_folder_is_created_outside_the_repository(tmp_path, monkeypatch):
+    """From a directory with no output/ the default result goes to ./output/, created."""
+    import shutil
+
+    from shaftpad.cli import main as cli
+
+    case = tmp_path / "braking.toml"
+    shutil.copy(Path(__file__).resolve().parents[1] / "cases" / "braking.toml", case)
+    monkeypatch.chdir(tmp_path)
+    assert cli(["run", "braking.toml", "--set", "t_end=0.5", "-q"]) == 0
+    assert (tmp_path / "output" / "braking.nc").is_file()
+    # a folder named with -o is not created: a typo there is refused
+    assert cli(["run", "braking.toml", "--set", "t_end=0.5", "-o", "typo/b.nc"]) == 2
+    assert not (tmp_path / "typo").exists()

@@ -100,12 +100,20 @@ def add_float32_argument(parser: argparse.ArgumentParser) -> None:
                              "the file size; coordinates and times stay double)")
 
 
+#: the default folder of results, in the current directory (created when missing)
+DEFAULT_FOLDER = Path("output")
+
+
 def default_output(args: argparse.Namespace, suffix: str, tag: str = "") -> Path:
-    """``args.output`` if given, else ``output/<case stem><tag><suffix>``."""
+    """``args.output`` if given, else ``output/<case stem><tag><suffix>`` in the current
+    directory; that default folder is created if it does not exist (a folder the user names
+    with ``-o`` must exist: a typo there is refused, not created)."""
     if getattr(args, "output", None):
         return Path(args.output)
     stem = Path(args.case).stem if getattr(args, "case", None) else "default"
-    return Path("output") / f"{stem}{tag}{suffix}"
+    if not DEFAULT_FOLDER.exists():
+        DEFAULT_FOLDER.mkdir()
+    return DEFAULT_FOLDER / f"{stem}{tag}{suffix}"
 
 
 def add_max_output_argument(parser: argparse.ArgumentParser) -> None:
