@@ -48,7 +48,11 @@ class Stresses:
 def von_mises(s_r: ArrayLike, s_phi: ArrayLike, s_z: ArrayLike) -> np.ndarray:
     """√(((σ_r − σ_φ)² + (σ_φ − σ_z)² + (σ_z − σ_r)²) / 2): no shear in the axisymmetric state."""
     s_r, s_phi, s_z = (np.asarray(s, dtype=float) for s in (s_r, s_phi, s_z))
-    return np.sqrt(0.5 * ((s_r - s_phi) ** 2 + (s_phi - s_z) ** 2 + (s_z - s_r) ** 2))
+    # scaled by the largest component, so that stresses near the float range do not overflow
+    scale = np.maximum(np.maximum(np.abs(s_r), np.abs(s_phi)), np.abs(s_z))
+    safe = np.where(scale > 0.0, scale, 1.0)
+    a, b, c = s_r / safe, s_phi / safe, s_z / safe
+    return scale * np.sqrt(0.5 * ((a - b) ** 2 + (b - c) ** 2 + (c - a) ** 2))
 
 
 def _poisson_factor(nu: float) -> float:
