@@ -6,25 +6,29 @@ Run with ``make bench`` (or ``.venv/bin/python benchmarks/bench_solvers.py [--qu
 
 Routes
 ------
-* ``ida-hybrid``      shaftpad, finite-volume DAE with the hybrid (stick/slip) law, IDA;
+* ``ida-hybrid``      shaftpad, finite-volume DAE with the hybrid (stick/slip) law, IDA:
+  ``simulate()`` timed whole (Dataset included), the figure every ratio is taken against;
 * ``ida-regularized`` shaftpad, the same DAE with the regularised law (23);
 * ``kernel``          shaftpad's Green's-function solver, if present;
-* ``lsoda``, ``bdf``, ``radau``  the same finite-volume method of lines written here as an
-  ODE for ``scipy.integrate.solve_ivp`` with the regularised law (θ_s eliminated in closed
-  form, p = Σ V_i θ_i − u_z), finite-difference Jacobians with the sparsity pattern where
-  solve_ivp accepts one (BDF, Radau; LSODA takes none);
-* ``bdf-analytic``    solve_ivp BDF given the analytic (sparse) Jacobian of that ODE.
+* the same finite-volume method of lines written here as an ODE for
+  ``scipy.integrate.solve_ivp`` with the regularised law (θ_s eliminated in closed form,
+  p = Σ V_i θ_i − u_z), written as a competent user would: a vectorised right-hand side,
+  events at w = ±ε0 (|w| = ε0, where the regularised law leaves its stick band), and
+  ``lsoda``, ``bdf``, ``radau``  finite-difference Jacobians (BDF and Radau: with the
+  sparsity pattern, one vectorised call per Jacobian; LSODA takes no pattern);
+  ``bdf-analytic``, ``radau-analytic`` the sparse analytic Jacobian;
+  ``lsoda-analytic`` the analytic Jacobian, dense (what LSODA accepts).
 
 Accuracy
 --------
-All routes discretise space identically (same graded mesh), so they are compared with the
-*semi-discrete* solution of the same grid: for each friction model and n_cells a reference
-run of shaftpad's IDA at rtol = 1e-11 gives the first four switch times (for the
-regularised law: the first four crossings of |w| = ε0 after τ = 0.1; the hybrid and the
-regularised models differ by up to 2e-4 in these times, so each route is compared with
-the reference of its own model). The reference is cross-checked against solve_ivp Radau at
-rtol = 1e-11 (printed). Each route's rtol is the loosest of 1e-4, 3e-5, 1e-5, … 1e-11
-(atol = 1e-2 rtol) whose first four event times are within 1e-4 relative of the reference.
+All routes discretise space identically (same graded mesh). Every route gets the same
+tolerance-scan rule: its own converged solution is its run at rtol = 1e-11 (atol = 1e-2
+rtol); the rtols 1e-10, 1e-9, … 1e-4 are then tried from tight to loose, and the route runs
+at the loosest rtol from which every tighter rtol keeps the first four event times (for
+the regularised law: the first four crossings of |w| = ε0 after τ = 0.1) within 1e-4
+relative of that converged solution. The converged event times of all routes are printed
+with their difference from IDA's of the same friction law (the hybrid and the regularised
+models differ by up to 2e-4 in these times).
 """
 
 from __future__ import annotations
@@ -48,7 +52,6 @@ CASE = dict(m0=0.5, omega1_0=0.0, k_z=0.01, t_end=60.0)
 RTOLS = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11)
 TARGET = 1e-4
 N_EVENTS = 4
-REF_RTOL = 1e-11
 
 
 # --------------------------------------------------------------------------------------
@@ -80,38 +83,44 @@ class MethodOfLines:
         pat[5 + i[:-1], 5 + i[1:]] = True
         self.sparsity = sp.csc_matrix(pat)
 
-    def friction(self, w: float) -> tuple[float, float]:
-        """F and dF/dw of the regularised law (22)–(23)."""
+    def friction(self, w):
+        """F and dF/dw of the regularised law (22)–(23), elementwise in ``w``."""
         p = self.p
-        a = abs(w)
-        if a > p.eps0:
-            sgn, dsgn = np.sign(w), 0.0
-        else:
-            sgn, dsgn = (2.0 - a / p.eps0) * w / p.eps0, 2.0 / p.eps0 - 2.0 * a / p.eps0**2
+        a = np.abs(w)
+        outside = a > p.eps0
+        sgn = np.where(outside, np.sign(w), (2.0 - a / p.eps0) * w / p.eps0)
+        dsgn = np.where(outside, 0.0, 2.0 / p.eps0 - 2.0 * a / p.eps0**2)
         return (p.F0 * sgn - p.alpha * w + p.beta * w**3,
                 p.F0 * dsgn - p.alpha + 3 * p.beta * w * w)
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
+        """The right-hand side, vectorised: ``y`` of shape (size,) or (size, k).
+
+        solve_ivp's BDF and Radau then build their finite-difference Jacobian in one call
+        (``vectorized=True``) instead of one call per column group.
+        """
         self.calls += 1
         p = self.p
         phi2, om2, w, uz, th = y[1], y[2], y[3], y[4], y[5:]
         hm = -np.expm1(-p.delta * t * t)
         ht = 2.0 * hm
-        press = th @ self.vol - uz
+        press = self.vol @ th - uz
         lam = self.friction(w)[0] * press
         q = p.gamma * lam * w
         ts = (p.Bi * ht + q - self.cN * th[-1] - self.cNm1 * th[-2]) / (self.cs + p.Bi)
-        flux = np.zeros(self.n + 1)
-        flux[1:-1] = self.k * np.diff(th)
+        kcol = self.k if y.ndim == 1 else self.k[:, None]
+        flux = np.zeros((self.n + 1,) + th.shape[1:])
+        flux[1:-1] = kcol * np.diff(th, axis=0)
         flux[-1] = q - p.Bi * (ts - ht)
-        out = np.empty(self.size)
+        out = np.empty_like(y)
         pad = p.epsilon * lam - 2 * p.h * om2 - phi2
         out[0] = w + om2
         out[1] = om2
         out[2] = pad
         out[3] = p.a_M * (p.m0 * hm - lam) - pad
-        out[4] = p.k_z * abs(w) * press
-        out[5:] = self.rate * np.diff(flux)
+        out[4] = p.k_z * np.abs(w) * press
+        rate = self.rate if y.ndim == 1 else self.rate[:, None]
+        out[5:] = rate * np.diff(flux, axis=0)
         return out
 
     def jac(self, t: float, y: np.ndarray) -> sp.csc_matrix:
@@ -152,15 +161,25 @@ class MethodOfLines:
         return sp.csc_matrix(J)
 
     def solve(self, method: str, rtol: float, analytic: bool = False):
+        """One solve_ivp run with events at w = ±ε0 (|w| = ε0, the regularised stick).
+
+        BDF and Radau get the sparsity pattern (finite differences) or the sparse analytic
+        Jacobian; LSODA takes no pattern, so it gets the dense analytic Jacobian or builds
+        its own by finite differences.
+        """
         p = self.p
         y0 = np.zeros(self.size)
         y0[0], y0[3] = p.phi1_0, p.omega1_0
         events = [lambda t, y: y[3] - self.p.eps0, lambda t, y: y[3] + self.p.eps0]
         kw: dict = {}
         if method in ("BDF", "Radau"):
-            kw["jac"] = self.jac if analytic else None
-            if not analytic:
+            kw["vectorized"] = True
+            if analytic:
+                kw["jac"] = self.jac
+            else:
                 kw["jac_sparsity"] = self.sparsity
+        elif analytic:
+            kw["jac"] = lambda t, y: self.jac(t, y).toarray()
         self.calls = 0
         sol = solve_ivp(self.rhs, (0.0, p.t_end), y0, method=method, rtol=rtol,
                         atol=rtol * 1e-2, events=events, **kw)
@@ -205,7 +224,11 @@ ROUTES: dict[str, tuple[str, Callable]] = {
     "bdf": ("regularized", ivp_route("BDF")),
     "radau": ("regularized", ivp_route("Radau")),
     "bdf-analytic": ("regularized", ivp_route("BDF", analytic=True)),
+    "radau-analytic": ("regularized", ivp_route("Radau", analytic=True)),
+    "lsoda-analytic": ("regularized", ivp_route("LSODA", analytic=True)),
 }
+#: the solve_ivp routes, the baseline shaftpad is compared with
+IVP_ROUTES = ("lsoda", "bdf", "radau", "bdf-analytic", "radau-analytic", "lsoda-analytic")
 
 
 @dataclass
@@ -239,31 +262,33 @@ def event_error(events: np.ndarray, ref: np.ndarray) -> float:
     return float(np.max(np.abs(events[:N_EVENTS] - ref) / ref))
 
 
-def calibrated(name: str, params, ref: np.ndarray, repeats: int, budget: float) -> Row:
-    """The loosest rtol meeting the target, then timed (median of ``repeats``)."""
+def calibrated(name: str, params, repeats: int, budget: float) -> tuple[Row, np.ndarray]:
+    """The tolerance-scan rule, the same for every route, then the timed run.
+
+    The route's own converged solution is its run at the tightest rtol; the rtols are then
+    tried from tight to loose, and the chosen one is the loosest from which every tighter
+    rtol keeps the first four event times within ``TARGET`` (relative) of that solution.
+    Returns the row (timed: median of ``repeats``) and the converged event times.
+    """
     _, fn = ROUTES[name]
-    for rtol in RTOLS:
-        t0 = time.perf_counter()
-        try:
-            out = fn(params, rtol)
-        except Exception as exc:  # noqa: BLE001 - report and go on
-            return Row(name, params.n_cells, rtol, float("nan"), note=f"failed: {exc}")
-        if event_error(out["events"], ref) <= TARGET:
-            wall, out = timed(fn, params, rtol, repeats=repeats)
-            return Row(name, params.n_cells, rtol, wall, steps=out["steps"],
-                       calls=out["calls"], njev=out["njev"], restarts=out["restarts"],
-                       event_error=event_error(out["events"], ref))
-        if time.perf_counter() - t0 > budget:
-            return Row(name, params.n_cells, rtol, float("nan"),
-                       note=f"over {budget:.0f} s before reaching the target")
-    return Row(name, params.n_cells, RTOLS[-1], float("nan"), note="target not reached")
-
-
-def references(params) -> dict[str, np.ndarray]:
-    refs = {}
-    for model in ("hybrid", "regularized"):
-        refs[model] = shaftpad_route(model)(params, REF_RTOL)["events"]
-    return refs
+    start, note = time.perf_counter(), ""
+    try:
+        converged = fn(params, RTOLS[-1])["events"]
+        chosen = RTOLS[-1]
+        for rtol in reversed(RTOLS[:-1]):
+            if event_error(fn(params, rtol)["events"], converged) > TARGET:
+                break
+            chosen = rtol
+            if time.perf_counter() - start > budget:
+                note = f"scan stopped after {budget:.0f} s"
+                break
+    except Exception as exc:  # noqa: BLE001 - report and go on
+        return Row(name, params.n_cells, float("nan"), float("nan"),
+                   note=f"failed: {exc}"), np.full(N_EVENTS, np.nan)
+    wall, out = timed(fn, params, chosen, repeats=repeats)
+    return Row(name, params.n_cells, chosen, wall, steps=out["steps"], calls=out["calls"],
+               njev=out["njev"], restarts=out["restarts"],
+               event_error=event_error(out["events"], converged), note=note), converged
 
 
 def main(argv=None) -> int:
@@ -277,47 +302,54 @@ def main(argv=None) -> int:
     summary: dict = {"case": CASE, "target": TARGET, "tables": {}, "scaling": {}}
     for n in (40, 160):
         params = base.replace(n_cells=n)
-        refs = references(params)
-        check = MethodOfLines(params.replace(friction="regularized")).solve("Radau", REF_RTOL)
-        print(f"\n== n_cells = {n}: reference first four event times (IDA, rtol {REF_RTOL:g})")
-        for model, ev in refs.items():
-            print(f"   {model:12s} " + "  ".join(f"{x:.6f}" for x in ev))
-        print("   Radau check " + "  ".join(f"{x:.6f}" for x in check["events"])
-              + f"   (max rel. diff {event_error(check['events'], refs['regularized']):.1e})")
-        table = []
+        print(f"\n== n_cells = {n}: each route at the loosest rtol from which every tighter "
+              f"rtol keeps the first four event times within {TARGET:g} of its own run at "
+              f"rtol {RTOLS[-1]:g}")
+        table, converged = [], {}
         names = list(ROUTES) + (["kernel"] if _has_kernel() else [])
         for name in names:
             if name == "kernel":
                 wall, out = timed(kernel_route, params, 0.0, repeats=repeats)
                 row = Row(name, n, float("nan"), wall, steps=out["steps"],
-                          event_error=event_error(out["events"], refs["hybrid"]),
-                          note="default kernel settings")
+                          event_error=event_error(out["events"], converged["ida-hybrid"]),
+                          note="default kernel settings; error against ida-hybrid")
             else:
-                row = calibrated(name, params, refs[ROUTES[name][0]], repeats,
-                                 budget=120.0 if n <= 40 else 300.0)
+                row, converged[name] = calibrated(name, params, repeats,
+                                                  budget=120.0 if n <= 40 else 300.0)
             table.append(row)
-            print(f"   ... {name}: {row.wall_time:.3f} s {row.note}", file=sys.stderr)
+            print(f"   ... {name}: rtol {row.rtol:g}, {row.wall_time:.3f} s {row.note}",
+                  file=sys.stderr, flush=True)
         base_wall = table[0].wall_time
         for row in table:
             row.ratio = row.wall_time / base_wall
         _print_table(table)
+        print(f"   converged event times (rtol {RTOLS[-1]:g}):")
+        for name, ev in converged.items():
+            model = ROUTES[name][0]
+            ref = converged["ida-hybrid" if model == "hybrid" else "ida-regularized"]
+            print(f"   {name:>16} " + "  ".join(f"{x:.6f}" for x in ev)
+                  + f"   (max rel. diff from IDA, same law: {event_error(ev, ref):.1e})")
         rows += table
         summary["tables"][n] = [asdict(r) for r in table]
-        ivp = [r.wall_time for r in table if r.route in ("lsoda", "bdf", "radau")
-               and np.isfinite(r.wall_time)]
+        ivp = [r for r in table if r.route in IVP_ROUTES and np.isfinite(r.wall_time)]
         if ivp:
-            speedup = min(ivp) / base_wall
+            fastest = min(ivp, key=lambda r: r.wall_time)
+            speedup = fastest.wall_time / base_wall
             summary["tables"][f"speedup_{n}"] = speedup
-            print(f"   fastest solve_ivp route / ida-hybrid = {speedup:.1f}x")
+            summary["tables"][f"fastest_{n}"] = fastest.route
+            print(f"   fastest solve_ivp route ({fastest.route}, rtol {fastest.rtol:g}) / "
+                  f"ida-hybrid (simulate() timed whole) = {speedup:.1f}x")
     grids = (20, 40, 80, 160) if args.quick else (20, 40, 80, 160, 320, 640, 1280)
     print("\n== time per step against n_cells (rtol 1e-6)")
     print(f"{'n_cells':>8} " + " ".join(f"{name:>16}" for name in ROUTES))
     per_step: dict[str, list[float]] = {name: [] for name in ROUTES}
+    for _, fn in ROUTES.values():  # a first call pays imports and caches: not a step cost
+        fn(base.replace(n_cells=grids[0]), 1e-6)
     for n in grids:
         params = base.replace(n_cells=n)
         cells = []
         for name, (_, fn) in ROUTES.items():
-            if name == "lsoda" and n > 320:
+            if name.startswith("lsoda") and n > 320:
                 per_step[name].append(float("nan"))
                 cells.append(f"{'(dense FD: skip)':>16}")
                 continue
