@@ -40,6 +40,7 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
@@ -379,6 +380,9 @@ def main(argv=None) -> int:
                   f"{wall / steps * 1e6:7.1f} us/step")
     print("\n== the scikit-sundae floor at 40 cells: IDA on y' + y = 0 of the same size")
     summary["floor"] = ida_floor(base.replace(n_cells=40))
+    for n in (40, 160):
+        print(f"\n== profile of simulate() at {n} cells (ida-hybrid, rtol 1e-5), by own time")
+        profile(base.replace(n_cells=n, rtol=1e-5, atol=1e-7))
     if args.json:
         print(json.dumps(summary, default=float, indent=1))
     return 0
@@ -431,6 +435,31 @@ def ida_floor(params: shaftpad.Parameters) -> dict:
           f"{floor / shaftpad_step:.0%} of shaftpad's time per step")
     return dict(floor_per_step=floor, shaftpad_per_step=shaftpad_step,
                 floor_steps=out.t.size - 1, shaftpad_steps=n_steps)
+
+
+def profile(params: shaftpad.Parameters, top: int = 12) -> None:
+    """Print the functions where ``simulate()`` spends its own time (cProfile, one run).
+
+    IDA's compiled work appears as the own time of scikit-sundae's ``solve``; the Python
+    callbacks (residual, root functions, Jacobian) are listed with their call counts.
+    """
+    import cProfile
+    import io
+    import pstats
+
+    shaftpad.simulate(params)  # imports and caches out of the profile
+    prof = cProfile.Profile()
+    prof.enable()
+    shaftpad.simulate(params)
+    prof.disable()
+    text = io.StringIO()
+    pstats.Stats(prof, stream=text).sort_stats("tottime").print_stats(top)
+    lines = text.getvalue().splitlines()
+    start = next(k for k, line in enumerate(lines) if line.lstrip().startswith("ncalls"))
+    total = next(line for line in lines if "function calls" in line)
+    print("   " + total.strip())
+    for line in lines[start:start + top + 1]:
+        print("   " + line.replace(str(Path(shaftpad.__file__).parent.parent), ""))
 
 
 def _has_kernel() -> bool:
