@@ -120,28 +120,23 @@ def _integer(lo: int, hi: int) -> Callable[[str, Any], int]:
     return check
 
 
-def _friction(name: str, value: Any) -> str:
-    if not isinstance(value, str) or value not in FRICTION_MODELS:
-        allowed = ", ".join(repr(m) for m in FRICTION_MODELS)
-        raise ParameterError(
-            f"parameter '{name}' = {value!r} is not allowed: must be one of {allowed}"
-        )
-    return str(value)
+def _choice(options: tuple[str, ...]) -> Callable[[str, Any], str]:
+    """A validator for a value that must be one of ``options`` (strings)."""
+
+    def check(name: str, value: Any) -> str:
+        if not isinstance(value, str) or value not in options:
+            allowed = ", ".join(repr(m) for m in options)
+            raise ParameterError(
+                f"parameter '{name}' = {value!r} is not allowed: must be one of {allowed}"
+            )
+        return str(value)
+
+    RANGES[check] = " or ".join(repr(m) for m in options)
+    return check
 
 
-RANGES[_friction] = " or ".join(repr(m) for m in FRICTION_MODELS)
-
-
-def _axial(name: str, value: Any) -> str:
-    if not isinstance(value, str) or value not in AXIAL_CONDITIONS:
-        allowed = ", ".join(repr(m) for m in AXIAL_CONDITIONS)
-        raise ParameterError(
-            f"parameter '{name}' = {value!r} is not allowed: must be one of {allowed}"
-        )
-    return str(value)
-
-
-RANGES[_axial] = " or ".join(repr(m) for m in AXIAL_CONDITIONS)
+_friction = _choice(FRICTION_MODELS)
+_axial = _choice(AXIAL_CONDITIONS)
 
 
 def _poisson(name: str, value: Any) -> float:
