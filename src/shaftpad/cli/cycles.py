@@ -1,5 +1,7 @@
 """``shaftpad cycles CASE.toml [--set NAME=VALUE]... [--json] [-o PATH]`` and
-``shaftpad continue CASE.toml --param NAME=START:STOP [--max-points N] [-o BRANCH.nc]``.
+``shaftpad continue CASE.toml --param NAME=START:STOP [--max-points N] [-o BRANCH.nc]``
+and ``shaftpad bifurcation CASE.toml --param NAME=START:STOP:N [--workers N | --scheduler
+ADDR] [--lyapunov] [-o DIAGRAM.nc]``.
 
 ``cycles``: the stick–slip periodic orbit of the autonomous system (k_z = 0, saturated
 forcing) by shooting on the stick-onset section (:mod:`shaftpad.analysis.orbits`): the report,
@@ -7,6 +9,8 @@ and one period of rows written as a result netCDF file (default ``output/<case>_
 ``continue``: the orbit at NAME = START continued to STOP
 (:mod:`shaftpad.analysis.continuation`), the branch table written (default
 ``output/<case>_branch.nc``; ``shaftpad plot`` draws it).
+``bifurcation``: the brute-force diagram of :mod:`shaftpad.analysis.bifurcation` (default
+``output/<case>_bifurcation.nc``), refused when its estimated work is too large.
 """
 
 from __future__ import annotations
@@ -59,6 +63,35 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     c.add_argument("-o", "--output", metavar="PATH",
                    help="netCDF branch file (default output/<case>_branch.nc)")
     c.set_defaults(func=run_continue)
+    b = sub.add_parser(
+        "bifurcation", help="brute-force bifurcation diagram: long runs swept up and down",
+        description="For each value of one parameter, a long run of the autonomous system "
+                    "(k_z = 0, forcing saturated), continued from the previous value's end "
+                    "state (the first from rest), its transient dropped and its stick-onset "
+                    "section points recorded; swept up and down (two independent chains, on "
+                    "a process pool or dask) so that hysteresis shows. Writes the diagram to "
+                    "netCDF ('shaftpad plot DIAGRAM.nc' draws it).")
+    add_case_arguments(b)
+    b.add_argument("--param", required=True, metavar="NAME=START:STOP:N",
+                   help="N values of NAME (one of " + ", ".join(CONTINUATION_PARAMETERS)
+                        + ") from START to STOP")
+    where = b.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=1, metavar="N",
+                       help="local processes for the two sweeps (default 1: one after the "
+                            "other in this process)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run the two sweeps on the dask.distributed scheduler at "
+                            "ADDRESS, e.g. tcp://10.0.0.5:8786")
+    b.add_argument("--transient", type=float, default=200.0, metavar="TAU",
+                   help="time dropped at each value before the record (default 200)")
+    b.add_argument("--record", type=float, default=100.0, metavar="TAU",
+                   help="time over which the section points are recorded (default 100)")
+    b.add_argument("--lyapunov", action="store_true",
+                   help="also estimate the largest Lyapunov exponent at each value, with "
+                        "its error")
+    b.add_argument("-o", "--output", metavar="PATH",
+                   help="netCDF diagram file (default output/<case>_bifurcation.nc)")
+    b.set_defaults(func=run_bifurcation)
 
 
 def parse_param(text: str) -> tuple[str, float, float]:
@@ -76,6 +109,73 @@ def parse_param(text: str) -> tuple[str, float, float]:
         raise ParameterError(f"--param {name!r} is not allowed: must be one of "
                              f"{CONTINUATION_PARAMETERS}")
     return name, start, stop
+
+
+def parse_values(text: str) -> tuple[str, list[float]]:
+    """NAME=START:STOP:N of ``bifurcation --param``: N ≥ 1 equally spaced values."""
+    name, sep, span = text.partition("=")
+    parts = span.split(":")
+    try:
+        if not sep or len(parts) != 3:
+            raise ValueError
+        start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise ParameterError(f"--param {text!r}: must be NAME=START:STOP:N, e.g. "
+                             "m0=0.3:1.0:141") from None
+    if name not in CONTINUATION_PARAMETERS:
+        raise ParameterError(f"--param {name!r} is not allowed: must be one of "
+                             f"{CONTINUATION_PARAMETERS}")
+    if not 1 <= count <= 100_000 or (count > 1 and start == stop):
+        raise ParameterError(f"--param {text!r}: N = {count} must be in [1, 100000], with "
+                             "START != STOP when N > 1")
+    for value in (start, stop):
+        Parameters.check_value(name, value, source="--param")
+    step = (stop - start) / (count - 1) if count > 1 else 0.0
+    return name, [start + k * step for k in range(count)]
+
+
+def diagram_table(ds) -> str:
+    """One line per value: points and mean return time of each sweep (and λ if computed)."""
+    import numpy as np
+
+    name = ds.attrs["parameter"]
+    head = f"{name:>10}  {'up: pts':>7} {'T_ret':>9}  {'down: pts':>9} {'T_ret':>9}"
+    has_lyap = bool(np.isfinite(ds.lyapunov.values).any())
+    lines = [head + ("  lyapunov (up, down)" if has_lyap else "")]
+    for k in range(ds.sizes["value"]):
+        row = f"{float(ds[name][k]):10.6g}"
+        for d, width in ((0, 7), (1, 9)):
+            rt = ds.return_time.values[d, k]
+            mean = f"{np.nanmean(rt):9.5g}" if np.isfinite(rt).any() else f"{'-':>9}"
+            row += f"  {int(ds.n_points[d, k]):{width}d} {mean}"
+        if has_lyap:
+            row += "".join(f"  {float(ds.lyapunov[d, k]):+.2e}±{float(ds.lyapunov_error[d, k]):.1e}"
+                           for d in (0, 1))
+        lines.append(row)
+    return "\n".join(lines)
+
+
+def run_bifurcation(args: argparse.Namespace) -> int:
+    from shaftpad.analysis.bifurcation import diagram_dataset, sweep_diagram
+    from shaftpad.analysis.sweep.executors import check_scheduler, check_workers
+    from shaftpad.io.dataset import write_netcdf
+    from shaftpad.io.files import check_output_path
+
+    name, values = parse_values(args.param)
+    params = parameters_from_args(args)
+    workers = check_workers(args.workers)
+    scheduler = check_scheduler(args.scheduler) if args.scheduler else None
+    path = default_output(args, ".nc", "_bifurcation")
+    inputs = case_inputs(args)
+    check_output_path(path, inputs)  # fail before the runs, not after them
+    diagram = sweep_diagram(params, name, values, t_transient=args.transient,
+                            t_record=args.record, lyapunov=args.lyapunov, workers=workers,
+                            scheduler=scheduler)
+    ds = diagram_dataset(diagram)
+    write_netcdf(ds, path, inputs)
+    print(diagram_table(ds))
+    print(f"written {path}")
+    return 0
 
 
 def branch_table(ds) -> str:
@@ -155,7 +255,7 @@ def run(args: argparse.Namespace) -> int:
     mus = np.asarray(report["multipliers"], dtype=float)
     scalars = {k: v for k, v in report.items() if k not in ("multipliers", "n_stick")}
     scalars.update(multipliers_real=mus[:, 0], multipliers_imag=mus[:, 1],
-                   section="stick onset")
+                   section="stick onset", kind="orbit")
     result = dataclasses.replace(orbit.run, info={**orbit.run.info, **scalars})
     mesh = RadialMesh.graded(orbit.params.n_cells)
     write_netcdf(result_dataset(result, orbit.params, mesh.centres, mesh.faces), path, inputs)

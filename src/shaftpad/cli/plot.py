@@ -4,7 +4,9 @@ Draws the figures of :mod:`shaftpad.plots.runs` from netCDF results; the format 
 is the output file's suffix. ``--kind paper`` takes one folder holding the four paper
 results and writes the paper's Figs. 2–4 (``fig2.png`` … ``fig4.png``) into the ``-o``
 folder (default: the same folder). A sweep result (global attribute ``kind = "sweep"``) is
-drawn by ``shaftpad.plots.sweep.plot_sweep``. The results of a case with a [physical] table
+drawn by ``shaftpad.plots.sweep.plot_sweep``; a branch table (``kind = "branch"``), a
+brute-force diagram (``"bifurcation"``, with any branch files after it overlaid) or one
+orbit (``"orbit"``) by :mod:`shaftpad.plots.branch`. The results of a case with a [physical] table
 are drawn in SI units (``--units si``, :func:`shaftpad.plots.runs.si_view`) unless
 ``--units dimensionless`` is given.
 """
@@ -86,6 +88,31 @@ def _plot_sweep(ds: xr.Dataset):
     return module.plot_sweep(ds)
 
 
+def _plot_cycles(args: argparse.Namespace, datasets: list, kinds: list, save_figure) -> int:
+    """A branch table, a brute-force diagram with branches overlaid, or one orbit."""
+    from shaftpad.plots.branch import branch_figure, diagram_figure, orbit_figure
+
+    diagrams = [ds for ds, k in zip(datasets, kinds, strict=True) if k == "bifurcation"]
+    branches = [ds for ds, k in zip(datasets, kinds, strict=True) if k == "branch"]
+    for b in branches if diagrams else []:
+        if b.attrs.get("parameter") != diagrams[0].attrs.get("parameter"):
+            raise ParameterError(f"a branch in {b.attrs.get('parameter')!r} cannot overlay a "
+                                 f"diagram in {diagrams[0].attrs.get('parameter')!r}")
+    if kinds[0] == "orbit" and len(datasets) == 1:
+        fig = orbit_figure(datasets[0])
+    elif len(diagrams) + len(branches) == len(datasets) and len(diagrams) <= 1 and (
+            diagrams or len(branches) == 1):
+        fig = diagram_figure(diagrams[0], branches) if diagrams else branch_figure(branches[0])
+    else:
+        raise ParameterError(f"cannot draw {kinds} together: give one orbit file, one branch "
+                             "file, or one bifurcation diagram with any branch files")
+    first = Path(args.results[0])
+    out = Path(args.output) if args.output else first.with_name(f"{first.stem}.png")
+    save_figure(fig, out, dpi=args.dpi)
+    print(f"written {out}")
+    return 0
+
+
 def plot(args: argparse.Namespace) -> int:
     from shaftpad.plots.runs import (
         check_dpi,
@@ -102,14 +129,9 @@ def plot(args: argparse.Namespace) -> int:
     if args.output:
         figure_format(args.output)  # refuse a bad suffix before any work
     datasets = [load_result(path) for path in args.results]
-    if datasets[0].attrs.get("kind") == "branch":  # a bifurcation diagram
-        from shaftpad.plots.branch import branch_figure
-
-        first = Path(args.results[0])
-        out = Path(args.output) if args.output else first.with_name(f"{first.stem}.png")
-        save_figure(branch_figure(datasets[0]), out, dpi=args.dpi)
-        print(f"written {out}")
-        return 0
+    kinds = [ds.attrs.get("kind") for ds in datasets]
+    if kinds[0] in ("branch", "bifurcation", "orbit"):  # limit-cycle figures
+        return _plot_cycles(args, datasets, kinds, save_figure)
     is_sweep = datasets[0].attrs.get("kind") == "sweep"
     kind = args.kind or ("sweep" if is_sweep else "overview" if len(datasets) == 1
                          else "velocities")

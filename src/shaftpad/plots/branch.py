@@ -1,14 +1,18 @@
-"""The bifurcation diagram of a branch table (:func:`shaftpad.analysis.continuation.
-branch_dataset`): the period and the pressure range along the branch, stable solid, unstable
-dashed, special points marked by type."""
+"""Figures of stick–slip limit cycles: the bifurcation diagram of a branch table
+(:func:`shaftpad.analysis.continuation.branch_dataset`: the period and the pressure range
+along the branch, stable solid, unstable dashed, special points marked by type), the
+brute-force diagram (:func:`shaftpad.analysis.bifurcation.diagram_dataset`) with continued
+branches overlaid, and one orbit (the file of ``shaftpad cycles -o``)."""
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-__all__ = ["branch_figure"]
+__all__ = ["branch_figure", "diagram_figure", "orbit_figure"]
 
 #: marker of each special-point type of the branch's ``special`` flags
 _MARKERS = {"fold": "s", "period_doubling": "D", "neimark_sacker": "^", "stick_change": "o"}
@@ -20,24 +24,28 @@ def _stability_segments(ax, x: np.ndarray, y: np.ndarray, stable: np.ndarray, **
         ax.plot(x[k:k + 2], y[k:k + 2], "-" if stable[k] and stable[k + 1] else "--", **kw)
 
 
+def _special_points(ax, ds: xr.Dataset, x: np.ndarray, y: np.ndarray) -> None:
+    """Mark the branch's special points on (x, y) by type."""
+    meanings = str(ds.special.attrs["flag_meanings"]).split()
+    for flag in np.unique(ds.special.values):
+        kind = meanings[int(flag)]
+        if kind != "none":
+            at = ds.special.values == flag
+            ax.plot(x[at], y[at], _MARKERS.get(kind, "x"), color="k", mfc="none", ms=8,
+                    label=kind.replace("_", " "))
+
+
 def branch_figure(ds: xr.Dataset) -> Figure:
     """Two panels over the branch's parameter: the period, and min/max of the pressure."""
     name = str(ds.attrs["parameter"])
     x, stable = ds[name].values, ds.stable.values.astype(bool)
-    meanings = str(ds.special.attrs["flag_meanings"]).split()
     fig = Figure(figsize=(7.0, 6.0), layout="constrained")
     ax_t, ax_p = fig.subplots(2, 1, sharex=True)
     _stability_segments(ax_t, x, ds.period.values, stable, color="C0")
     _stability_segments(ax_p, x, ds.p_max.values, stable, color="C1")
     _stability_segments(ax_p, x, ds.p_min.values, stable, color="C2")
-    for flag in np.unique(ds.special.values):
-        kind = meanings[int(flag)]
-        if kind == "none":
-            continue
-        at = ds.special.values == flag
-        for ax, var in ((ax_t, "period"), (ax_p, "p_max")):
-            ax.plot(x[at], ds[var].values[at], _MARKERS.get(kind, "x"), color="k", mfc="none",
-                    ms=8, label=kind.replace("_", " "))
+    _special_points(ax_t, ds, x, ds.period.values)
+    _special_points(ax_p, ds, x, ds.p_max.values)
     ax_t.set_ylabel("period τ_p")
     ax_p.set_ylabel("pressure p: max (C1), min (C2)")
     ax_p.set_xlabel(f"parameter {name}")
@@ -45,3 +53,73 @@ def branch_figure(ds: xr.Dataset) -> Figure:
     if ax_t.get_legend_handles_labels()[0]:
         ax_t.legend()
     return fig
+
+
+#: marker and colour of each sweep direction of a brute-force diagram
+_SWEEPS = {"up": ("^", "C3"), "down": ("v", "C0")}
+
+
+def diagram_figure(ds: xr.Dataset, branches: Sequence[xr.Dataset] = ()) -> Figure:
+    """Two panels over the swept parameter: ω2 at the section points and their return times,
+    swept up and down, with the continued ``branches`` (same parameter) overlaid: their
+    section ω2 and period, stable solid, unstable dashed, special points marked."""
+    name = str(ds.attrs["parameter"])
+    x = ds[name].values
+    fig = Figure(figsize=(7.0, 6.0), layout="constrained")
+    ax_w, ax_t = fig.subplots(2, 1, sharex=True)
+    for d, direction in enumerate(ds.direction.values):
+        marker, colour = _SWEEPS.get(str(direction), ("o", "C7"))
+        xs = np.broadcast_to(x[:, None], ds.omega2.shape[1:])
+        kw = dict(ls="none", marker=marker, ms=3, color=colour, alpha=0.6)
+        ax_w.plot(xs.ravel(), ds.omega2.values[d].ravel(), label=f"swept {direction}", **kw)
+        ax_t.plot(xs.ravel(), ds.return_time.values[d].ravel(), **kw)
+    for b in branches:
+        if str(b.attrs.get("parameter")) != name:
+            raise ValueError(f"a branch in {b.attrs.get('parameter')!r} cannot overlay a "
+                             f"diagram in {name!r}")
+        bx, stable = b[name].values, b.stable.values.astype(bool)
+        omega2 = b.section_state.values[:, 1]  # section state (phi2, omega2, theta cells)
+        _stability_segments(ax_w, bx, omega2, stable, color="k", lw=1.2)
+        _stability_segments(ax_t, bx, b.period.values, stable, color="k", lw=1.2)
+        _special_points(ax_w, b, bx, omega2)
+        _special_points(ax_t, b, bx, b.period.values)
+    ax_w.set_ylabel("ω2 at the stick onsets")
+    ax_t.set_ylabel("return time (points), period (lines)")
+    ax_t.set_xlabel(f"parameter {name}")
+    ax_w.set_title("brute-force diagram" + (": continued branches stable solid, unstable "
+                                            "dashed" if branches else ""))
+    ax_w.legend(loc="best", fontsize="small")
+    return fig
+
+
+def orbit_figure(ds: xr.Dataset) -> Figure:
+    """One periodic orbit (a result of one period with the global attribute ``period``): the
+    phase portrait (φ2, ω2) with the stick segments marked, and p and θ_s over the period."""
+    t = ds.time.values - ds.time.values[0]
+    stuck = ds["mode"].values == _flag(ds["mode"], "stick")
+    fig = Figure(figsize=(9.0, 4.5), layout="constrained")
+    ax_ph, ax_tp = fig.subplots(1, 2)
+    ax_ph.plot(ds.phi2.values, ds.omega2.values, color="C0", lw=1.0, label="slip")
+    ax_ph.plot(np.where(stuck, ds.phi2.values, np.nan), np.where(stuck, ds.omega2.values, np.nan),
+               color="C3", lw=3.0, label="stick")
+    ax_ph.set_xlabel("φ2")
+    ax_ph.set_ylabel("ω2")
+    ax_ph.set_title(f"phase portrait, period {float(ds.attrs['period']):.6g}")
+    ax_ph.legend(loc="best")
+    ax_tp.plot(t, ds.pressure.values, color="C1", label="p")
+    ax_tp.set_xlabel("τ over one period")
+    ax_tp.set_ylabel("contact pressure p", color="C1")
+    ax_th = ax_tp.twinx()
+    ax_th.plot(t, ds.theta_surface.values, color="C2", label="θ_s")
+    ax_th.set_ylabel("surface temperature θ_s", color="C2")
+    for ax in (ax_tp,):
+        ax.fill_between(t, 0, 1, where=stuck, color="C3", alpha=0.12,
+                        transform=ax.get_xaxis_transform(), label="stick")
+    ax_tp.legend(loc="upper left")
+    return fig
+
+
+def _flag(var: xr.DataArray, meaning: str) -> int:
+    """The CF flag value of ``meaning`` in ``var``."""
+    meanings = str(var.attrs["flag_meanings"]).split()
+    return int(np.asarray(var.attrs["flag_values"])[meanings.index(meaning)])
