@@ -111,6 +111,8 @@ def test_refusals_before_any_run():
         sweep_diagram(CYCLE, "delta", [0.5])
     with pytest.raises(ParameterError, match="estimated"):
         sweep_diagram(CYCLE, "m0", np.linspace(0.3, 1.0, 10_000))
+    with pytest.raises(ParameterError, match="--transient"):
+        sweep_diagram(CYCLE, "m0", [0.5], t_transient=0.0)
     assert diagram_work(141) == 2 * (141 * 300.0 + 200.0)
 
 

@@ -49,8 +49,8 @@ T_TRANSIENT, T_RECORD = 200.0, 100.0
 T_LYAPUNOV, LYAPUNOV_ALIGN = 160.0, 80.0
 #: the most section points kept per value
 MAX_POINTS = 64
-#: the most integrated τ of one diagram (both chains, the Lyapunov runs twice): about
-#: 1.5 ms per τ at 8 cells here, so an hour of one core
+#: the most integrated τ of one diagram (both chains, the Lyapunov runs twice): the README's
+#: m0 diagram took 3 ms per τ at 8 cells on one core here, so about two hours
 MAX_WORK = 2.5e6
 
 
@@ -163,10 +163,10 @@ def sweep_diagram(params: Parameters, name: str, values: Sequence[float],
     grid = np.unique(np.asarray(values, dtype=float))
     if grid.size < 1:
         raise ParameterError("a bifurcation diagram needs at least one value")
-    if not (t_transient >= 0.0 and t_record > 0.0 and 1 <= max_points <= 10_000):
-        raise ParameterError(f"t_transient = {t_transient!r}, t_record = {t_record!r}, "
-                             f"max_points = {max_points!r}: need t_transient >= 0, "
-                             "t_record > 0 and max_points in [1, 10000]")
+    if not (t_transient > 0.0 and t_record > 0.0 and 1 <= max_points <= 10_000):
+        raise ParameterError(f"--transient = {t_transient!r}, --record = {t_record!r}, "
+                             f"max_points = {max_points!r}: need --transient > 0, "
+                             "--record > 0 and max_points in [1, 10000]")
     for v in grid:
         Parameters.check_value(name, float(v), source="--param")
     autonomous_parameters(params)  # refuse wear before any run
