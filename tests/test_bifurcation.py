@@ -59,6 +59,7 @@ def test_hysteresis_shows_because_runs_continue(diagram, orbit):
     to m0 = 0.6, where a run from rest (the down sweep's first) finds a cycle of about three
     times the period: two attractors coexist there, and a diagram that restarted each
     value from rest would show only the second."""
+    assert (diagram.stationary_stable == 0).all()  # case 4: the sliding state is unstable
     up, down = np.nanmean(diagram.return_time, axis=2)
     assert up[0] == pytest.approx(orbit.period, rel=1e-9)
     assert abs(up[1] / up[0] - 1.0) < 0.05  # the same branch, moved a little
@@ -74,7 +75,7 @@ def test_up_and_down_agree_where_sliding_is_the_only_attractor():
         assert state.stable
     ds = diagram_dataset(sweep_diagram(CYCLE, "gamma", values, t_record=30.0))
     assert ds.attrs["kind"] == "bifurcation" and list(ds.direction.values) == ["up", "down"]
-    assert (ds.n_points.values == 0).all()
+    assert (ds.n_points.values == 0).all() and (ds.stationary_stable.values == 1).all()
     assert np.max(np.abs(ds.omega2_end.values)) < 1e-9
 
 

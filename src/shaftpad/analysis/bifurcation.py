@@ -11,7 +11,8 @@ first from rest at τ = 0 with the forcing's ramp, over an extra ``t_transient``
 return time since the previous crossing. A stable stick–slip cycle with k crossings per
 period gives k distinct points per value, a stable sliding state none. The two chains, up
 and down, are independent and run on the sweep executors; where the two disagree there is
-hysteresis (two coexisting attractors). With ``lyapunov``, the largest Lyapunov exponent
+hysteresis (two coexisting attractors). The stability module's verdict on the stationary
+states at each value is recorded alongside. With ``lyapunov``, the largest Lyapunov exponent
 (:mod:`shaftpad.analysis.lyapunov`) follows each record.
 """
 
@@ -27,6 +28,8 @@ import xarray as xr
 from shaftpad.analysis.continuation import CONTINUATION_PARAMETERS
 from shaftpad.analysis.lyapunov import MAX_INTERVAL, lyapunov_exponent
 from shaftpad.analysis.orbits import T_AUTONOMOUS, autonomous_parameters
+from shaftpad.analysis.rootfinding import ContourError
+from shaftpad.analysis.stability import analyse
 from shaftpad.analysis.sweep.executors import connect, run_dask, run_pool, run_serial
 from shaftpad.io.dataset import global_attrs
 from shaftpad.io.provenance import python_history
@@ -67,6 +70,7 @@ class Diagram:
     omega2_end: np.ndarray
     lyapunov: np.ndarray
     lyapunov_error: np.ndarray
+    stationary_stable: np.ndarray
     t_transient: float
     t_record: float
 
@@ -111,6 +115,21 @@ def section_points(params: Parameters, state: HybridState, t_record: float,
 def _shifted(s: HybridState) -> HybridState:
     """``s`` at τ = T_AUTONOMOUS (the autonomous flow commutes with time shifts)."""
     return dataclasses.replace(s, t=T_AUTONOMOUS)
+
+
+def stationary_stability(params: Parameters, name: str, values: np.ndarray) -> np.ndarray:
+    """Per value: 1 if the stability module finds a stable stationary state (sliding, or the
+    stick state of case 3), 0 if every one is unstable or there is none, −1 if undetermined
+    (a root of (26) on the contour)."""
+    flags = np.empty(values.size, dtype=np.int8)
+    for k, value in enumerate(values):
+        try:
+            report = analyse(params.replace(k_z=0.0, **{name: float(value)}))
+        except (ContourError, ParameterError):
+            flags[k] = -1
+            continue
+        flags[k] = int(any(s.stable for s in report.states))
+    return flags
 
 
 def run_chain(task: Mapping[str, Any]) -> dict[str, Any]:
@@ -188,15 +207,16 @@ def sweep_diagram(params: Parameters, name: str, values: Sequence[float],
         chains[index] = outcome
     down = {key: value[::-1] for key, value in chains[1].items()}  # back to increasing order
     arrays = {key: np.stack([chains[0][key], down[key]]) for key in chains[0]}
-    return Diagram(params, name, grid, t_transient=t_transient, t_record=t_record, **arrays)
+    return Diagram(params, name, grid, t_transient=t_transient, t_record=t_record,
+                   stationary_stable=stationary_stability(params, name, grid), **arrays)
 
 
 def diagram_dataset(d: Diagram) -> xr.Dataset:
     """The diagram as a Dataset (global attribute ``kind = "bifurcation"``): dimensions
     ``direction`` (up, down), ``value`` (the parameter under its own name, increasing) and
     ``point``; ``phi2``, ``omega2`` and ``return_time`` of the section points (NaN past the
-    last), ``n_points``, ``omega2_end`` and, when computed, ``lyapunov`` and
-    ``lyapunov_error``."""
+    last), ``n_points``, ``omega2_end``, ``stationary_stable`` and, when computed,
+    ``lyapunov`` and ``lyapunov_error``."""
     dims3 = ("direction", "value", "point")
     n_points = np.sum(np.isfinite(d.omega2), axis=2).astype(np.int32)
     data = {
@@ -216,6 +236,10 @@ def diagram_dataset(d: Diagram) -> xr.Dataset:
         "lyapunov_error": (("direction", "value"), d.lyapunov_error,
                            {"long_name": "error of the largest Lyapunov exponent",
                             "units": "1"}),
+        "stationary_stable": ("value", d.stationary_stable,
+                              {"long_name": "a stable stationary state (stability module)",
+                               "flag_values": [-1, 0, 1],
+                               "flag_meanings": "undetermined unstable stable"}),
     }
     coords = {"direction": ("direction", list(DIRECTIONS)),
               d.name: ("value", d.values, {"long_name": f"parameter {d.name}"})}

@@ -62,7 +62,8 @@ _SWEEPS = {"up": ("^", "C3"), "down": ("v", "C0")}
 def diagram_figure(ds: xr.Dataset, branches: Sequence[xr.Dataset] = ()) -> Figure:
     """Two panels over the swept parameter: ω2 at the section points and their return times,
     swept up and down, with the continued ``branches`` (same parameter) overlaid: their
-    section ω2 and period, stable solid, unstable dashed, special points marked."""
+    section ω2 and period, stable solid, unstable dashed, special points marked; and the
+    stationary states (ω2 = 0), solid where the stability module finds one stable."""
     name = str(ds.attrs["parameter"])
     x = ds[name].values
     fig = Figure(figsize=(7.0, 6.0), layout="constrained")
@@ -73,6 +74,10 @@ def diagram_figure(ds: xr.Dataset, branches: Sequence[xr.Dataset] = ()) -> Figur
         kw = dict(ls="none", marker=marker, ms=3, color=colour, alpha=0.6)
         ax_w.plot(xs.ravel(), ds.omega2.values[d].ravel(), label=f"swept {direction}", **kw)
         ax_t.plot(xs.ravel(), ds.return_time.values[d].ravel(), **kw)
+    if "stationary_stable" in ds:  # stationary states have ω2 = 0 (pad at rest)
+        flags = ds.stationary_stable.values
+        _stability_segments(ax_w, x, np.zeros_like(x), flags == 1, color="C2", lw=1.5)
+        ax_w.plot([], [], color="C2", label="stationary state (stability module)")
     for b in branches:
         if str(b.attrs.get("parameter")) != name:
             raise ValueError(f"a branch in {b.attrs.get('parameter')!r} cannot overlay a "
