@@ -156,6 +156,10 @@ def test_cli_pool_file_and_figures(tmp_path, capsys, orbit):
                                  BranchPoint(0.5, orbit, "fold")], "m0"), branch)
     assert main(["plot", str(out), str(branch), "-o", str(tmp_path / "d.png")]) == 0
     assert (tmp_path / "d.png").stat().st_size > 10_000
+    other = tmp_path / "g.nc"  # a branch in another parameter cannot share the axis
+    write_netcdf(branch_dataset([BranchPoint(20.0, orbit, "none")], "gamma"), other)
+    assert main(["plot", str(out), str(other), "-o", str(tmp_path / "g.png")]) == 2
+    assert "'gamma'" in capsys.readouterr().err
     orbit_file = tmp_path / "o.nc"
     _write_orbit(orbit, orbit_file)
     assert main(["plot", str(orbit_file), "-o", str(tmp_path / "o.png")]) == 0
