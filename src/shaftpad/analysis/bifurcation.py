@@ -149,8 +149,7 @@ def run_chain(task: Mapping[str, Any]) -> dict[str, Any]:
         pr = pr.replace(t_end=max(pr.t_end, t_end),
                         output_step=max(task["t_record"], T_LYAPUNOV))
         if state is None:  # from rest with the forcing's ramp, as every run from rest
-            rest = HybridState.at_rest(pr, HybridModel(pr).initial_mode(pr.omega1_0))
-            state = integrate(pr, rest, task["t_transient"]).final
+            state = integrate(pr, HybridModel(pr).rest_state(), task["t_transient"]).final
         state = _shifted(state)
         state = integrate(pr, state, state.t + task["t_transient"]).final
         points, times, state = section_points(pr, state, task["t_record"], task["section"], m)

@@ -155,7 +155,7 @@ def settle(params: Parameters, t_settle: float = SETTLE_TIME,
     (forcing from τ = 0, the tolerances of ``params``: only a guess, which Newton refines;
     the crossing itself at the shooting tolerances)."""
     pr = autonomous_parameters(params)
-    start = HybridState.at_rest(params, HybridModel(params).initial_mode(params.omega1_0))
+    start = HybridModel(params).rest_state()
     end = integrate(params.replace(t_end=max(params.t_end, t_settle)), start, t_settle).final
     return _cross(pr, end, until).final
 

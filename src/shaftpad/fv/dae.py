@@ -321,8 +321,6 @@ class ShaftPadDAE:
         that |λ| ≤ F0 p holds in every stick row to round-off.
         """
         lay, mode = self.layout, self._mode
-        if mode is Mode.SEPARATED:
-            return
         rows[:, lay.lam] = self.model.friction_force(mode, times, rows[:, W], rows[:, lay.p],
                                                      rows[:, PHI2], rows[:, OMEGA2])
 

@@ -106,17 +106,18 @@ class FVIntegrator:
         self.mesh = mesh if mesh is not None else RadialMesh.graded(params.n_cells)
         self.dae = ShaftPadDAE(params, self.mesh, self.model)
         self.chunk = segment_step_limit(self.dae.layout.size)
-        self._section: Hyperplane | None = None
         self._section_row = np.zeros(self.dae.layout.size)
+        self._section_offset = 0.0
+        self._section_active = False
+        self._section_slot_direction = 0
         dae_events, i_p, row = self.dae.events, self.dae.layout.p, self._section_row
 
         def events(t, y, yp, ev):
             dae_events(t, y, yp, ev)
             ev[EV_RUNAWAY] = y[i_p] - RUNAWAY_PRESSURE
-            ev[EV_SECTION] = row @ y - self._section_offset
+            # no section asked for: a constant that never fires, and no product per step
+            ev[EV_SECTION] = row @ y - self._section_offset if self._section_active else -1.0
 
-        self._section_offset = 0.0
-        self._section_slot_direction = 0
         self._events = events
         self._solver: SegmentSolver | None = None
 
@@ -124,7 +125,8 @@ class FVIntegrator:
         """The solver, built once per section direction (IDA's directions are fixed)."""
         lay = self.dae.layout
         self._section_row[:] = 0.0
-        self._section_offset = 1.0  # no section: the function is a constant −1 (never fires)
+        self._section_offset = 0.0
+        self._section_active = section is not None
         direction = 0
         if section is not None:
             columns = {"phi1": [PHI1], "omega1": [W, OMEGA2], "phi2": [PHI2],
@@ -365,6 +367,4 @@ def integrate_fv(params: Parameters, mesh: RadialMesh | None = None,
     result) when IDA fails, and its subclasses for the bounded-work rules.
     """
     integ = FVIntegrator(params, mesh, observer=observer)
-    start = HybridState.at_rest(params, integ.model.initial_mode(params.omega1_0),
-                                integ.mesh.n_cells)
-    return integ.run(start)
+    return integ.run(integ.model.rest_state(integ.mesh.n_cells))

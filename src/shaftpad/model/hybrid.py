@@ -62,6 +62,7 @@ from shaftpad.model.forcing import h_M
 from shaftpad.model.friction import FrictionLaw, friction_law
 from shaftpad.model.modes import Mode, slip_mode, slip_sign
 from shaftpad.model.parameters import Parameters
+from shaftpad.model.run import HybridState
 
 __all__ = [
     "CONTACT_W_ROUNDOFF",
@@ -201,12 +202,17 @@ class HybridModel:
         """λ of ``mode``: F(w) p in slip, the stick force in stick, 0 separated (floats or
         arrays of output rows)."""
         if mode is Mode.SEPARATED:
-            return 0.0 * np.asarray(p)
+            return np.zeros_like(np.asarray(p, dtype=float))
         if mode is Mode.STICK:
             return self.stick_force(t, phi2, omega2)
         return p * self.law.coefficient(w, slip_sign(mode))
 
     # --- modes -------------------------------------------------------------------------
+    def rest_state(self, n_cells: int | None = None) -> HybridState:
+        """The full state of every run from rest at τ = 0, in its :meth:`initial_mode`."""
+        pr = self.params
+        return HybridState.at_rest(pr, self.initial_mode(pr.omega1_0), n_cells)
+
     def initial_mode(self, w0: float, t0: float = 0.0) -> Mode:
         """The mode at the start of a run from rest (contact begins at once).
 
