@@ -116,6 +116,16 @@ def default_output(args: argparse.Namespace, suffix: str, tag: str = "") -> Path
     return DEFAULT_FOLDER / f"{stem}{tag}{suffix}"
 
 
+def add_executor_arguments(parser: argparse.ArgumentParser, workers_help: str,
+                           scheduler_help: str, default_workers: int | None = None) -> None:
+    """``--workers N`` or ``--scheduler ADDRESS`` (one of them): where the runs go, a local
+    process pool or a dask.distributed cluster (``shaftpad.analysis.sweep`` executors)."""
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=default_workers, metavar="N",
+                       help=workers_help)
+    where.add_argument("--scheduler", metavar="ADDRESS", help=scheduler_help)
+
+
 def add_max_output_argument(parser: argparse.ArgumentParser) -> None:
     """``--max-output SIZE``: the limit of the estimated output, checked before any work."""
     parser.add_argument("--max-output", metavar="SIZE", default=None,

@@ -21,6 +21,7 @@ import json
 
 from shaftpad.cli.common import (
     add_case_arguments,
+    add_executor_arguments,
     case_inputs,
     default_output,
     parameters_from_args,
@@ -75,13 +76,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--param", required=True, metavar="NAME=START:STOP:N",
                    help="N values of NAME (one of " + ", ".join(CONTINUATION_PARAMETERS)
                         + ") from START to STOP")
-    where = b.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=1, metavar="N",
-                       help="local processes for the two sweeps (default 1: one after the "
-                            "other in this process)")
-    where.add_argument("--scheduler", metavar="ADDRESS",
-                       help="run the two sweeps on the dask.distributed scheduler at "
-                            "ADDRESS, e.g. tcp://10.0.0.5:8786")
+    add_executor_arguments(
+        b, "local processes for the two sweeps (default 1: one after the other in this "
+        "process)", "run the two sweeps on the dask.distributed scheduler at ADDRESS, "
+        "e.g. tcp://10.0.0.5:8786", default_workers=1)
     b.add_argument("--transient", type=float, default=200.0, metavar="TAU",
                    help="time dropped at each value before the record (default 200)")
     b.add_argument("--record", type=float, default=100.0, metavar="TAU",

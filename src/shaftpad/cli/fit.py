@@ -7,7 +7,13 @@ from __future__ import annotations
 import argparse
 import json
 
-from shaftpad.cli.common import add_case_arguments, case_inputs, history, parameters_from_args
+from shaftpad.cli.common import (
+    add_case_arguments,
+    add_executor_arguments,
+    case_inputs,
+    history,
+    parameters_from_args,
+)
 from shaftpad.model.parameters import ParameterError
 
 
@@ -37,14 +43,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="also compute the likelihood profile of free parameter NAME (the "
                         "others refitted at 13 values within 3 standard errors) and its "
                         "95 %% interval")
-    where = p.add_mutually_exclusive_group()
-    where.add_argument("--scheduler", metavar="ADDRESS",
-                       help="run the finite-difference runs on the dask.distributed "
-                            "scheduler at ADDRESS, e.g. tcp://10.0.0.5:8786")
-    where.add_argument("--workers", type=int, default=1, metavar="N",
-                       help="processes for the finite-difference runs (default 1: no pool; "
-                            "each Jacobian starts a new pool, so for runs of a fraction of a "
-                            "second 1 is fastest)")
+    add_executor_arguments(
+        p, "processes for the finite-difference runs (default 1: no pool; each Jacobian "
+        "starts a new pool, so for runs of a fraction of a second 1 is fastest)",
+        "run the finite-difference runs on the dask.distributed scheduler at ADDRESS, "
+        "e.g. tcp://10.0.0.5:8786", default_workers=1)
     p.add_argument("-o", "--output", metavar="PATH",
                    help="netCDF file for the fit (none written if not given)")
     p.add_argument("--figure", metavar="FIGURE",

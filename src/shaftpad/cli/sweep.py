@@ -14,6 +14,7 @@ import sys
 
 from shaftpad.cli.common import (
     CommandFailed,
+    add_executor_arguments,
     add_float32_argument,
     add_max_output_argument,
     case_inputs,
@@ -42,13 +43,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[],
                    metavar="NAME=VALUE",
                    help="fix a parameter (repeatable); also removes a case-file grid of it")
-    where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, metavar="N",
-                       help="local worker processes (default: one per core; 1: no pool)")
-    where.add_argument("--scheduler", metavar="ADDRESS",
-                       help="run on the dask.distributed scheduler at ADDRESS, "
-                            "e.g. tcp://10.0.0.5:8786 (shaftpad must be installed on the "
-                            "workers)")
+    add_executor_arguments(
+        p, "local worker processes (default: one per core; 1: no pool)",
+        "run on the dask.distributed scheduler at ADDRESS, e.g. tcp://10.0.0.5:8786 "
+        "(shaftpad must be installed on the workers)")
     p.add_argument("--trajectories", action="store_true",
                    help="also store the time series of every run on a common time grid")
     p.add_argument("--retry-failed", action="store_true",
