@@ -24,7 +24,7 @@ def main(out_dir: Path) -> None:
         ds = shaftpad.simulate(params)
         i = int(np.argmax(ds.pressure.values))
         print(f"{name}: k_z = {params.k_z}, m0 = {params.m0}, omega1(0) = {params.omega1_0}; "
-              f"max p = {float(ds.pressure[i]):.3f} at τ = {float(ds.time[i]):.2f}")
+              f"max p = {float(ds.pressure[i]):.3f} at τ = {float(ds.tau[i]):.2f}")
         for t, a, b in zip(ds.event_time.values, ds.event_mode_before.values,
                            ds.event_mode_after.values, strict=True):
             print(f"  τ = {t:8.3f}  {shaftpad.Mode(int(a)).label:>13} -> "

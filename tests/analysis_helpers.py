@@ -15,7 +15,7 @@ def intervals(ds: xr.Dataset, mode: Mode) -> list[tuple[float, float]]:
     before, after = ds.event_mode_before.values, ds.event_mode_after.values
     out, start = [], None
     if int(ds["mode"].values[0]) == mode:
-        start = float(ds.time.values[0])
+        start = float(ds.tau.values[0])
     for tk, b, a in zip(t, before, after, strict=True):
         if a == mode and b != mode:
             start = float(tk)
@@ -23,7 +23,7 @@ def intervals(ds: xr.Dataset, mode: Mode) -> list[tuple[float, float]]:
             out.append((start, float(tk)))
             start = None
     if start is not None:
-        out.append((start, float(ds.time.values[-1])))
+        out.append((start, float(ds.tau.values[-1])))
     return out
 
 

@@ -33,7 +33,7 @@ def _run(case: str, cases_dir, rtol: float):
 
 def heat_defect(ds) -> float:
     pr = ds.attrs
-    t = ds.time.values
+    t = ds.tau.values
     content = ds.pressure.values + ds.wear.values  # Σ V_i θ_i in contact
     contact = ds["mode"].values != 0
     content = np.where(contact, content, ds.theta.values @ _volumes(ds))
@@ -45,7 +45,7 @@ def heat_defect(ds) -> float:
 
 def energy_defect(ds) -> float:
     pr = ds.attrs
-    t = ds.time.values
+    t = ds.tau.values
     w1, w2, phi2 = ds.omega1.values, ds.omega2.values, ds.phi2.values
     energy = w1**2 / (2 * pr["a_M"]) + (w2**2 + phi2**2) / (2 * pr["epsilon"])
     power = (pr["m0"] * h_M(t, pr["delta"]) * w1

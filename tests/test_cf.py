@@ -27,12 +27,6 @@ from shaftpad.model.units import PhysicalParameters, temperature
 #: a braking run short and coarse enough for a test (all of it in contact: stick and slip)
 SMALL = "m0 = 0.0\nomega1_0 = 4.0\nk_z = 0.01\nt_end = 2.0\nn_cells = 10\n"
 
-#: The one checker message allowed. compliance-checker asks a coordinate *named* ``time``
-#: for standard_name = "time", a name heuristic that is no CF-1.10 rule: CF identifies a
-#: time coordinate by units of a reference date (§4.4), which a dimensionless τ has not, and
-#: with that standard name §4.4 would demand "s since <date>". Any other error fails.
-TIME_NAME_HEURISTIC = "Coordinate variable 'time' should have standard_name='time', found: 'None'"
-
 ISO_UTC = re.compile(r"^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ$")
 
 
@@ -63,16 +57,17 @@ def _checker_errors(paths: list[Path], report: Path) -> dict[str, list[str]]:
 
 
 def _assert_cf_clean(paths: list[Path], report: Path) -> None:
-    """No checker error but the name heuristic; every file says CF-1.10 and has a
-    dimensionless ``time`` without axis or standard name (the heuristic's premise)."""
+    """No checker error at all; every file says CF-1.10, and its dimensionless time is
+    ``tau`` without axis or standard name, never a coordinate named ``time`` (§4.4, §5.1)."""
     for name, messages in _checker_errors(paths, report).items():
-        assert [m for m in messages if m != TIME_NAME_HEURISTIC] == [], name
+        assert messages == [], name
     for path in paths:
         with xr.open_dataset(path) as ds:
             assert ds.attrs["Conventions"] == "CF-1.10", path.name
-            if "time" in ds.variables:
-                assert ds.time.attrs["units"] == "1", path.name
-                assert "axis" not in ds.time.attrs and "standard_name" not in ds.time.attrs
+            assert "time" not in ds.variables, path.name
+            if "tau" in ds.variables:
+                assert ds.tau.attrs["units"] == "1", path.name
+                assert "axis" not in ds.tau.attrs and "standard_name" not in ds.tau.attrs
 
 
 def _assert_provenance(path: Path) -> None:
@@ -130,9 +125,9 @@ def test_checker_finds_no_errors_kernel_compare_sweep_float32(tmp_path, cases_di
 
 def test_time_coordinates(written):
     with xr.open_dataset(written["si"]) as ds:
-        assert ds.time.attrs["long_name"] == "dimensionless time"
+        assert ds.tau.attrs["long_name"] == "dimensionless time"
         assert ds.time_s.attrs["units"] == "s" and "time_s" in ds.coords
-        np.testing.assert_allclose(ds.time_s, ds.time * ds.attrs["si_t_star"], rtol=1e-15)
+        np.testing.assert_allclose(ds.time_s, ds.tau * ds.attrs["si_t_star"], rtol=1e-15)
 
 
 def test_flag_values_have_the_type_of_their_variable(written):
@@ -210,7 +205,7 @@ def test_compression_and_float32(tmp_path):
         for name in ds.variables:
             np.testing.assert_array_equal(a[name].values, ds[name].values, err_msg=name)
             assert a[name].encoding.get("zlib") and a[name].encoding.get("shuffle"), name
-        for name in ("time", "r", "r_bounds", "event_time"):  # they locate samples: float64
+        for name in ("tau", "r", "r_bounds", "event_time"):  # they locate samples: float64
             assert b[name].dtype == np.float64, name
             np.testing.assert_array_equal(b[name].values, ds[name].values)
         assert b.theta.encoding["dtype"] == np.float32 and b["mode"].dtype == np.int8
@@ -222,7 +217,7 @@ def test_compression_and_float32(tmp_path):
 
 def test_theta_is_stored_once_in_si_files(written):
     with xr.open_dataset(written["si"]) as ds:
-        assert [n for n in ds.data_vars if ds[n].dims == ("time", "r")] == [
+        assert [n for n in ds.data_vars if ds[n].dims == ("tau", "r")] == [
             "theta", "sigma_r", "sigma_phi", "sigma_z", "von_mises"]
         assert "T0 θ" in ds.theta.attrs["comment"]
         t0, t_initial = ds.attrs["si_T0"], ds.attrs["si_T_initial"]

@@ -27,7 +27,7 @@ def test_restart_continues_the_run(case, tmp_path, cases_dir, capsys):
                  "-o", str(rest)]) == 0
     assert "restarted from" in capsys.readouterr().out
     a, b, c = (xr.load_dataset(p) for p in (first, whole, rest))
-    assert float(c.time[0]) == float(a.time[-1]) == 30.0 and float(c.time[-1]) == 60.0
+    assert float(c.tau[0]) == float(a.tau[-1]) == 30.0 and float(c.tau[-1]) == 60.0
     later = b.event_time.values > 30.0
     assert later.sum() >= 2  # the comparison below has switches to compare
     for name in ("event_mode_before", "event_mode_after"):
@@ -95,3 +95,23 @@ def test_restart_refuses_what_is_not_a_shaftpad_result(tmp_path, cases_dir, caps
     _one_line_exit_2(capsys, ["run", str(cases_dir / "braking.toml"), "--method", "kernel",
                               "--restart-from", str(other), "-o", str(out)], "--method fv")
     assert not out.exists()
+
+
+def test_a_file_with_the_older_time_name_restarts_and_plots(tmp_path, cases_dir):
+    """Files written before the coordinate was named ``tau`` hold it as ``time``: a restart
+    from one gives the same run as from the file as written now, and it still plots."""
+    path = str(cases_dir / "braking.toml")
+    new, old = tmp_path / "new.nc", tmp_path / "old.nc"
+    assert main(["run", path, "--set", "t_end=3", "--set", "n_cells=10", "-q",
+                 "-o", str(new)]) == 0
+    xr.load_dataset(new).rename({"tau": "time"}).to_netcdf(old)
+    runs = {}
+    for name, source in (("from_new", new), ("from_old", old)):
+        runs[name] = tmp_path / f"{name}.nc"
+        assert main(["run", path, "--set", "t_end=6", "--set", "n_cells=10", "-q",
+                     "--restart-from", str(source), "-o", str(runs[name])]) == 0
+    a, b = (xr.load_dataset(p) for p in runs.values())
+    np.testing.assert_array_equal(a.tau.values, b.tau.values)
+    np.testing.assert_array_equal(a.event_time.values, b.event_time.values)
+    assert main(["plot", str(old), "-o", str(tmp_path / "old.png")]) == 0
+    assert (tmp_path / "old.png").stat().st_size > 0

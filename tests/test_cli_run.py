@@ -21,7 +21,7 @@ def test_run_writes_schema(tmp_path, cases_dir, capsys):
     assert "max pressure" in printed and str(out) in printed
     with xr.open_dataset(out) as ds:
         assert set(VARIABLES) <= set(ds.data_vars)
-        assert ds.theta.dims == ("time", "r") and ds.sizes["r"] == 12
+        assert ds.theta.dims == ("tau", "r") and ds.sizes["r"] == 12
         assert ds.attrs["t_end"] == 2.0 and ds.attrs["omega1_0"] == 4.0
         assert ds.attrs["friction"] == "hybrid" and ds.attrs["method"] == "fv"
         assert ds["mode"].attrs["flag_meanings"].split() == [m.label for m in shaftpad.Mode]

@@ -46,7 +46,7 @@ def test_comparison_dataset_and_table(tmp_path):
     path = write_netcdf(result.to_dataset(), tmp_path / "c.nc")
     with xr.open_dataset(path) as ds:
         np.testing.assert_allclose(ds.pressure_diff, ds.pressure_kernel - ds.pressure_fv)
-        assert ds.theta_diff.dims == ("time", "r")
+        assert ds.theta_diff.dims == ("tau", "r")
         assert ds.sizes["event_fv"] == result.fv.sizes["event"]
         assert ds.attrs["passed"] == int(result.passed)
         assert ds.attrs["max_rel_diff_pressure"] == pytest.approx(result.relative["pressure"])

@@ -46,8 +46,8 @@ def clean() -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """The noise-free records at τ = 0.1, 0.2, …, 10, from the result's grid rows."""
     ds = shaftpad.simulate(truth())
     t = np.round(np.arange(1, 101) * STEP, 12)
-    rows = ds.sel(time=t, method="nearest")
-    assert np.allclose(rows.time.values, t, atol=1e-12)  # grid rows, not interpolated
+    rows = ds.sel(tau=t, method="nearest")
+    assert np.allclose(rows.tau.values, t, atol=1e-12)  # grid rows, not interpolated
     return t, {name: rows[name].values for name in SIGMA}
 
 
@@ -84,7 +84,7 @@ def test_standard_errors_match_the_linearised_theory(fitted):
         rows = []
         for sign in (1, -1):
             ds = shaftpad.simulate(base.replace(**{name: TRUE[name] + sign * h}))
-            rows.append(np.concatenate([np.interp(t, ds.time.values, ds[n].values) / SIGMA[n]
+            rows.append(np.concatenate([np.interp(t, ds.tau.values, ds[n].values) / SIGMA[n]
                                         for n in SIGMA]))
         cols.append((rows[0] - rows[1]) / (2 * h))
     jac = np.column_stack(cols)
@@ -131,7 +131,7 @@ def test_short_run_does_not_determine_k_z(clean):
     reported as not determined, F0 (which sets the braking rate) as determined."""
     ds = shaftpad.simulate(truth().replace(t_end=1.0))
     t = np.round(np.arange(1, 11) * STEP, 12)
-    w = ds.sel(time=t, method="nearest").omega1.values
+    w = ds.sel(tau=t, method="nearest").omega1.values
     data = Measurements(t, {"omega1": w + np.random.default_rng(3).normal(0, 0.02, t.size)})
     result = fit(truth().replace(t_end=1.0), data, free="k_z,F0", sigma={"omega1": 0.02})
     assert not result.determined["k_z"]
@@ -153,8 +153,9 @@ def write_csv(path: Path, t, values, time_name="time", units=None) -> Path:
 def test_csv_and_netcdf_readers_agree(clean, tmp_path):
     data = noisy(clean, seed=1)
     csv = write_csv(tmp_path / "d.csv", data.time, data.values)
-    ds = xr.Dataset({n: ("time", v, {"units": "1"}) for n, v in data.values.items()},
-                    coords={"time": ("time", data.time, {"units": "1"})})
+    # the netCDF record names its τ 'tau', the CSV the older alias 'time': both read alike
+    ds = xr.Dataset({n: ("tau", v, {"units": "1"}) for n, v in data.values.items()},
+                    coords={"tau": ("tau", data.time, {"units": "1"})})
     ds.to_netcdf(tmp_path / "d.nc")
     a, b = read_measurements(csv), read_measurements(tmp_path / "d.nc")
     assert a.names == b.names == tuple(SIGMA)
@@ -311,7 +312,7 @@ def test_finite_difference_step_keeps_the_switch_sequence():
     assert x[0] + h < 0  # the step used stays in backward slip
     for name in ("event_mode_before", "event_mode_after"):
         np.testing.assert_array_equal(base[name].values, moved[name].values)
-    expect = (np.interp(t, moved.time, moved.omega1) - np.interp(t, base.time, base.omega1)) / h
+    expect = (np.interp(t, moved.tau, moved.omega1) - np.interp(t, base.tau, base.omega1)) / h
     np.testing.assert_allclose(column, expect, rtol=1e-9, atol=1e-9)
     assert not obj.straddled
 
@@ -374,9 +375,9 @@ def test_off_grid_times_are_sampled_within_the_interpolation_bound():
     run = sampling(params, Measurements(t, {"pressure": np.zeros(t.size)}))
     assert run.output_step < np.median(np.diff(t)) and run.t_end == t[-1]
     samples = evaluate_model(run.as_dict(), t, ["pressure"])["samples"]["pressure"]
-    rows = shaftpad.simulate(run).time.values
+    rows = shaftpad.simulate(run).tau.values
     fine = shaftpad.simulate(run.replace(output_step=run.output_step / 16))
-    tt, y = fine.time.values, fine.pressure.values
+    tt, y = fine.tau.values, fine.pressure.values
     h = np.diff(tt)
     d2 = np.abs(2 * ((y[2:] - y[1:-1]) / h[1:] - (y[1:-1] - y[:-2]) / h[:-1]) / (h[1:] + h[:-1]))
     j = np.searchsorted(rows, t)

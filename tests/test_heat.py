@@ -73,7 +73,7 @@ def test_pure_heat_against_exact_series(Bi, omega_tilde):
     ds = heat_only(Bi, omega_tilde, 80, 3.0, rtol=1e-9, atol=1e-11)
     for tau in (0.5, 3.0):
         surface, mean = exact_heat(Bi, omega_tilde, 10.0, tau)
-        row = ds.sel(time=tau, method="nearest")
+        row = ds.sel(tau=tau, method="nearest")
         assert float(row.theta_surface) == pytest.approx(surface, abs=2e-4)
         assert float(row.pressure) == pytest.approx(mean, abs=2e-4)
 

@@ -15,7 +15,7 @@ from shaftpad.model.run import output_times
 def measured_period(ds, start: float, end: float) -> float:
     """Twice the mean spacing of the zeros of ω2 in (start, end): for a damped linear
     oscillation the zeros of the velocity are exactly π/ω_d apart."""
-    t = ds.time.values
+    t = ds.tau.values
     m = (t > start) & (t < end)
     z = zero_crossings(t[m], ds.omega2.values[m])
     assert z.size >= 6
@@ -56,7 +56,7 @@ def check_invariants(ds, band: float = 0.0) -> None:
     (``band``: the relative excess allowed for regularised labels, α ε0 / F0)."""
     mode = ds["mode"].values
     p, wear, lam = ds.pressure.values, ds.wear.values, ds.friction_force.values
-    t = ds.time.values
+    t = ds.tau.values
     assert np.all(np.diff(t) > 0)
     assert np.all(np.isfinite(ds.to_array().values))
     assert np.all(p >= -1e-12)
@@ -88,7 +88,7 @@ def test_event_table_consistent_with_mode_series(paper_runs):
         for t, before, after in zip(ds.event_time.values, ds.event_mode_before.values,
                                     ds.event_mode_after.values, strict=True):
             assert before != after
-            row = ds.sel(time=t)
+            row = ds.sel(tau=t)
             assert int(row["mode"]) == after
         assert ds.attrs["n_restarts"] == ds.sizes["event"]
 
@@ -141,7 +141,7 @@ def test_steep_stribeck_steel_case_completes(tmp_path, cases_dir):
     case.write_text("\n".join(lines) + "\n")
     ds = shaftpad.simulate(shaftpad.load_case(case))
     assert ds.attrs["status"] == "completed"
-    assert np.all(np.diff(ds.event_time.values) > 0) and np.all(np.diff(ds.time.values) > 0)
+    assert np.all(np.diff(ds.event_time.values) > 0) and np.all(np.diff(ds.tau.values) > 0)
     check_invariants(ds)
 
 

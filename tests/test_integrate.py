@@ -40,7 +40,7 @@ def test_simulate_from_a_result_row():
     full = shaftpad.simulate(ACCEL)
     late = full.event_time.values[full.event_time.values > 30.0]
     np.testing.assert_allclose(rest.event_time.values, late, atol=1e-4)
-    assert float(rest.time[0]) == 30.0
+    assert float(rest.tau[0]) == 30.0
 
 
 def test_until_the_next_stick_onset():
@@ -67,7 +67,7 @@ def test_until_a_hyperplane_crossing():
     full = shaftpad.simulate(ACCEL)
     om2 = full.omega2.values
     k = int(np.argmax(om2 >= 0.2))
-    t_cross = np.interp(0.2, om2[k - 1:k + 1], full.time.values[k - 1:k + 1])
+    t_cross = np.interp(0.2, om2[k - 1:k + 1], full.tau.values[k - 1:k + 1])
     assert result.final.t == pytest.approx(t_cross, abs=1e-3)
     # a combination of variables, falling: ω1 − ω2 = w through 0.5 on the way into stick
     falling = Hyperplane({"omega1": 1.0, "omega2": -1.0}, offset=0.5, direction=-1)

@@ -170,7 +170,7 @@ def test_pure_heat_problem_against_exact_series():
     pr = Parameters(**HEAT, output_step=0.05)
     ds = shaftpad.simulate(pr, method="kernel")
     for tau in (0.3, 1.0):
-        i = int(np.argmin(np.abs(ds.time.values - tau)))
+        i = int(np.argmin(np.abs(ds.tau.values - tau)))
         assert abs(float(ds.pressure[i]) - sol_pressure(pr, tau)) < 1e-5 * sol_pressure(pr, tau)
         surf = sol_surface(pr, tau)
         assert abs(float(ds.theta_surface[i]) - surf) < 1e-5 * surf
@@ -181,8 +181,8 @@ def test_fv_converges_to_the_kernel_on_the_pure_heat_problem():
     errors = []
     for n in (20, 40, 80):
         ds = simulate(Parameters(**HEAT, n_cells=n, output_step=0.05), method="fv")
-        p = ds.pressure.sel(time=0.3, method="nearest").item()
-        s = ds.theta_surface.sel(time=0.3, method="nearest").item()
+        p = ds.pressure.sel(tau=0.3, method="nearest").item()
+        s = ds.theta_surface.sel(tau=0.3, method="nearest").item()
         pr = Parameters(**HEAT)
         errors.append((abs(p - sol_pressure(pr, 0.3)), abs(s - sol_surface(pr, 0.3))))
     e = np.array(errors)
@@ -200,8 +200,8 @@ def test_schema_and_balances_on_a_short_braking_run():
         assert name in ds
     assert ds.attrs["method"] == "kernel" and ds.attrs["kernel_modes"] == 100
     np.testing.assert_array_equal(ds.r.values, RadialMesh.graded(12).centres)
-    assert ds.theta.dims == ("time", "r")
-    assert np.all(np.diff(ds.time.values) > 0)
+    assert ds.theta.dims == ("tau", "r")
+    assert np.all(np.diff(ds.tau.values) > 0)
     assert np.all(ds.pressure.values >= 0.0)
     assert np.all(np.diff(ds.wear.values) >= -1e-15)
     stick = ds["mode"].values == 1
@@ -216,8 +216,8 @@ def test_regularized_friction_runs_and_matches_fv():
     pr = Parameters(m0=0.5, omega1_0=0.0, t_end=1.0, friction="regularized", n_cells=40)
     a, b = simulate(pr, method="fv"), simulate(pr, method="kernel")
     grid = np.linspace(0, 1, 101)
-    pa = np.interp(grid, a.time.values, a.pressure.values)
-    pb = np.interp(grid, b.time.values, b.pressure.values)
+    pa = np.interp(grid, a.tau.values, a.pressure.values)
+    pb = np.interp(grid, b.tau.values, b.pressure.values)
     assert np.max(np.abs(pa - pb)) < 1e-3 * pa.max()
     np.testing.assert_allclose(b.event_time.values, a.event_time.values, rtol=1e-3)
 

@@ -22,8 +22,8 @@ def test_gmres_with_exact_preconditioner_matches_dense(monkeypatch, friction):
     assert "GMRES" in krylov.attrs["linear_solver"] and "dense" in dense.attrs["linear_solver"]
     assert krylov.sizes["event"] == dense.sizes["event"] >= 1
     np.testing.assert_allclose(krylov.event_time, dense.event_time, rtol=1e-6)
-    common = np.intersect1d(dense.time.values, krylov.time.values)
+    common = np.intersect1d(dense.tau.values, krylov.tau.values)
     for name in ("pressure", "omega1", "theta_surface"):
-        a, b = dense[name].sel(time=common), krylov[name].sel(time=common)
+        a, b = dense[name].sel(tau=common), krylov[name].sel(tau=common)
         scale = float(np.ptp(a.values))
         assert float(np.max(np.abs(a - b))) <= 1e-6 * scale

@@ -145,7 +145,7 @@ def test_cli_orbit_json_and_file(orbit, tmp_path, capsys):
     assert report["sticks_per_period"] == 1 and report["stable"] is True
     assert len(report["multipliers"]) == CYCLE.n_cells + 2
     with xr.open_dataset(out) as ds:
-        assert float(ds.time[-1] - ds.time[0]) == pytest.approx(orbit.period, rel=1e-6)
+        assert float(ds.tau[-1] - ds.tau[0]) == pytest.approx(orbit.period, rel=1e-6)
         assert int((ds.mode == Mode.STICK).sum()) > 0
         assert float(ds.attrs["period"]) == pytest.approx(orbit.period, rel=1e-6)
 

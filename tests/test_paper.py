@@ -28,14 +28,14 @@ def contact_loss_time(ds) -> float:
 
 def test_acceleration_speed_maxima(paper_runs):
     ds = paper_runs["acceleration"]
-    t = ds.time.values
+    t = ds.tau.values
     assert close(first_local_max(t, ds.omega1.values), 4.27, 0.05)
     assert close(first_local_max(t, ds.omega2.values), 4.76, 0.05)
 
 
 def test_acceleration_pressure_peak(paper_runs):
     ds = paper_runs["acceleration"]
-    assert close(float(ds.time[int(np.argmax(ds.pressure.values))]), 8.95, 0.03)
+    assert close(float(ds.tau[int(np.argmax(ds.pressure.values))]), 8.95, 0.03)
 
 
 def test_acceleration_stick_phases(paper_runs):
@@ -56,14 +56,14 @@ def test_braking_pressure_peak(paper_runs):
     ds = paper_runs["braking"]
     i = int(np.argmax(ds.pressure.values))
     assert close(float(ds.pressure[i]), 6.72, 0.03)
-    assert close(float(ds.time[i]), 0.26, 0.05)
+    assert close(float(ds.tau[i]), 0.26, 0.05)
 
 
 def test_braking_first_stick_and_friction_sign(paper_runs):
     ds = paper_runs["braking"]
     start, end = intervals(ds, Mode.STICK)[0]
     assert close(start, 0.75, 0.03) and close(end, 5.9, 0.03)
-    t = ds.time.values
+    t = ds.tau.values
     first_sign_change = zero_crossings(t[t > 0.5], ds.friction_force.values[t > 0.5])[0]
     assert close(first_sign_change, 4.57, 0.03)
 
@@ -79,7 +79,7 @@ def test_braking_final_stick(paper_runs):
     w = np.abs(ds.slip_velocity)
     visible_end = max(end for start, end in intervals(ds, Mode.SLIP_BACKWARD)
                       + intervals(ds, Mode.SLIP_FORWARD)
-                      if float(w.sel(time=slice(start, end)).max()) > 0.04)
+                      if float(w.sel(tau=slice(start, end)).max()) > 0.04)
     assert close(visible_end, 26.0, 0.03)
 
 

@@ -112,7 +112,7 @@ def test_mode_intervals_without_events_use_mode_variable(synthetic):
 
 def test_mode_intervals_agree_with_simulated_modes(braking_short):
     intervals = plots.mode_intervals(braking_short)
-    t = braking_short.time.values
+    t = braking_short.tau.values
     assert intervals[0][0] == t[0] and intervals[-1][1] == t[-1]
     assert all(x[1] == y[0] for x, y in zip(intervals[:-1], intervals[1:], strict=True))
     # interval modes come from the event table; the sampled `mode` variable is independent
@@ -145,7 +145,7 @@ def test_velocities_figure(accel_pair, synthetic):
         np.testing.assert_array_equal(ln_1.get_ydata(), ds.omega1.values)
         assert ln_1.get_color() == ln_2.get_color()  # one colour per file
     assert len({ln.get_color() for ln in solid}) == len(runs)
-    assert ax.get_xlabel() == plots.LABELS["time"]
+    assert ax.get_xlabel() == plots.LABELS["tau"]
     assert r"\omega_1" in ax.get_ylabel() and r"\dot{\varphi}_1" in ax.get_ylabel()
     # one bar row per run with stick, in a strip above the panel; one bar per stick interval
     strip = plots.stick_strip(ax)
@@ -199,7 +199,7 @@ def test_temperature_figure(braking_short):
     heat, surface, cbar = fig.axes
     (mesh,) = heat.collections
     # r up, τ across: rows are radii; the rows of τ = 0 (θ = 0) are left out of the log axis
-    t = braking_short.time.values
+    t = braking_short.tau.values
     (line,) = _data_lines(surface)
     shown = np.asarray(line.get_xdata())
     assert shown.min() > 0 and mesh.get_array().shape == (braking_short.sizes["r"], shown.size)
@@ -300,12 +300,12 @@ def test_compare_figure_difference(braking_short):
     # the kernel run on a different (coarser, shifted) grid: quantities linear in τ make the
     # linear interpolation exact, so the difference must be the offset, to rounding
     fv = braking_short
-    kernel = fv.isel(time=slice(1, None, 3)).copy(deep=True)
+    kernel = fv.isel(tau=slice(1, None, 3)).copy(deep=True)
     kernel.attrs["method"] = "kernel"
-    t_fv, t_k = fv.time.values, kernel.time.values
+    t_fv, t_k = fv.tau.values, kernel.tau.values
     for name in plots.COMPARED:
-        fv[name] = ("time", 2.0 * t_fv + 1.0)
-        kernel[name] = ("time", 2.0 * t_k + 1.25)
+        fv[name] = ("tau", 2.0 * t_fv + 1.0)
+        kernel[name] = ("tau", 2.0 * t_k + 1.25)
     fig = plots.compare_figure(fv, kernel)
     assert len(fig.axes) == 2 * len(plots.COMPARED)
     for row in range(len(plots.COMPARED)):

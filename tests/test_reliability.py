@@ -192,7 +192,7 @@ def test_a_run_that_stops_early_keeps_the_earlier_result(case, earlier, capsys):
     assert digest(earlier) == before
     with xr.open_dataset(partial) as ds:
         assert ds.attrs["status"].startswith("failed")
-        assert float(ds.time[-1]) < 0.5  # stopped before t_end
+        assert float(ds.tau[-1]) < 0.5  # stopped before t_end
     # --force: the partial result replaces the earlier file, as the user asked
     code, out, err = cli(capsys, "run", case, "--set", "max_steps=5", "--force",
                          "-o", earlier)

@@ -185,7 +185,7 @@ def check_common_invariants(ds: xr.Dataset, params: Parameters) -> None:
     """Assert the invariants of docs/model.md ("Balances that must hold") on a result Dataset
     of either method."""
     pr = params
-    t = ds.time.values
+    t = ds.tau.values
     assert t.size >= 1
     for name in ds.data_vars:
         assert np.all(np.isfinite(ds[name].values)), f"non-finite values in {name}"
@@ -241,7 +241,7 @@ def run_checked(params: Parameters) -> str:
         return type(exc).__name__
     ds = result_dataset(traj, params, mesh.centres)
     assert ds.attrs["status"] == "completed"
-    assert float(ds.time[-1]) == pytest.approx(params.t_end, rel=1e-12)
+    assert float(ds.tau[-1]) == pytest.approx(params.t_end, rel=1e-12)
     check_invariants(ds, params)
     check_balances(run)
     return "completed"
@@ -315,7 +315,7 @@ def stopped(params: Parameters, kind: type[SimulationError]) -> SimulationError:
     exc = info.value
     assert type(exc) is kind, f"{type(exc).__name__}: {exc}"
     ds = exc.dataset
-    assert ds is not None and ds.sizes["time"] >= 2
+    assert ds is not None and ds.sizes["tau"] >= 2
     assert ds.attrs["status"] == f"failed: {exc}"
     check_invariants(ds, params)
     return exc
@@ -336,7 +336,7 @@ def test_max_events_bounds_the_switches():
     exc = stopped(params, TooManyEventsError)
     ds = exc.dataset
     assert ds.sizes["event"] == 3  # the switch that broke the bound is kept
-    assert float(ds.time[-1]) == pytest.approx(float(ds.event_time[-1]))
+    assert float(ds.tau[-1]) == pytest.approx(float(ds.event_time[-1]))
 
 
 def poison_residual(monkeypatch) -> None:
@@ -359,8 +359,8 @@ def test_forced_ida_failure_keeps_data(monkeypatch):
     assert "IDA failed at τ = 0.3" in str(exc)
     ds = exc.dataset
     # every output row up to the failure is there: the grid 0, 0.01, … , 0.3
-    assert float(ds.time[-1]) == pytest.approx(0.3, abs=params.output_step)
-    assert ds.sizes["time"] >= int(0.3 / params.output_step)
+    assert float(ds.tau[-1]) == pytest.approx(0.3, abs=params.output_step)
+    assert ds.sizes["tau"] >= int(0.3 / params.output_step)
 
 
 def test_cli_writes_partial_result_and_exits_1(monkeypatch, tmp_path, capsys):
@@ -377,7 +377,7 @@ def test_cli_writes_partial_result_and_exits_1(monkeypatch, tmp_path, capsys):
     assert "Traceback" not in captured.err
     with xr.open_dataset(out) as ds:
         assert ds.attrs["status"].startswith("failed: IDA failed at τ = 0.3")
-        assert float(ds.time[-1]) == pytest.approx(0.3, abs=0.01)
+        assert float(ds.tau[-1]) == pytest.approx(0.3, abs=0.01)
         assert np.all(np.isfinite(ds.pressure.values))
 
 

@@ -142,7 +142,7 @@ def run_checked(params: Parameters) -> str:
         check_energy_balance(run)
         return type(exc).__name__
     assert ds.attrs["status"] == "completed"
-    assert float(ds.time[-1]) == pytest.approx(params.t_end, rel=1e-12)
+    assert float(ds.tau[-1]) == pytest.approx(params.t_end, rel=1e-12)
     check_common_invariants(ds, params)
     check_state_invariants(run)
     check_energy_balance(run)
@@ -204,7 +204,7 @@ def stopped(params: Parameters, kind: type[SimulationError]) -> SimulationError:
     exc = info.value
     assert type(exc) is kind, f"{type(exc).__name__}: {exc}"
     ds = exc.dataset
-    assert ds is not None and ds.sizes["time"] >= 2
+    assert ds is not None and ds.sizes["tau"] >= 2
     assert ds.attrs["status"] == f"failed: {exc}" and ds.attrs["method"] == "kernel"
     check_common_invariants(ds, params)
     return exc
@@ -216,7 +216,7 @@ def test_kernel_max_steps_bounds_the_work():
     assert exc.dataset.attrs["kernel_steps"] == 40
     assert "max_steps = 40" in str(exc)
     # the last state reached is kept, beyond the last output time
-    t_last = float(exc.dataset.time[-1]) / params.output_step
+    t_last = float(exc.dataset.tau[-1]) / params.output_step
     assert abs(t_last - round(t_last)) > 1e-6, "the last row is an output time"
     # the same run with the default bound completes: the bound, not the run, stopped it
     done = shaftpad.simulate(params.replace(max_steps=Parameters().max_steps), method="kernel")
@@ -246,7 +246,7 @@ def test_kernel_max_events_keeps_the_breaking_switch():
     exc = stopped(params, TooManyEventsError)
     ds = exc.dataset
     assert ds.sizes["event"] == 3  # the switch that broke the bound is kept
-    assert float(ds.time[-1]) == pytest.approx(float(ds.event_time[-1]))
+    assert float(ds.tau[-1]) == pytest.approx(float(ds.event_time[-1]))
 
 
 def test_kernel_thermal_runaway_is_reported_as_such():
@@ -289,8 +289,8 @@ def test_kernel_forced_failure_keeps_data(monkeypatch):
     exc = stopped(params, SimulationError)
     assert "step size" in str(exc) and "τ = 0.3" in str(exc)
     ds = exc.dataset
-    assert float(ds.time[-1]) == pytest.approx(0.3, abs=1e-9)
-    assert ds.sizes["time"] >= int(0.3 / params.output_step) + 1  # the grid 0, …, 0.3
+    assert float(ds.tau[-1]) == pytest.approx(0.3, abs=1e-9)
+    assert ds.sizes["tau"] >= int(0.3 / params.output_step) + 1  # the grid 0, …, 0.3
 
 
 def test_kernel_cli_writes_partial_result_and_exits_1(monkeypatch, tmp_path, capsys):
@@ -307,5 +307,5 @@ def test_kernel_cli_writes_partial_result_and_exits_1(monkeypatch, tmp_path, cap
     assert "Traceback" not in captured.err
     with xr.open_dataset(out) as ds:
         assert ds.attrs["status"].startswith("failed: kernel solver: step size")
-        assert float(ds.time[-1]) == pytest.approx(0.3, abs=1e-9)
+        assert float(ds.tau[-1]) == pytest.approx(0.3, abs=1e-9)
         assert np.all(np.isfinite(ds.pressure.values))

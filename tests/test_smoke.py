@@ -10,6 +10,6 @@ def test_short_run_has_schema():
     ds = shaftpad.simulate(shaftpad.Parameters(t_end=1.0, n_cells=10))
     for name in VARIABLES:
         assert name in ds
-    assert ds.theta.dims == ("time", "r")
-    assert np.all(np.diff(ds.time.values) > 0)
+    assert ds.theta.dims == ("tau", "r")
+    assert np.all(np.diff(ds.tau.values) > 0)
     assert ds.attrs["method"] == "fv"

@@ -122,12 +122,12 @@ def test_result_datasets_carry_stresses_of_both_methods(braking_runs):
         s = surface_stresses(ds.theta.values, ds.theta_surface.values, ds.pressure.values,
                              faces, float(ds.attrs["nu"]))
         np.testing.assert_allclose(s.sigma_r, -ds.pressure.values, rtol=0, atol=1e-12)
-        assert ds.sigma_r.dims == ds.von_mises.dims == ("time", "r")
+        assert ds.sigma_r.dims == ds.von_mises.dims == ("tau", "r")
         assert np.all(ds.von_mises_max.values >= ds.von_mises.max("r").values - 1e-15)
     fv, kernel = braking_runs["fv"], braking_runs["kernel"]
     for name in ("sigma_r", "sigma_phi", "sigma_z", "von_mises_max"):
         scale = float(np.ptp(fv[name].values))
-        diff = np.abs(kernel[name].interp(time=fv.time).values - fv[name].values)
+        diff = np.abs(kernel[name].interp(tau=fv.tau).values - fv[name].values)
         assert float(np.max(diff)) <= DEFAULT_TOLERANCE * scale, name
 
 

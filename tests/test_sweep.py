@@ -157,7 +157,7 @@ def test_metrics_of_a_real_run_agree_with_its_mode_samples():
     assert m["n_stick"] >= 2  # the braking case sticks from τ ≈ 0.73 (docs/model.md)
     # independent estimate from the sampled mode variable: each phase boundary can be off
     # by at most one output step (the rows of the grid plus the switch rows themselves)
-    t, mode = ds.time.values, ds.mode.values
+    t, mode = ds.tau.values, ds.mode.values
     sampled = float(np.sum(np.diff(t)[mode[:-1] == Mode.STICK]))
     assert m["stick_time"] == pytest.approx(sampled, abs=2 * m["n_stick"] * BASE.output_step)
     first = float(t[np.argmax(mode == Mode.STICK)])
@@ -220,13 +220,13 @@ def test_dask_local_cluster_gives_the_same_metrics(serial_sweep):
 def test_trajectories_on_a_common_grid():
     axes = [parse_grid("k_z=0,0.1"), parse_grid("t_end=4,12")]
     ds = run_sweep(BASE, axes, workers=1, progress=None, trajectories=True)
-    assert ds.pressure.dims == ("k_z", "t_end", "time")
-    assert ds.time.values[-1] == 12.0  # the largest t_end
+    assert ds.pressure.dims == ("k_z", "t_end", "tau")
+    assert ds.tau.values[-1] == 12.0  # the largest t_end
     single = shaftpad.simulate(BASE.replace(k_z=0.1, t_end=4.0))
     got = ds.sel(k_z=0.1, t_end=4.0)
-    on_grid = got.time.values <= 4.0
+    on_grid = got.tau.values <= 4.0
     # the uniform output rows are rows of the run itself: equal to round-off
-    ref = single.sel(time=got.time.values[on_grid], method="nearest", tolerance=1e-9)
+    ref = single.sel(tau=got.tau.values[on_grid], method="nearest", tolerance=1e-9)
     np.testing.assert_allclose(got.pressure.values[on_grid], ref.pressure.values, rtol=1e-12)
     np.testing.assert_array_equal(got.mode.values[on_grid], ref.mode.values)
     assert np.isnan(got.pressure.values[~on_grid]).all()  # beyond this run's t_end

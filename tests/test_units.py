@@ -316,7 +316,7 @@ def test_run_writes_dimensional_companions(tmp_path, capsys):
         assert ds.friction_moment.attrs["units"] == "N m m-1"
         assert temperature(ds).attrs["units"] == "K"
         assert "temperature" not in ds.variables  # θ is stored once, its scale as si_T0
-        np.testing.assert_allclose(ds.time_s, 2.0 * ds.time)  # t* = 2 s
+        np.testing.assert_allclose(ds.time_s, 2.0 * ds.tau)  # t* = 2 s
         np.testing.assert_allclose(ds.pressure_si, 4e4 * ds.pressure)  # P* = 4e4 Pa
         np.testing.assert_allclose(temperature(ds), 300.0 + ds.theta)  # T0 = 1 K
         np.testing.assert_allclose(ds.temperature_surface, 300.0 + ds.theta_surface)

@@ -96,7 +96,7 @@ def test_wear_never_decreases_and_is_the_quadrature_of_the_law(general_law):
                         * np.abs(ds.slip_velocity.values) ** pr.wear_m
                         * np.maximum(ds.pressure.values, 0.0) ** pr.wear_n, 0.0)
         n = rate.size - (1 - rate.size % 2)  # an odd number of rows: every other row too
-        t, rate = ds.time.values[:n], rate[:n]
+        t, rate = ds.tau.values[:n], rate[:n]
         fine = np.trapezoid(rate, t)
         coarse = np.trapezoid(rate[::2], t[::2])
         error = abs(fine - coarse) / 3.0  # Richardson: the coarse error is about 4× the fine

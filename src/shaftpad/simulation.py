@@ -10,7 +10,7 @@ import xarray as xr
 
 from shaftpad.fv.driver import FVIntegrator, integrate_fv
 from shaftpad.fv.mesh import RadialMesh
-from shaftpad.io.dataset import result_dataset
+from shaftpad.io.dataset import result_dataset, upgrade_time_coordinate
 from shaftpad.kernel.stepper import DEFAULT_MODES, DEFAULT_STEP, integrate_kernel
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.hybrid import HybridModel
@@ -127,12 +127,13 @@ def state_from_dataset(ds: xr.Dataset, params: Parameters, index: int = -1) -> H
     The mode is the stored one; for the regularised law, whose label ``stick`` marks the
     band |w| < ε0 of its one contact mode, any label but ``separated`` is contact.
     """
+    ds = upgrade_time_coordinate(ds)
     for name in ("phi1", "phi2", "omega2", "slip_velocity", "wear", "theta", "mode"):
         if name not in ds.variables:
             raise ParameterError(f"the result has no variable '{name}': not a shaftpad result")
-    if ds.sizes.get("time", 0) == 0:
+    if ds.sizes.get("tau", 0) == 0:
         raise ParameterError("the result has no rows to restart from")
-    row = ds.isel(time=index)
+    row = ds.isel(tau=index)
     theta = np.asarray(row["theta"].values, dtype=float)
     if theta.size != params.n_cells:
         raise ParameterError(
@@ -142,6 +143,6 @@ def state_from_dataset(ds: xr.Dataset, params: Parameters, index: int = -1) -> H
     if label not in {int(m) for m in Mode}:
         raise ParameterError(f"the result's 'mode' = {label} is not a contact mode (0-3)")
     mode = HybridModel(params).mode_of_label(Mode(label))
-    return HybridState(float(row["time"].values), mode, float(row["phi1"].values),
+    return HybridState(float(row["tau"].values), mode, float(row["phi1"].values),
                        float(row["phi2"].values), float(row["omega2"].values),
                        float(row["slip_velocity"].values), float(row["wear"].values), theta)

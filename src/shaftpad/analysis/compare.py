@@ -47,7 +47,7 @@ def on_grid(ds: xr.Dataset, grid: np.ndarray) -> dict[str, np.ndarray]:
 
     ``theta`` keeps its r dimension (shape (len(grid), len(r))).
     """
-    t = ds.time.values
+    t = ds.tau.values
     out: dict[str, np.ndarray] = {}
     for name in VARIABLES:
         values = ds[name].values
@@ -160,7 +160,7 @@ class Comparison:
         data: dict[str, tuple] = {}
         for name in VARIABLES:
             long_name, units, _ = VARIABLES[name]
-            dims = ("time", "r") if name == "theta" else ("time",)
+            dims = ("tau", "r") if name == "theta" else ("tau",)
             for tag, src in (("fv", self.fv_grid), ("kernel", self.kernel_grid)):
                 attrs = {"long_name": f"{long_name} ({tag})", "units": units}
                 if name == "mode":
@@ -189,7 +189,7 @@ class Comparison:
             "kernel_modes": int(self.kernel.attrs["kernel_modes"]),
         })
         attrs.update({f"max_rel_diff_{k}": v for k, v in self.relative.items()})
-        coords = {"time": ("time", self.grid, dict(self.fv.time.attrs)),
+        coords = {"tau": ("tau", self.grid, dict(self.fv.tau.attrs)),
                   "r": ("r", self.fv.r.values, dict(self.fv.r.attrs)),
                   **({"r_bounds": self.fv.r_bounds} if "r_bounds" in self.fv.coords else {})}
         return xr.Dataset(data, coords=coords, attrs=attrs)

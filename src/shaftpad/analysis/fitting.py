@@ -244,7 +244,7 @@ def evaluate_model(values: Mapping[str, Any], times: np.ndarray,
         ds = simulate(Parameters.from_mapping(values, source="fit"))
     except (SimulationError, ParameterError) as exc:
         return {"error": " ".join(f"{type(exc).__name__}: {exc}".split())}
-    t = ds["time"].values
+    t = ds["tau"].values
     samples = {n: np.interp(times, t, ds[n].values) for n in names}
     return {"samples": samples, "switches": _switch_sequence(ds)}
 
@@ -688,7 +688,7 @@ def fit_dataset(result: FitResult) -> xr.Dataset:
               "data_time": ("data_time", result.data.time,
                             {"long_name": "dimensionless time of the data", "units": "1"})}
     if result.trajectory is not None:
-        coords["trajectory_time"] = ("trajectory_time", result.trajectory["time"].values,
+        coords["trajectory_time"] = ("trajectory_time", result.trajectory["tau"].values,
                                      {"long_name": "dimensionless time of the fitted run",
                                       "units": "1"})
     attrs = {"title": "shaftpad parameter fit", "Conventions": "CF-1.10",

@@ -128,7 +128,7 @@ def check_point(params: Parameters, m0: float, gamma: float) -> str:
         ds = simulate(pr)
     except SimulationError:
         return "failed"
-    late = ds.time.values >= 0.5 * pr.t_end
+    late = ds.tau.values >= 0.5 * pr.t_end
     modes = set(int(m) for m in ds.mode.values[late])
     w = ds.slip_velocity.values[late]
     if Mode.SEPARATED in modes:
@@ -137,7 +137,7 @@ def check_point(params: Parameters, m0: float, gamma: float) -> str:
         return "steady_stick"
     if Mode.STICK in modes:
         return "stick_slip"
-    t = ds.time.values[late]
+    t = ds.tau.values[late]
     last, before = w[t >= 0.75 * pr.t_end], w[t < 0.75 * pr.t_end]
     scale = max(abs(w).mean(), pr.eps0)
     spread_last, spread_before = np.ptp(last) / scale, np.ptp(before) / scale

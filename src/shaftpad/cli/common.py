@@ -84,8 +84,10 @@ def load_result(path: str | Path) -> xr.Dataset:
     netCDF (a missing or unreadable file stays an OSError, reported with its path)."""
     import xarray as xr
 
+    from shaftpad.io.dataset import upgrade_time_coordinate
+
     try:
-        return xr.load_dataset(path)
+        return upgrade_time_coordinate(xr.load_dataset(path))
     except (FileNotFoundError, PermissionError, IsADirectoryError):
         raise
     except (ValueError, OSError) as exc:

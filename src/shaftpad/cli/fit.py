@@ -26,7 +26,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                     "writes them, with the fitted model at the data times, to netCDF.")
     add_case_arguments(p)
     p.add_argument("--data", required=True, metavar="MEASURED.(nc|csv)",
-                   help="measured records: a 'time' (τ) or 'time_s' (seconds, [physical] "
+                   help="measured records: a 'tau' (τ) or 'time_s' (seconds, [physical] "
                         "cases) column and columns named as in the output: omega1, omega2, "
                         "theta_surface, pressure, wear, …")
     p.add_argument("--free", required=True, metavar="NAME,NAME,...",

@@ -80,14 +80,14 @@ def summary(ds: xr.Dataset) -> str:
                                       ds.event_mode_after.values, strict=True)):
         when = f"{t:10.6g}" if si else f"{t:10.4f}"
         lines.append(f"{k + 1:5d}  {when}  {Mode(int(a)).label:>14} -> {Mode(int(b)).label}")
-    if ds.sizes["time"]:
+    if ds.sizes["tau"]:
         i = int(np.argmax(ds.pressure.values))
         if si:
             lines += _si_state_lines(ds, i)
         else:
             lines.append(f"max pressure {float(ds.pressure[i]):.4f} at time "
-                         f"{float(ds.time[i]):.3f}")
-            lines.append(f"final time {float(ds.time[-1]):.3f}: wear {float(ds.wear[-1]):.5g}, "
+                         f"{float(ds.tau[i]):.3f}")
+            lines.append(f"final time {float(ds.tau[-1]):.3f}: wear {float(ds.wear[-1]):.5g}, "
                          f"omega1 {float(ds.omega1[-1]):.4f}, "
                          f"omega2 {float(ds.omega2[-1]):.4f}")
     lines.append(f"{ds.sizes['event']} events, {ds.attrs.get('n_restarts', 0)} restarts, "

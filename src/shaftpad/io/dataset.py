@@ -2,17 +2,19 @@
 
 Every solver (``method="fv"`` or ``"kernel"``) returns the same :class:`xarray.Dataset`:
 
-coordinates ``time`` (τ) and ``r`` (cell centres, with the cell faces as ``r_bounds(r, nv)``
+coordinates ``tau`` (τ) and ``r`` (cell centres, with the cell faces as ``r_bounds(r, nv)``
 when given); variables ``phi1``, ``omega1``, ``phi2``, ``omega2``, ``slip_velocity``,
-``pressure``, ``wear``, ``friction_force``, ``theta(time, r)``, ``theta_surface``, ``mode``
+``pressure``, ``wear``, ``friction_force``, ``theta(tau, r)``, ``theta_surface``, ``mode``
 (CF flags); the event table ``event_time``, ``event_mode_before``, ``event_mode_after`` on
 dimension ``event``. Every parameter is a global attribute under its own name, with
 ``parameters_doc`` (meaning and units of each), ``method``, ``shaftpad_version``,
 ``Conventions = "CF-1.10"`` and the provenance of :mod:`shaftpad.io.provenance`. The names
 are an interface: keep them.
 
-τ is dimensionless, so ``time`` carries neither ``axis = "T"`` nor ``standard_name = "time"``:
-CF-1.10 §4.4 gives both only to a time with units of a reference date ("s since …").
+τ is dimensionless, so its coordinate is named ``tau`` and carries neither ``axis = "T"`` nor
+``standard_name = "time"``: CF-1.10 §4.4 and §5.1 give both only to a time with units of a
+reference date ("s since …"), and §5.1 asks them of any coordinate named ``time``. A case with
+a ``[physical]`` table adds ``time_s`` (seconds since the start of the motion) on ``tau``.
 """
 
 from __future__ import annotations
@@ -47,6 +49,7 @@ __all__ = [
     "netcdf_attr",
     "netcdf_encoding",
     "write_netcdf",
+    "upgrade_time_coordinate",
 ]
 
 #: name → (long_name, units, standard symbol); all dimensionless ("1").
@@ -104,7 +107,7 @@ def mode_intervals(ds: xr.Dataset, keep_empty: bool = False) -> list[tuple[float
     """
     if "mode" not in ds.variables:
         raise ValueError("the Dataset has no variable 'mode': not a shaftpad result")
-    t = ds["time"].values
+    t = ds["tau"].values
     if t.size == 0:
         return []
     t0, t1 = float(t[0]), float(t[-1])
@@ -121,6 +124,16 @@ def mode_intervals(ds: xr.Dataset, keep_empty: bool = False) -> list[tuple[float
         modes = [int(m[0]), *m[change].tolist()]
     return [(a, b, Mode(k)) for a, b, k in zip(bounds[:-1], bounds[1:], modes, strict=True)
             if b > a or keep_empty]
+
+
+def upgrade_time_coordinate(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` with the dimensionless time on ``tau``: files written before the coordinate was
+    renamed hold it as ``time`` (units "1"), and readers of those files still get one name."""
+    if "tau" in ds.dims or "time" not in ds.dims:
+        return ds
+    if str(ds["time"].attrs.get("units", "1")) != "1":
+        return ds
+    return ds.rename({"time": "tau"})
 
 
 def netcdf_attr(value: Any) -> Any:
@@ -141,12 +154,12 @@ def _attrs(name: str) -> dict[str, Any]:
 
 
 def coordinate_attrs(bounds: bool = False) -> dict[str, dict[str, Any]]:
-    """The attributes of the coordinates ``time`` and ``r`` (``bounds`` names ``r_bounds``)."""
+    """The attributes of the coordinates ``tau`` and ``r`` (``bounds`` names ``r_bounds``)."""
     r_attrs = {"long_name": "dimensionless radius (cell centre)", "units": "1", "symbol": "r"}
     if bounds:
         r_attrs["bounds"] = "r_bounds"
     return {
-        "time": {"long_name": "dimensionless time", "units": "1", "symbol": "τ"},
+        "tau": {"long_name": "dimensionless time", "units": "1", "symbol": "τ"},
         "r": r_attrs,
     }
 
@@ -211,11 +224,11 @@ def build_dataset(
     for name in (*VARIABLES, *(n for n in STRESS_VARIABLES if n in fields)):
         values = np.asarray(fields[name])
         if values.ndim == 2:
-            data_vars[name] = (("time", "r"), values.astype(float), _attrs(name))
+            data_vars[name] = (("tau", "r"), values.astype(float), _attrs(name))
         elif name == "mode":
-            data_vars[name] = (("time",), values.astype(np.int8), _attrs(name))
+            data_vars[name] = (("tau",), values.astype(np.int8), _attrs(name))
         else:
-            data_vars[name] = (("time",), values.astype(float), _attrs(name))
+            data_vars[name] = (("tau",), values.astype(float), _attrs(name))
     ev = np.array(events, dtype=float).reshape(-1, 3)
     data_vars["event_time"] = (("event",), ev[:, 0], dict(zip(("long_name", "units"),
                                                                EVENT_VARIABLES["event_time"],
@@ -226,7 +239,7 @@ def build_dataset(
                            {"long_name": long_name, "units": units, **_FLAG_ATTRS})
     coord_attrs = coordinate_attrs(bounds=r_faces is not None)
     coords: dict[str, Any] = {
-        "time": ("time", np.asarray(time, dtype=float), coord_attrs["time"]),
+        "tau": ("tau", np.asarray(time, dtype=float), coord_attrs["tau"]),
         "r": ("r", np.asarray(r, dtype=float), coord_attrs["r"]),
     }
     if r_faces is not None:

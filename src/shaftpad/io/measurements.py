@@ -1,10 +1,10 @@
 """Measured records for a fit: the variables of the output schema on their own time grid,
 read from CSV or netCDF and converted to the model's dimensionless variables.
 
-A CSV file has a header row: a time column, ``time`` (dimensionless τ) or ``time_s``
-(seconds, for a case with a ``[physical]`` table), then one column per measured variable,
-each ``NAME`` or ``NAME [UNITS]``; a netCDF file has the same names as 1-D variables with
-``units`` attributes. SI units are those of the dimensional output
+A CSV file has a header row: a time column, ``tau`` (dimensionless τ; ``time`` is read as
+its alias) or ``time_s`` (seconds, for a case with a ``[physical]`` table), then one column
+per measured variable, each ``NAME`` or ``NAME [UNITS]``; a netCDF file has the same names
+as 1-D variables with ``units`` attributes. SI units are those of the dimensional output
 (:data:`shaftpad.model.units.DIMENSIONAL_VARIABLES`: ``rad s-1``, ``Pa``, ``m``, ``K``, …),
 divided by the case's scales of Section 2 (t = t* τ, P = P* p, U_z = U* u_z, T1 = T0 θ);
 ``theta_surface`` in K is the rise of the surface temperature above its initial value.
@@ -31,6 +31,8 @@ MEASURABLE = ("phi1", "omega1", "phi2", "omega2", "slip_velocity", "pressure", "
               "friction_force", "theta_surface")
 #: the SI unit of each variable and the name of its scale among the case's ``Scales``
 SI_UNITS = {source: (units, scale) for source, scale, units, _ in DIMENSIONAL_VARIABLES.values()}
+#: the names a column of dimensionless time τ may have (``time`` is the older name)
+TAU_COLUMNS = ("tau", "time")
 #: a CSV header cell: ``NAME`` or ``NAME [UNITS]``
 _HEADER = re.compile(r"^\s*(?P<name>[A-Za-z_][A-Za-z0-9_]*)\s*(?:\[(?P<units>[^\]]*)\])?\s*$")
 
@@ -92,11 +94,11 @@ def _to_model(name: str, units: str | None, data: np.ndarray,
 
 def _time_from(column: str, units: str | None, data: np.ndarray,
                physical: PhysicalParameters | None, where: str) -> np.ndarray:
-    if column == "time":
-        return _to_model("time", units, data, physical, where)
+    if column in TAU_COLUMNS:
+        return _to_model("tau", units, data, physical, where)
     if physical is None:
         raise ParameterError(f"{where}: 'time_s' (seconds) needs a case with a [physical] "
-                             "table; give 'time' (dimensionless τ) instead")
+                             "table; give 'tau' (dimensionless τ) instead")
     if units not in (None, "", "s"):
         raise ParameterError(f"{where}: 'time_s' has units {units!r}: must be 's'")
     return data / physical.scales().t_star
@@ -140,14 +142,14 @@ def _read_netcdf(path: Path, physical: PhysicalParameters | None) -> Measurement
 def _assemble(columns: Mapping[str, np.ndarray], units: Mapping[str, str | None],
               physical: PhysicalParameters | None, where: str) -> Measurements:
     """Measurements from named columns: one time column, every other a variable."""
-    times = [c for c in ("time", "time_s") if c in columns]
+    times = [c for c in (*TAU_COLUMNS, "time_s") if c in columns]
     if len(times) != 1:
-        raise ParameterError(f"{where}: needs exactly one time column, 'time' (τ) or "
+        raise ParameterError(f"{where}: needs exactly one time column, 'tau' (τ) or "
                              f"'time_s' (seconds), has {times or 'none'}")
     t = _time_from(times[0], units.get(times[0]), columns[times[0]], physical, where)
     values = {name: _to_model(name, units.get(name), np.asarray(v, dtype=float), physical,
                               where)
-              for name, v in columns.items() if name not in ("time", "time_s")}
+              for name, v in columns.items() if name not in times}
     for name in values:
         if name not in MEASURABLE:
             raise ParameterError(f"{where}: unknown variable {name!r}: must be one of "
@@ -157,9 +159,9 @@ def _assemble(columns: Mapping[str, np.ndarray], units: Mapping[str, str | None]
 
 def read_measurements(path: str | Path, physical: PhysicalParameters | None = None
                       ) -> Measurements:
-    """The records of a CSV (header row: ``time`` or ``time_s``, then variables, each
+    """The records of a CSV (header row: ``tau`` or ``time_s``, then variables, each
     ``NAME`` or ``NAME [UNITS]``) or netCDF file (1-D variables with ``units`` attributes
-    on a ``time`` or ``time_s`` coordinate), converted to the dimensionless model variables.
+    on a ``tau`` or ``time_s`` coordinate), converted to the dimensionless model variables.
 
     SI units (those of the dimensional output, e.g. ``omega1 [rad s-1]``, ``time_s`` in s)
     need the case's ``physical`` parameters; unitless columns are taken as dimensionless.

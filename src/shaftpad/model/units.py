@@ -345,7 +345,7 @@ def split_overrides(overrides: Mapping[str, Any], physical: PhysicalParameters |
 
 #: companion → (dimensionless source, scale attribute of :class:`Scales`, units, long_name)
 DIMENSIONAL_VARIABLES: dict[str, tuple[str, str, str, str]] = {
-    "time_s": ("time", "t_star", "s", "time since the start of the motion"),
+    "time_s": ("tau", "t_star", "s", "time since the start of the motion"),
     "radius_si": ("r", "R1", "m", "radius (cell centre)"),
     "omega1_si": ("omega1", "omega", "rad s-1", "shaft angular speed"),
     "omega2_si": ("omega2", "omega", "rad s-1", "pad angular speed"),
@@ -363,7 +363,7 @@ DIMENSIONAL_VARIABLES: dict[str, tuple[str, str, str, str]] = {
 }
 
 
-#: the stress fields on (time, r), whose Pa values are si_P_star times them (not stored again)
+#: the stress fields on (tau, r), whose Pa values are si_P_star times them (not stored again)
 STRESS_FIELDS_ON_R = ("sigma_r", "sigma_phi", "sigma_z", "von_mises")
 
 
@@ -379,7 +379,7 @@ def add_dimensional(ds: xr.Dataset, physical: PhysicalParameters | None) -> xr.D
     """``ds`` with dimensional companions of its main variables and both parameter sets.
 
     Adds :data:`DIMENSIONAL_VARIABLES` (``time_s`` and ``radius_si`` as coordinates), and
-    ``temperature_surface`` [K] if ``T_initial`` is given (the stress fields on (time, r),
+    ``temperature_surface`` [K] if ``T_initial`` is given (the stress fields on (tau, r),
     like θ, get a comment naming their scale ``si_P_star`` instead of a copy); the attributes
     gain every physical parameter as ``si_<name>``, the scales as ``si_<scale>``,
     ``si_units`` (name=units pairs), ``si_parameters_doc`` (one ``name [units]: meaning``
@@ -398,7 +398,7 @@ def add_dimensional(ds: xr.Dataset, physical: PhysicalParameters | None) -> xr.D
         if source not in out.variables:
             continue
         da = _companion(out, source, getattr(scales, scale), units, long_name)
-        if source in ("time", "r"):
+        if source in ("tau", "r"):
             coords[name] = (source, da.values, da.attrs)
         else:
             out[name] = da

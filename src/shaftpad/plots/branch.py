@@ -100,7 +100,7 @@ def diagram_figure(ds: xr.Dataset, branches: Sequence[xr.Dataset] = ()) -> Figur
 def orbit_figure(ds: xr.Dataset) -> Figure:
     """One periodic orbit (a result of one period with the global attribute ``period``): the
     phase portrait (φ2, ω2) with the stick segments marked, and p and θ_s over the period."""
-    t = ds.time.values - ds.time.values[0]
+    t = ds.tau.values - ds.tau.values[0]
     stuck = ds["mode"].values == _flag(ds["mode"], "stick")
     fig = Figure(figsize=(9.0, 4.5), layout="constrained")
     ax_ph, ax_tp = fig.subplots(1, 2)

@@ -55,7 +55,7 @@ def fit_figure(ds: xr.Dataset) -> Figure:
             ax.grid(True, lw=0.4, alpha=0.5)
         if k == 0:
             top.legend(fontsize=FONT_SIZE - 1, framealpha=0.85, loc="best")
-    axes[-1].set_xlabel(LABELS["time"], fontsize=FONT_SIZE)
+    axes[-1].set_xlabel(LABELS["tau"], fontsize=FONT_SIZE)
     free = ", ".join(f"{n} = {float(v):.4g}" for n, v in
                      zip(ds["parameter"].values, ds["estimate"].values, strict=True))
     fig.suptitle(f"fit: {free}", fontsize=FONT_SIZE)

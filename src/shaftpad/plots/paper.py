@@ -23,6 +23,7 @@ import xarray as xr
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from shaftpad.io.dataset import upgrade_time_coordinate
 from shaftpad.plots.runs import (
     COLUMN_WIDTH,
     FONT_SIZE,
@@ -75,7 +76,7 @@ def load_paper_results(folder: str | os.PathLike[str]) -> dict[str, list[xr.Data
                 raise FileNotFoundError(
                     2, f"paper result missing (write it with `make run` or `shaftpad run "
                        f"cases/{Path(name).stem}.toml -o {path}`)", str(path))
-            runs.append(check_result(xr.load_dataset(path), f"'{path}'"))
+            runs.append(check_result(upgrade_time_coordinate(xr.load_dataset(path)), f"'{path}'"))
         results[panel] = sorted(runs, key=lambda ds: float(ds.attrs.get("k_z", 0.0)))
     return results
 

@@ -74,7 +74,7 @@ __all__ = [
 
 #: axis labels with the paper's symbols (mathtext)
 LABELS: dict[str, str] = {
-    "time": r"$\tau$",
+    "tau": r"$\tau$",
     "omega": r"$\omega_1 = \dot{\varphi}_1$,  $\omega_2 = \dot{\varphi}_2$",
     "omega1": r"$\omega_1 = \dot{\varphi}_1$",
     "omega2": r"$\omega_2 = \dot{\varphi}_2$",
@@ -93,7 +93,7 @@ LABELS: dict[str, str] = {
 
 #: the labels of a result drawn in SI units (:func:`si_view`), Section 2's dimensional names
 SI_LABELS: dict[str, str] = {
-    "time": r"$t$ [s]",
+    "tau": r"$t$ [s]",
     "omega": r"$\omega_1 = \dot{\varphi}_1$,  $\omega_2 = \dot{\varphi}_2$ [rad/s]",
     "omega1": r"$\omega_1 = \dot{\varphi}_1$ [rad/s]",
     "omega2": r"$\omega_2 = \dot{\varphi}_2$ [rad/s]",
@@ -213,7 +213,7 @@ def si_view(ds: xr.Dataset) -> xr.Dataset:
                else "temperature_rise_surface")
     if surface in ds.variables:
         out["theta_surface"] = ds[surface]
-    out = out.assign_coords(time=("time", ds["time_s"].values),
+    out = out.assign_coords(tau=("tau", ds["time_s"].values),
                             r=("r", ds["r"].values * float(ds.attrs["si_R1"]) * 1e3))
     if "event_time_s" in ds.variables:
         out["event_time"] = ds["event_time_s"]
@@ -409,11 +409,11 @@ def plot_velocities(ax: Axes, datasets: Sequence[xr.Dataset],
     colours = _colours(len(datasets))
     for k, (ds, label, c) in enumerate(zip(datasets, labels, colours, strict=True)):
         _require(ds, ["omega1", "omega2"])
-        ax.plot(ds["time"], ds["omega2"], color=c, ls="-", lw=1.2,
+        ax.plot(ds["tau"], ds["omega2"], color=c, ls="-", lw=1.2,
                 label=f"{k + 1}: {label}")
-        ax.plot(ds["time"], ds["omega1"], color=c, ls="--", lw=1.2)
+        ax.plot(ds["tau"], ds["omega1"], color=c, ls="--", lw=1.2)
     labels_of = _labels(datasets[0])
-    _style(ax, labels_of["omega"], labels_of["time"])
+    _style(ax, labels_of["omega"], labels_of["tau"])
     _stick_bars(ax, datasets, colours)
     loss = _contact_loss(ax, datasets, colours)
     handles, texts = ax.get_legend_handles_labels()
@@ -433,8 +433,8 @@ def _plot_series(ax: Axes, datasets: Sequence[xr.Dataset], name: str,
     colours = _colours(len(datasets))
     for k, (ds, label, c) in enumerate(zip(datasets, labels, colours, strict=True)):
         _require(ds, [name])
-        ax.plot(ds["time"], ds[name], color=c, lw=1.2, label=f"{k + 1}: {label}")
-    _style(ax, _labels(datasets[0])[name], _labels(datasets[0])["time"])
+        ax.plot(ds["tau"], ds[name], color=c, lw=1.2, label=f"{k + 1}: {label}")
+    _style(ax, _labels(datasets[0])[name], _labels(datasets[0])["tau"])
     _stick_bars(ax, datasets, colours)
     loss = _contact_loss(ax, datasets, colours)
     handles, texts = ax.get_legend_handles_labels()
@@ -461,7 +461,7 @@ def plot_wear(ax: Axes, datasets: Sequence[xr.Dataset],
     against 0.1), the axis is logarithmic so that the small curve is not flattened.
     """
     _plot_series(ax, datasets, "wear", labels)
-    finals = [float(ds["wear"].values[-1]) for ds in datasets if ds.sizes["time"]]
+    finals = [float(ds["wear"].values[-1]) for ds in datasets if ds.sizes["tau"]]
     if len(finals) > 1 and min(finals) > 0 and max(finals) / min(finals) > _LOG_WEAR_RATIO:
         top = max(float(np.nanmax(ds["wear"].values)) for ds in datasets)
         ax.set_yscale("log")
@@ -480,7 +480,7 @@ def _plot_mode_band(ax: Axes, ds: xr.Dataset) -> None:
     ax.set_yticks([])
     ax.set_ylabel("mode", fontsize=FONT_SIZE - 1, rotation=0, ha="right", va="center")
     ax.tick_params(labelsize=FONT_SIZE - 1)
-    ax.set_xlabel(_labels(ds)["time"], fontsize=FONT_SIZE)
+    ax.set_xlabel(_labels(ds)["tau"], fontsize=FONT_SIZE)
     ax.legend([Patch(color=MODE_COLOURS[m]) for m in present],
               [m.label.replace("_", " ") for m in present], fontsize=FONT_SIZE - 1,
               ncols=min(len(present), 4), loc="upper center", bbox_to_anchor=(0.5, -2.2),
@@ -490,7 +490,7 @@ def _plot_mode_band(ax: Axes, ds: xr.Dataset) -> None:
 def _plot_friction(ax: Axes, ds: xr.Dataset) -> None:
     _require(ds, ["friction_force", "pressure"])
     F0 = float(ds.attrs.get("F0", np.nan))
-    t = ds["time"]
+    t = ds["tau"]
     labels = _labels(ds)
     ax.plot(t, ds["friction_force"], color="k", lw=1.1, label=labels["friction_force"])
     env = ds["stick_bound"] if "stick_bound" in ds.variables else F0 * ds["pressure"]
@@ -498,7 +498,7 @@ def _plot_friction(ax: Axes, ds: xr.Dataset) -> None:
             label=rf"{labels['stick_bound']} ($F_0$ = {F0:g})")
     ax.plot(t, -env, color=BOUND_COLOUR, ls="--", lw=1.0)
     _style(ax, r"$\lambda$" if labels is LABELS else labels["friction_force"],
-           labels["time"])
+           labels["tau"])
     # A fast slip start (braking, w = 4 gives F(w) = 18.3) can spike λ far above the
     # stick bound; keep the scale of the bound and most of λ, and say where the peak went.
     lam = np.abs(ds["friction_force"].values)
@@ -520,7 +520,7 @@ def _plot_friction(ax: Axes, ds: xr.Dataset) -> None:
 def _log_time_window(ds: xr.Dataset, theta: np.ndarray) -> np.ndarray:
     """The output rows drawn on a log time axis: τ > 0, from half the time at which θ first
     reaches 1 % of its maximum (earlier rows hold nothing to see)."""
-    t = ds["time"].values
+    t = ds["tau"].values
     keep = t > 0
     peak = np.nanmax(theta - _baseline(ds), axis=1) if theta.size else np.zeros(0)
     if peak.size and np.nanmax(peak) > 0:
@@ -537,12 +537,12 @@ def _plot_temperature_map(ax: Axes, ds: xr.Dataset, fig: Figure) -> np.ndarray:
     map readable without capping the peak.
     """
     _require(ds, ["theta"])
-    theta = ds["theta"].transpose("time", "r").values
+    theta = ds["theta"].transpose("tau", "r").values
     rows = _log_time_window(ds, theta)
     shown = theta[rows]
     finite = shown[np.isfinite(shown)]
     lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
-    mesh = ax.pcolormesh(ds["time"].values[rows], ds["r"].values, shown.T, shading="nearest",
+    mesh = ax.pcolormesh(ds["tau"].values[rows], ds["r"].values, shown.T, shading="nearest",
                          cmap="inferno", rasterized=True,
                          norm=PowerNorm(0.5, vmin=min(lo, _baseline(ds)),
                                         vmax=max(hi, lo + 1e-12)))
@@ -568,9 +568,9 @@ def _plot_slip(ax: Axes, datasets: Sequence[xr.Dataset], labels: Sequence[str]) 
     colours = _colours(len(datasets))
     for ds, label, c in zip(datasets, labels, colours, strict=True):
         _require(ds, ["slip_velocity"])
-        ax.plot(ds["time"], ds["slip_velocity"], color=c, lw=1.0, label=label)
+        ax.plot(ds["tau"], ds["slip_velocity"], color=c, lw=1.0, label=label)
     ax.axhline(0.0, color="k", lw=0.6)
-    _style(ax, _labels(datasets[0])["slip_velocity"], _labels(datasets[0])["time"])
+    _style(ax, _labels(datasets[0])["slip_velocity"], _labels(datasets[0])["tau"])
     _stick_bars(ax, datasets, colours)
     _legend(ax)
 
@@ -631,12 +631,12 @@ def temperature_figure(ds: xr.Dataset) -> Figure:
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=[2.0, 1.0])
     rows = _plot_temperature_map(top, ds, fig)
     _require(ds, ["theta_surface"])
-    bottom.plot(ds["time"].values[rows], ds["theta_surface"].values[rows],
+    bottom.plot(ds["tau"].values[rows], ds["theta_surface"].values[rows],
                 color=OKABE_ITO["vermillion"], lw=1.1, label=_labels(ds)["theta_surface"])
     base = _baseline(ds)
     bottom.set_ylim(bottom=min(base, float(np.nanmin(ds["theta_surface"].values[rows],
                                                      initial=base))))
-    _style(bottom, _labels(ds)["theta_surface"], xlabel=_labels(ds)["time"] + " (log scale)")
+    _style(bottom, _labels(ds)["theta_surface"], xlabel=_labels(ds)["tau"] + " (log scale)")
     _title(fig, [ds], "shaft temperature")
     return fig
 
@@ -696,7 +696,7 @@ def overview_figure(ds: xr.Dataset) -> Figure:
     ax_band.get_legend().set_loc("lower center")
     ax_t = fig.add_subplot(grid[4, :])
     _plot_temperature_map(ax_t, ds, fig)
-    ax_t.set_xlabel(_labels(ds)["time"] + " (log scale)", fontsize=FONT_SIZE)
+    ax_t.set_xlabel(_labels(ds)["tau"] + " (log scale)", fontsize=FONT_SIZE)
     _title(fig, [ds], f"overview, {label[0]}, method {ds.attrs.get('method', '?')}")
     return fig
 
@@ -715,7 +715,7 @@ def compare_figure(fv: xr.Dataset, kernel: xr.Dataset) -> Figure:
     name_b = str(kernel.attrs.get("method", "kernel"))
     if name_b == name_a:
         name_a, name_b = f"{name_a} (1st)", f"{name_b} (2nd)"
-    ta, tb = fv["time"].values, kernel["time"].values
+    ta, tb = fv["tau"].values, kernel["tau"].values
     lo, hi = max(ta[0], tb[0]), min(ta[-1], tb[-1])
     common = ta[(ta >= lo) & (ta <= hi)]
     fig = _new_figure(DOUBLE_WIDTH, 8.5)
@@ -727,7 +727,7 @@ def compare_figure(fv: xr.Dataset, kernel: xr.Dataset) -> Figure:
         left.plot(ta, fv[name].values, color=colour_a, lw=1.2, label=name_a)
         left.plot(tb, kernel[name].values, color=colour_b, ls="--", lw=1.2, label=name_b)
         last = row == len(COMPARED) - 1
-        _style(left, labels[name], xlabel=labels["time"] if last else None)
+        _style(left, labels[name], xlabel=labels["tau"] if last else None)
         _legend(left)
         diff = np.interp(common, tb, kernel[name].values) - fv[name].values[
             (ta >= lo) & (ta <= hi)]
@@ -735,7 +735,7 @@ def compare_figure(fv: xr.Dataset, kernel: xr.Dataset) -> Figure:
         right.axhline(0.0, color="0.5", lw=0.6)
         worst = float(np.max(np.abs(diff))) if diff.size else float("nan")
         right.set_title(f"max |difference| = {worst:.3g}", fontsize=FONT_SIZE)
-        _style(right, "Δ" + labels[name], xlabel=labels["time"] if last else None)
+        _style(right, "Δ" + labels[name], xlabel=labels["tau"] if last else None)
         _legend(right)
     _title(fig, [fv], f"{name_a} against {name_b}")
     return fig

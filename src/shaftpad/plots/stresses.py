@@ -48,9 +48,9 @@ def stress_figure(ds: xr.Dataset) -> Figure:
     _require(ds, [*STRESS_LABELS, "von_mises_max", "von_mises_max_r"])
     fig = _new_figure(DOUBLE_WIDTH, 2.4)
     ax_map, ax_prof, ax_peak = fig.subplots(1, 3, width_ratios=[1.3, 1.0, 1.0])
-    vm = ds["von_mises"].transpose("time", "r").values
+    vm = ds["von_mises"].transpose("tau", "r").values
     rows = _log_time_window(ds, vm)
-    t, r = ds["time"].values, ds["r"].values
+    t, r = ds["tau"].values, ds["r"].values
     mesh = ax_map.pcolormesh(t[rows], r, vm[rows].T, shading="nearest", cmap="magma",
                              rasterized=True, norm=PowerNorm(0.5, vmin=0.0,
                                                              vmax=max(float(np.nanmax(vm)),
@@ -59,7 +59,7 @@ def stress_figure(ds: xr.Dataset) -> Figure:
     cbar = fig.colorbar(mesh, ax=ax_map, pad=0.01)
     cbar.set_label(STRESS_LABELS["von_mises"] + r" / $P^*$", fontsize=FONT_SIZE)
     cbar.ax.tick_params(labelsize=FONT_SIZE - 1)
-    _style(ax_map, LABELS["r"], LABELS["time"])
+    _style(ax_map, LABELS["r"], LABELS["tau"])
     ax_map.grid(False)
     i = peak_row(ds)
     t_peak, r_peak = float(t[i]), float(ds["von_mises_max_r"].values[i])
@@ -73,5 +73,5 @@ def stress_figure(ds: xr.Dataset) -> Figure:
     _legend(ax_prof, ncols=2)
     ax_peak.plot(t[rows], ds["von_mises_max"].values[rows], color=_COLOURS["von_mises"], lw=1.2)
     ax_peak.set_xscale("log")
-    _style(ax_peak, r"$\max_r\,\sigma_{vM}$ / $P^*$", LABELS["time"])
+    _style(ax_peak, r"$\max_r\,\sigma_{vM}$ / $P^*$", LABELS["tau"])
     return fig

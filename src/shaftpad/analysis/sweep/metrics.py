@@ -88,7 +88,7 @@ def run_metrics(ds: xr.Dataset) -> dict[str, Any]:
     ``contact_loss_time`` is the time of the last switch if the run ends separated (p = 0,
     eqs. (8), (10), (14)): the contact loss caused by wear (18) in the paper's Section 3.
     """
-    time = ds["time"].values
+    time = ds["tau"].values
     if time.size == 0:
         raise SimulationError("the result has no output times")
     sticks = [(a, b) for a, b in stick_intervals(ds) if b > a]
@@ -124,7 +124,7 @@ def _no_metrics(status: str, message: str) -> dict[str, Any]:
 def _resample(ds: xr.Dataset, grid: np.ndarray) -> dict[str, np.ndarray]:
     """The 1-D time series of ``ds`` on ``grid`` (linear; the mode of the row at or before
     each grid time); NaN (mode -1) outside the run's time span."""
-    time = ds["time"].values
+    time = ds["tau"].values
     out = {}
     for name in TRAJECTORY_VARIABLES:
         if name == "mode":

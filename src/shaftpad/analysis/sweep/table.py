@@ -26,7 +26,12 @@ from shaftpad.analysis.sweep.metrics import (
     PENDING,
     TRAJECTORY_VARIABLES,
 )
-from shaftpad.io.dataset import VARIABLES, coordinate_attrs, netcdf_attr
+from shaftpad.io.dataset import (
+    VARIABLES,
+    coordinate_attrs,
+    netcdf_attr,
+    upgrade_time_coordinate,
+)
 from shaftpad.io.provenance import parameters_doc, provenance_attrs, python_history
 from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES
 from shaftpad.model.parameters import ParameterError, Parameters
@@ -53,7 +58,7 @@ def time_grid(base: Parameters, axes: Sequence[Axis]) -> np.ndarray:
 def read_sweep_file(path: Path) -> xr.Dataset:
     """The earlier sweep in ``path``; :class:`ParameterError` if it cannot be read as one."""
     try:
-        return xr.load_dataset(path)
+        return upgrade_time_coordinate(xr.load_dataset(path))
     except (OSError, ValueError, RuntimeError) as exc:
         raise ParameterError(f"output '{path}' exists and is not a readable netCDF sweep file "
                              f"({type(exc).__name__}); choose another -o PATH or remove "
@@ -119,7 +124,7 @@ class Table:
                 attrs["comment"] = f"{MISSING_INT}: no value (run failed or pending)"
             data_vars[name] = (dims, self.data[name], attrs)
         if self.time_grid is not None:
-            coords["time"] = ("time", self.time_grid, coordinate_attrs()["time"])
+            coords["tau"] = ("tau", self.time_grid, coordinate_attrs()["tau"])
             for name, arr in self.traj.items():
                 long_name, units, symbol = VARIABLES[name]
                 attrs = {"long_name": long_name, "units": units, "symbol": symbol}
@@ -128,7 +133,7 @@ class Table:
                                  flag_meanings=FLAG_MEANINGS,
                                  comment=f"{MISSING_INT}: no value (outside the run, failed "
                                          "or pending)")
-                data_vars[name] = (dims + ("time",), arr, attrs)
+                data_vars[name] = (dims + ("tau",), arr, attrs)
         counts = self.counts()
         attrs: dict[str, Any] = {
             "title": "shaftpad parameter sweep: thermoelastic frictional contact of a shaft "
@@ -171,8 +176,8 @@ class Table:
                     f"output '{path}' holds a sweep with {name} = {stored!r}, not {value!r}; "
                     "choose another -o PATH or remove it")
         with_traj = self.time_grid is not None
-        if with_traj and not (int(old.attrs.get("trajectories", 0)) and "time" in old.coords
-                              and np.array_equal(old["time"].values, self.time_grid)):
+        if with_traj and not (int(old.attrs.get("trajectories", 0)) and "tau" in old.coords
+                              and np.array_equal(old["tau"].values, self.time_grid)):
             return 0  # the stored runs lack the requested time series: compute again
         where = [{v: i for i, v in enumerate(old[name].values.tolist())} for name in dims]
         keep = (COMPLETED,) if retry_failed else (COMPLETED, FAILED)
