@@ -74,3 +74,24 @@ def test_cli_run_kernel_method(tmp_path):
     with xr.open_dataset(out) as ds:
         assert ds.attrs["method"] == "kernel"
         assert ds.attrs["kernel_modes"] > 0
+
+
+def test_cli_compare_of_an_si_case_reports_seconds(tmp_path, cases_dir, capsys):
+    """A [physical] case: the event times are printed in τ and in s (t = t* τ), the file
+    carries ``time_s`` on ``tau`` and the SI scales, and the figure is drawn."""
+    text = (cases_dir / "steel_shaft_bronze_bush.toml").read_text(encoding="utf-8")
+    case = tmp_path / "si.toml"  # cut to 0.2 s: the shaft seizes once, at 0.130 s
+    case.write_text(text.replace("\nt_end = 10.0 ", "\nt_end = 0.2 ")
+                    .replace("\nn_cells = 40\n", "\nn_cells = 20\n"), encoding="utf-8")
+    out = tmp_path / "cmp.nc"
+    assert main(["compare", str(case), "-o", str(out)]) in (0, 1)
+    lines = capsys.readouterr().out.splitlines()
+    header = next(i for i, line in enumerate(lines) if line.lstrip().startswith("event"))
+    assert "fv [s]" in lines[header] and "kernel [s]" in lines[header]
+    with xr.open_dataset(out) as ds:
+        t_star = ds.attrs["si_t_star"]
+        np.testing.assert_allclose(ds.time_s, ds.tau * t_star, rtol=1e-15)
+        row = lines[header + 1].split()
+        assert float(row[3]) == pytest.approx(float(row[1]) * t_star, rel=1e-4)  # 5 digits
+        assert float(row[3]) == pytest.approx(ds.event_time_fv.values[0] * t_star, rel=1e-4)
+    assert out.with_suffix(".png").stat().st_size > 0

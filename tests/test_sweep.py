@@ -25,6 +25,7 @@ from shaftpad.analysis.sweep import (
 )
 from shaftpad.cli import main
 from shaftpad.io.dataset import build_dataset
+from shaftpad.model.casefile import load_physical
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.plots.sweep import plot_sweep
@@ -403,3 +404,43 @@ def test_plot_sweep_maps_and_curves(serial_sweep):
 def test_axis_refuses_unknown_names():
     with pytest.raises(ParameterError, match="unknown parameter 'nope'"):
         Axis("nope", (1,))
+
+
+def _short_si_case(tmp_path, cases_dir):
+    """The steel shaft case cut to 0.02 s on 8 cells: a few hundredths of a second of τ."""
+    text = (cases_dir / "steel_shaft_bronze_bush.toml").read_text(encoding="utf-8")
+    assert "\nt_end = 10.0 " in text and "\nn_cells = 40\n" in text
+    path = tmp_path / "si.toml"
+    path.write_text(text.replace("\nt_end = 10.0 ", "\nt_end = 0.02 ")
+                    .replace("\nn_cells = 40\n", "\nn_cells = 8\n"), encoding="utf-8")
+    return path
+
+
+def test_an_si_case_sweeps_with_si_inputs_set(tmp_path, cases_dir):
+    """``--set R1=0.025`` in a [physical] case changes the SI input and derives the groups
+    again, as ``run`` does; each swept run is then the single run of those groups."""
+    case = _short_si_case(tmp_path, cases_dir)
+    out = tmp_path / "sweep.nc"
+    assert main(["sweep", str(case), "--set", "R1=0.025", "--grid", "k_z=0,0.001",
+                 "--workers", "1", "-q", "-o", str(out)]) == 0
+    physical = load_physical(case).replace(R1=0.025)
+    base = shaftpad.load_case(case, **physical.groups())
+    assert base != shaftpad.load_case(case)  # the SI input moved the groups
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["si_R1"] == 0.025 and "k_z" in ds.attrs["si_groups_overridden"]
+        for k_z in (0.0, 0.001):
+            params = point_parameters(ds, k_z=k_z)
+            assert params == base.replace(k_z=k_z)
+            single = shaftpad.simulate(params)
+            assert ds.n_events.sel(k_z=k_z).item() == single.sizes["event"]
+            assert ds.final_wear.sel(k_z=k_z).item() == float(single.wear[-1])
+
+
+@pytest.mark.parametrize("grid", ["t_end=0.01,0.02", "R1=0.02,0.025"])
+def test_an_si_case_refuses_a_grid_of_an_si_input(tmp_path, cases_dir, grid, capsys):
+    case = _short_si_case(tmp_path, cases_dir)
+    out = tmp_path / "sweep.nc"
+    assert main(["sweep", str(case), "--grid", grid, "--workers", "1", "-q",
+                 "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and grid.split("=")[0] in err[0] and not out.exists()

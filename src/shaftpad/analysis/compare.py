@@ -121,8 +121,9 @@ class Comparison:
     def passed(self) -> bool:
         return not self.failures()
 
-    def table(self) -> str:
-        """The comparison table as text."""
+    def table(self, time_scale: float | None = None) -> str:
+        """The comparison table as text; with ``time_scale`` (t* in s, of a case with a
+        [physical] table) the event times are also given in seconds."""
         fa, ka = self.fv.attrs, self.kernel.attrs
         lines = [
             f"fv: n_cells {fa['n_cells']}, wall time {float(fa['wall_time']):.3f} s; "
@@ -134,12 +135,16 @@ class Comparison:
             lines.append(f"{name:<16}{value:>28.3e}")
         lines.append(f"{f'pressure, τ ≤ {EARLY_WINDOW:g}':<16}{self.early_pressure:>28.3e}"
                      "   (relative to max p)")
-        lines.append(f"{'event':>5}  {'fv':>10}  {'kernel':>10}  {'rel. diff':>9}  transition")
+        seconds = f"  {'fv [s]':>11}  {'kernel [s]':>11}" if time_scale else ""
+        lines.append(f"{'event':>5}  {'fv':>10}  {'kernel':>10}{seconds}  {'rel. diff':>9}  "
+                     "transition")
         for ev in self.events:
             a, b = Mode(ev.fv[0]).label, Mode(ev.fv[1]).label
             mark = "" if ev.matched else (f"  MISMATCH: kernel {Mode(ev.kernel[0]).label}"
                                           f" -> {Mode(ev.kernel[1]).label}")
-            lines.append(f"{ev.index:5d}  {ev.t_fv:10.5f}  {ev.t_kernel:10.5f}  "
+            seconds = (f"  {ev.t_fv * time_scale:11.5g}  {ev.t_kernel * time_scale:11.5g}"
+                       if time_scale else "")
+            lines.append(f"{ev.index:5d}  {ev.t_fv:10.5f}  {ev.t_kernel:10.5f}{seconds}  "
                          f"{ev.relative:9.2e}  {a} -> {b}{mark}")
         failures = self.failures()
         verdict = (f"AGREE within tolerance {self.tolerance:g} (events, early pressure "

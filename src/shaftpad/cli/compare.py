@@ -9,11 +9,11 @@ from shaftpad.cli.common import (
     add_case_arguments,
     add_float32_argument,
     add_max_output_argument,
+    case_from_args,
     case_inputs,
     default_output,
     history,
     max_output,
-    parameters_from_args,
 )
 from shaftpad.io.files import check_outputs
 from shaftpad.model.work import check_output_size
@@ -49,23 +49,28 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from shaftpad.analysis.compare import compare
     from shaftpad.io.dataset import write_netcdf
+    from shaftpad.model.units import add_dimensional
 
-    params = parameters_from_args(args)
+    params, physical = case_from_args(args)
     check_output_size(params, max_output(args), copies=COMPARE_COPIES)
     path = default_output(args, ".nc", "_compare")
     figure_path = path.with_suffix(".png")
     inputs = case_inputs(args)
     check_outputs([path] if args.no_figure else [path, figure_path], inputs)
     result = compare(params, tolerance=args.tolerance)
-    print(result.table())
-    ds = result.to_dataset()
+    time_scale = None if physical is None else physical.scales().t_star
+    print(result.table(time_scale))
+    ds = add_dimensional(result.to_dataset(), physical)
     ds.attrs["history"] = history(args, ds)
     write_netcdf(ds, path, inputs, float32=args.float32)
     print(f"written {path}")
     if not args.no_figure:
-        from shaftpad.plots.runs import compare_figure, save_figure
+        from shaftpad.plots.runs import compare_figure, save_figure, si_view
 
-        figure = save_figure(compare_figure(result.fv, result.kernel), figure_path)
+        runs = [result.fv, result.kernel]
+        if physical is not None:  # drawn in SI, as `plot` draws an SI case
+            runs = [si_view(add_dimensional(ds_run, physical)) for ds_run in runs]
+        figure = save_figure(compare_figure(*runs), figure_path)
         print(f"written {figure}")
     if not result.passed:
         raise CommandFailed("fv and kernel disagree: " + "; ".join(result.failures()))

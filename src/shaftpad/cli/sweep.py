@@ -42,7 +42,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "the same name")
     p.add_argument("--set", dest="overrides", action="append", default=[],
                    metavar="NAME=VALUE",
-                   help="fix a parameter (repeatable); also removes a case-file grid of it")
+                   help="fix a parameter (repeatable); also removes a case-file grid of it; "
+                        "in a case with a [physical] table also an SI input, e.g. R1=0.025 "
+                        "(m), the groups then derived again")
     add_executor_arguments(
         p, "local worker processes (default: one per core; 1: no pool)",
         "run on the dask.distributed scheduler at ADDRESS, e.g. tcp://10.0.0.5:8786 "
@@ -66,12 +68,19 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from shaftpad.analysis.sweep import merge_axes, parse_grid, read_sweep_case, run_sweep
+    from shaftpad.analysis.sweep.grid import check_dimensionless_axes
     from shaftpad.io.dataset import write_netcdf
+    from shaftpad.model.casefile import load_physical
+    from shaftpad.model.units import dimensional_attrs, split_overrides
     from shaftpad.plots.runs import figure_format, save_figure
 
-    flat, case_axes = read_sweep_case(args.case)
-    overrides = dict(parse_assignment(text) for text in args.overrides)
-    axes = merge_axes(case_axes, [parse_grid(g) for g in args.grids], fixed=overrides)
+    physical = load_physical(args.case)
+    changed, overrides = split_overrides(
+        dict(parse_assignment(text) for text in args.overrides), physical)
+    flat, case_axes = read_sweep_case(args.case, physical=changed)
+    cli_axes = [parse_grid(g) for g in args.grids]
+    check_dimensionless_axes(cli_axes, physical)
+    axes = merge_axes(case_axes, cli_axes, fixed=overrides)
     base = Parameters.from_mapping({**flat, **overrides}, source=f"case file '{args.case}'")
     path = default_output(args, ".nc")
     limit = max_output(args)
@@ -85,6 +94,8 @@ def run(args: argparse.Namespace) -> int:
                    inputs=inputs)
     # the sweep's own checkpoints name no command line; the final file does
     ds.attrs["history"] = history(args, ds)
+    if changed is not None:  # the SI inputs and scales, as a run of the case has them
+        ds.attrs.update(dimensional_attrs(ds.attrs, changed, [a.name for a in axes]))
     write_netcdf(ds, path, inputs, float32=args.float32)
     a = ds.attrs
     shape = " x ".join(f"{d} ({ds.sizes[d]})" for d in a["swept_parameters"].split())

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -53,6 +53,7 @@ __all__ = [
     "PhysicalParameters",
     "Scales",
     "add_dimensional",
+    "dimensional_attrs",
     "merge_physical",
     "parameters_doc",
     "split_overrides",
@@ -415,17 +416,28 @@ def add_dimensional(ds: xr.Dataset, physical: PhysicalParameters | None) -> xr.D
     for name in STRESS_FIELDS_ON_R:  # like θ, stored once: the scale is si_P_star
         if name in out.variables:
             out[name].attrs["comment"] = f"in Pa: si_P_star * {name} (global attribute)"
+    out.attrs.update(dimensional_attrs(ds.attrs, physical))
+    return out
+
+
+def dimensional_attrs(attrs: Mapping[str, Any], physical: PhysicalParameters,
+                      varied: Sequence[str] = ()) -> dict[str, Any]:
+    """The SI global attributes of a file whose parameters are ``attrs``: every physical
+    input as ``si_<name>``, the scales as ``si_<scale>``, ``si_units``, ``si_parameters_doc``
+    and ``si_groups_overridden`` (the groups that differ from those derived, and those in
+    ``varied``, e.g. swept: for them the ``si_`` values do not apply)."""
+    scales = physical.scales()
     units = PhysicalParameters.units()
-    attrs = {f"si_{k}": ("" if v is None else v) for k, v in physical.as_dict().items()}
-    attrs.update({f"si_{k}": v for k, v in scales.as_dict().items()
-                  if f"si_{k}" not in attrs})
-    attrs["si_v_reg"] = ds.attrs.get("eps0", float("nan")) * scales.velocity
+    out = {f"si_{k}": ("" if v is None else v) for k, v in physical.as_dict().items()}
+    out.update({f"si_{k}": v for k, v in scales.as_dict().items() if f"si_{k}" not in out})
+    out["si_v_reg"] = attrs.get("eps0", float("nan")) * scales.velocity
     all_units = {**units, **SCALE_UNITS, "v_reg": "m s-1"}
-    attrs["si_units"] = "; ".join(f"{k}={u}" for k, u in all_units.items())
-    attrs["si_parameters_doc"] = parameters_doc(PhysicalParameters)
-    groups = physical.groups(*_wear_exponents(ds.attrs))
-    attrs["si_groups_overridden"] = " ".join(_overridden(ds.attrs, groups))
-    out.attrs.update(attrs)
+    out["si_units"] = "; ".join(f"{k}={u}" for k, u in all_units.items())
+    out["si_parameters_doc"] = parameters_doc(PhysicalParameters)
+    groups = physical.groups(*_wear_exponents(attrs))
+    overridden = _overridden(attrs, groups)
+    overridden += [n for n in varied if n in groups and n not in overridden]
+    out["si_groups_overridden"] = " ".join(overridden)
     return out
 
 

@@ -15,15 +15,17 @@ from typing import Any
 
 import numpy as np
 
-from shaftpad.model.casefile import read_case_toml
+from shaftpad.model.casefile import load_physical, read_case
 from shaftpad.model.parameters import (
     CaseFileError,
     ParameterError,
     Parameters,
     parse_value,
 )
+from shaftpad.model.units import PhysicalParameters, merge_physical
 
-__all__ = ["MAX_GRID_COUNT", "Axis", "merge_axes", "parse_grid", "read_sweep_case"]
+__all__ = ["MAX_GRID_COUNT", "Axis", "check_dimensionless_axes", "merge_axes", "parse_grid",
+           "read_sweep_case"]
 
 #: the most values of one range grid: its values are built in memory before any check of
 #: the whole sweep, so a range of a hundred million values must be refused first
@@ -126,16 +128,23 @@ def _grid_from_toml(name: str, value: Any, where: str) -> Axis:
                         "string 'START:STOP:COUNT'")
 
 
-def read_sweep_case(path: str | Path) -> tuple[dict[str, Any], list[Axis]]:
+def read_sweep_case(path: str | Path, physical: PhysicalParameters | None = None
+                    ) -> tuple[dict[str, Any], list[Axis]]:
     """Read a sweep case file: flat ``name = value`` pairs and an optional ``[sweep]`` table.
 
     The ``[sweep]`` table gives one grid per swept parameter, as a TOML list
     (``k_z = [0.0, 0.05, 0.1]``) or a range string (``m0 = "0.3:0.7:9"``). Returns the flat
     part (for :meth:`Parameters.from_mapping`) and the grids, in file order. A plain case
     file (no table) gives no grids. Nothing is evaluated as Python.
+
+    A case with a ``[physical]`` table has its groups derived from the SI inputs, those of
+    ``physical`` when given (the table after ``--set R1=0.025``, say), as a run of it has.
+    The grids are over dimensionless parameters; in such a case ``t_end``, ``phi1_0`` and
+    ``omega1_0`` are SI inputs (s, rad, rad s-1), so a grid of them is refused rather than
+    read in units other than ``--set`` reads them.
     """
     path = Path(path)
-    values = read_case_toml(path)
+    values, table = read_case(path)
     sweep = values.pop("sweep", {})
     tables = [k for k, v in values.items() if isinstance(v, dict)]
     if tables or not isinstance(sweep, dict):
@@ -146,7 +155,27 @@ def read_sweep_case(path: str | Path) -> tuple[dict[str, Any], list[Axis]]:
         axes = [_grid_from_toml(k, v, f"case file '{path}'") for k, v in sweep.items()]
     except ParameterError as exc:
         raise CaseFileError(f"{path}: {exc}") from None
+    if table is not None:
+        physical = physical or load_physical(path)
+        assert physical is not None
+        check_dimensionless_axes(axes, physical, f"case file '{path}' [sweep]")
+        values = merge_physical(values, physical, path)
     return values, axes
+
+
+def check_dimensionless_axes(axes: Sequence[Axis], physical: PhysicalParameters | None,
+                             source: str = "--grid") -> None:
+    """ParameterError if a grid of a case with a ``[physical]`` table is over a name that
+    the case reads as an SI input (``t_end`` in s, say): a grid is of a dimensionless value."""
+    if physical is None:
+        return
+    si_names = set(PhysicalParameters.names())
+    for axis in axes:
+        if axis.name in si_names:
+            raise ParameterError(
+                f"{source} {axis.name}: in a case with a [physical] table '{axis.name}' is an "
+                f"SI input [{PhysicalParameters.units()[axis.name]}]; sweep the "
+                "dimensionless parameters (grids), and fix SI inputs with --set")
 
 
 def merge_axes(case_axes: Sequence[Axis], cli_axes: Sequence[Axis],
