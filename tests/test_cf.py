@@ -228,3 +228,26 @@ def test_theta_is_stored_once_in_si_files(written):
                                    rtol=1e-15)
     with pytest.raises(ValueError, match="si_T0"):
         temperature(xr.Dataset({"theta": ("r", [0.0])}))
+
+
+@pytest.mark.slow  # an orbit, three branch points, a diagram and a fit: ~15 s with the checker
+def test_checker_finds_no_errors_in_orbit_branch_diagram_and_fit_files(tmp_path, cases_dir):
+    cycle = _case(tmp_path, "m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\n"
+                            "output_step = 0.05\n", "cycle.toml")
+    out = {kind: tmp_path / f"{kind}.nc" for kind in ("orbit", "branch", "diagram", "fit")}
+    assert main(["cycles", str(cycle), "-o", str(out["orbit"])]) == 0
+    assert main(["continue", str(cycle), "--param", "m0=0.5:0.55", "--max-points", "3",
+                 "-o", str(out["branch"])]) == 0
+    assert main(["bifurcation", str(cycle), "--param", "m0=0.5:0.5:1", "--workers", "1",
+                 "--transient", "60", "--record", "20", "-o", str(out["diagram"])]) == 0
+    braking = _case(tmp_path, "m0 = 0.0\nomega1_0 = 4.0\nk_z = 0.01\nt_end = 10.0\n"
+                              "n_cells = 10\n", "braking.toml")
+    ds = shaftpad.simulate(shaftpad.load_case(braking))
+    rows = ds.isel(tau=slice(10, None, 10))
+    data = tmp_path / "data.csv"
+    data.write_text("tau,omega1\n" + "".join(f"{t:.12g},{w:.12g}\n" for t, w in
+                                            zip(rows.tau.values, rows.omega1.values,
+                                                strict=True)), encoding="utf-8")
+    assert main(["fit", str(braking), "--data", str(data), "--free", "F0",
+                 "--sigma", "omega1=0.02", "-o", str(out["fit"])]) == 0
+    _assert_cf_clean(list(out.values()), tmp_path / "report.json")

@@ -237,7 +237,7 @@ def diagram_dataset(d: Diagram) -> xr.Dataset:
                             "units": "1"}),
         "stationary_stable": ("value", d.stationary_stable,
                               {"long_name": "a stable stationary state (stability module)",
-                               "flag_values": [-1, 0, 1],
+                               "flag_values": np.array([-1, 0, 1], np.int8),
                                "flag_meanings": "undetermined unstable stable"}),
     }
     coords = {"direction": ("direction", list(DIRECTIONS)),

@@ -225,13 +225,15 @@ def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
                             {"long_name": "Floquet multiplier, imaginary part"}),
         "stable": ("point", np.array([int(r["stable"]) for r in reports], dtype=np.int8),
                    {"long_name": "orbit stable (every |multiplier| < 1)",
-                    "flag_values": [0, 1], "flag_meanings": "unstable stable"}),
+                    "flag_values": np.array([0, 1], np.int8),
+                    "flag_meanings": "unstable stable"}),
         "section_state": (("point", "section_coordinate"),
                           np.array([Section(p.orbit.params, p.orbit.section).coords(p.orbit.state)
                                     for p in points]),
                           {"long_name": "section point (phi2, omega2, theta cells)"}),
         "special": ("point", np.array([SPECIAL.index(p.special) for p in points], dtype=np.int8),
-                    {"long_name": "special point", "flag_values": list(range(len(SPECIAL))),
+                    {"long_name": "special point",
+                     "flag_values": np.arange(len(SPECIAL), dtype=np.int8),
                      "flag_meanings": " ".join(SPECIAL)}),
     }
     for key in amp:
