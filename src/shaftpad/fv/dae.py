@@ -102,6 +102,10 @@ class ShaftPadDAE:
         self._n_differential = self.layout.size - 3  # θ_s, p, λ are the last three
         self._A_dense = self.layout.size <= DENSE_LINEAR_LIMIT
         self._surface_rate_factor = float(self.heat.rate_factor[-1])
+        # the residual's constants, computed once: a_M m0, 2 Bi (h_T = 2 h_M), γ, δ
+        self._moment = params.a_M * params.m0
+        self._two_Bi = 2.0 * params.Bi
+        self._gamma, self._delta = params.gamma, params.delta
         self._build_pattern()
         #: A_mode of :meth:`residual` for each mode used so far (built on first use)
         self._linear: dict[Mode, np.ndarray | sp.csr_matrix] = {}
@@ -125,6 +129,7 @@ class ShaftPadDAE:
     def mode(self, mode: Mode) -> None:
         self._mode = Mode(mode)
         self._sign = slip_sign(self._mode)
+        self._offset = self.law.offset(self._sign)
         if self._mode not in self._linear:
             self._linear[self._mode] = self._linear_part(self._mode)
         self._A = self._linear[self._mode]
@@ -141,30 +146,29 @@ class ShaftPadDAE:
         λ − F(w) p beyond its linear part. The hot path: one matrix product (dense up to
         :data:`DENSE_LINEAR_LIMIT` unknowns, CSR above) and eight scalar updates.
         """
-        pr = self.params
         A = self._A
         if self._A_dense:
-            np.dot(A, y, out=res)
+            A.dot(y, out=res)  # (the method: np.dot's dispatch costs as much as the product)
         else:
             res[:] = A @ y
         k = self._n_differential
         res[:k] += yp[:k]
-        w = float(y[W])
+        w = y.item(W)
         p, lam = y[k + 1:].tolist()
-        hm = h_M(t, pr.delta)
-        heat = pr.gamma * lam * w + 2.0 * pr.Bi * hm  # γ λ w + Bi h_T: the Robin sources
-        res[W] -= pr.a_M * pr.m0 * hm
+        hm = h_M(t, self._delta)
+        heat = self._gamma * lam * w + self._two_Bi * hm  # γ λ w + Bi h_T: the Robin sources
+        moment = self._moment * hm
+        res[W] -= moment
         res[k - 1] -= self._surface_rate_factor * heat
         res[k] -= heat
         mode = self._mode
         if mode is Mode.SEPARATED:
             return
         if mode is Mode.STICK:
-            res[k + 2] -= pr.a_M * pr.m0 * hm
+            res[k + 2] -= moment
             return
-        res[UZ] -= self._wear_rate(mode, w, p, float(y[k]) if self._wear_theta else 0.0)
-        law = self.law
-        res[k + 2] -= p * (law.coefficient(w, self._sign) - law.offset(self._sign))
+        res[UZ] -= self._wear_rate(mode, w, p, y.item(k) if self._wear_theta else 0.0)
+        res[k + 2] -= p * (self.law.coefficient(w, self._sign) - self._offset)
 
     def _linear_part(self, mode: Mode) -> np.ndarray | sp.csr_matrix:
         """A_mode of :meth:`residual`: ∂F/∂y at y = 0 and cj = 0 in ``mode``.
@@ -219,27 +223,31 @@ class ShaftPadDAE:
         # constant parts of the heat block
         self._th_low, self._th_diag, self._th_up = self.heat.rate_jacobian_bands()
         self._jac_values = np.zeros(nnz)
+        #: ∂F/∂ẏ at the pattern entries: 1 on the differential unknowns' diagonal
+        self._mass = np.zeros(nnz)
+        self._mass[[self._s_mech.start + k for k in (0, 3, 5, 8, 12)]] = 1.0
+        self._mass[self._s_th_diag] = 1.0
+        #: the state-dependent entries: u_z row (w, p); θ_N and θ_s rows (λ, w); λ row (p, w)
+        self._i_state = [self._s_mech.start + 13, self._s_mech.start + 14,
+                         self._s_th_last.start + 1, self._s_th_last.start + 2,
+                         self._s_ts.start + 3, self._s_ts.start + 4]
+        self._i_friction = [self._s_lam.start + 1, self._s_lam.start + 2]
+        self._constants: dict[Mode, np.ndarray] = {}
 
-    def jacobian_values(self, t: float, y: np.ndarray, cj: float) -> np.ndarray:
-        """∂F/∂y + cj ∂F/∂ẏ at the pattern entries (``jac_rows``, ``jac_cols``)."""
-        pr, lay = self.params, self.layout
-        w, p, lam = y[W], y[lay.p], y[lay.lam]
-        _, dw, dp, dth = self._wear(self._mode, float(w), float(p), float(y[lay.theta_s]))
-        J = self._jac_values
-        J[self._s_mech] = (cj, -1.0, -1.0, cj, -1.0, cj + 2.0 * pr.h, -pr.epsilon, 1.0,
-                           cj, pr.a_M + pr.epsilon, -2.0 * pr.h, -1.0, cj, -dw, -dp)
-        J[self._s_wear_theta] = -dth
-        J[self._s_th_diag] = cj - self._th_diag
+    def _constant_values(self, mode: Mode) -> np.ndarray:
+        """The entries of ∂F/∂y in ``mode`` that depend on neither y nor cj (the state-
+        dependent ones, set by :meth:`jacobian_values`, are 0 here)."""
+        pr, heat = self.params, self.heat
+        J = np.zeros(self.jac_rows.size)
+        J[self._s_mech] = (0.0, -1.0, -1.0, 0.0, -1.0, 2.0 * pr.h, -pr.epsilon, 1.0,
+                           0.0, pr.a_M + pr.epsilon, -2.0 * pr.h, -1.0, 0.0, 0.0, 0.0)
+        J[self._s_th_diag] = -self._th_diag
         J[self._s_th_low] = -self._th_low
         J[self._s_th_up] = -self._th_up
-        rf = self.heat.rate_factor[-1]
-        J[self._s_th_last] = (rf * pr.Bi, -rf * pr.gamma * w, -rf * pr.gamma * lam)
-        heat = self.heat
-        J[self._s_ts] = (heat.c_Nm1, heat.c_N, heat.c_s + pr.Bi, -pr.gamma * w, -pr.gamma * lam)
+        J[self._s_th_last.start] = heat.rate_factor[-1] * pr.Bi
+        J[self._s_ts] = (heat.c_Nm1, heat.c_N, heat.c_s + pr.Bi, 0.0, 0.0)
         s_p = self._s_p
-        mode = self.mode
         if mode is Mode.SEPARATED:
-            J[s_p] = 0.0
             J[s_p.start] = 1.0
             J[self._s_lam] = (1.0, 0.0, 0.0, 0.0, 0.0)
             return J
@@ -249,8 +257,33 @@ class ShaftPadDAE:
         if mode is Mode.STICK:
             J[self._s_lam] = (pr.a_M + pr.epsilon, 0.0, 0.0, -2.0 * pr.h, -1.0)
         else:
-            J[self._s_lam] = (1.0, -self.law.coefficient(w, slip_sign(mode)),
-                              -p * self.law.slope(w), 0.0, 0.0)
+            J[self._s_lam.start] = 1.0
+        return J
+
+    def jacobian_values(self, t: float, y: np.ndarray, cj: float) -> np.ndarray:
+        """∂F/∂y + cj ∂F/∂ẏ at the pattern entries (``jac_rows``, ``jac_cols``).
+
+        The constant entries of the mode (:meth:`_constant_values`, built once per mode)
+        plus cj on the differential unknowns' diagonal, plus the few entries that depend
+        on the state: the wear rate's (4), the frictional heat γ λ w's of (11) and, in
+        slip, the friction law's (22).
+        """
+        mode = self._mode
+        base = self._constants.get(mode)
+        if base is None:
+            base = self._constants[mode] = self._constant_values(mode)
+        J = self._jac_values
+        np.add(base, cj * self._mass, out=J)
+        w, ts, p, lam = y.item(W), *y[self.layout.theta_s:].tolist()
+        _, dw, dp, dth = self._wear(mode, w, p, ts)
+        gw, glam = self._gamma * w, self._gamma * lam
+        rf = self._surface_rate_factor
+        J[self._i_state] = (-dw, -dp, -rf * gw, -rf * glam, -gw, -glam)
+        if self._wear_theta:
+            J[self._s_wear_theta] = -dth
+        if mode is Mode.SLIP_FORWARD or mode is Mode.SLIP_BACKWARD:
+            J[self._i_friction] = (-self.law.coefficient(w, self._sign),
+                                   -p * self.law.slope(w))
         return J
 
     def jacobian_dense(self, t, y, yp, res, cj, JJ) -> None:
@@ -269,7 +302,7 @@ class ShaftPadDAE:
         mode, n = self._mode, self._n
         p, lam = y[THETA0 + n + 1:].tolist()
         gap = p if mode is not Mode.SEPARATED else self.gap(y)  # p is the gap in contact
-        ev[:N_EVENTS] = self._switching(mode, float(y[W]), p, lam, gap)
+        ev[:N_EVENTS] = self._switching(mode, y.item(W), p, lam, gap)
 
     def switch_state(self, t: float, y: np.ndarray) -> SwitchState:
         """The state view the hybrid rules read, at (t, y)."""
