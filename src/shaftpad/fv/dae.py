@@ -100,6 +100,9 @@ class ShaftPadDAE:
         self.layout = Layout(self.mesh.n_cells)
         self._n = self.mesh.n_cells
         self._n_differential = self.layout.size - 3  # θ_s, p, λ are the last three
+        #: the rows of w, θ_N, θ_s, u_z and λ, where :meth:`add_sources` writes
+        self._source_rows = (W, self.layout.theta_s - 1, self.layout.theta_s, UZ,
+                             self.layout.lam)
         self._A_dense = self.layout.size <= DENSE_LINEAR_LIMIT
         self._surface_rate_factor = float(self.heat.rate_factor[-1])
         # the residual's constants, computed once: a_M m0, 2 Bi (h_T = 2 h_M), γ, δ
@@ -153,22 +156,30 @@ class ShaftPadDAE:
             res[:] = A @ y
         k = self._n_differential
         res[:k] += yp[:k]
-        w = y.item(W)
         p, lam = y[k + 1:].tolist()
+        self.add_sources(t, res, y.item(W), p, lam, y.item(k) if self._wear_theta else 0.0,
+                         self._source_rows)
+
+    def add_sources(self, t: float, res: np.ndarray, w: float, p: float, lam: float,
+                    theta_s: float, rows: tuple[int, int, int, int, int]) -> None:
+        """Subtract from ``res`` the terms of F that A_mode y + M ẏ leaves out (see
+        :meth:`residual`); ``rows`` are the positions in ``res`` of the rows of w, θ_N, θ_s,
+        u_z and λ (the DAE's own, or those of another ordering of its unknowns)."""
+        r_w, r_n, r_s, r_uz, r_lam = rows
         hm = h_M(t, self._delta)
         heat = self._gamma * lam * w + self._two_Bi * hm  # γ λ w + Bi h_T: the Robin sources
         moment = self._moment * hm
-        res[W] -= moment
-        res[k - 1] -= self._surface_rate_factor * heat
-        res[k] -= heat
+        res[r_w] -= moment
+        res[r_n] -= self._surface_rate_factor * heat
+        res[r_s] -= heat
         mode = self._mode
         if mode is Mode.SEPARATED:
             return
         if mode is Mode.STICK:
-            res[k + 2] -= moment
+            res[r_lam] -= moment
             return
-        res[UZ] -= self._wear_rate(mode, w, p, y.item(k) if self._wear_theta else 0.0)
-        res[k + 2] -= p * (self.law.coefficient(w, self._sign) - self._offset)
+        res[r_uz] -= self._wear_rate(mode, w, p, theta_s)
+        res[r_lam] -= p * (self.law.coefficient(w, self._sign) - self._offset)
 
     def _linear_part(self, mode: Mode) -> np.ndarray | sp.csr_matrix:
         """A_mode of :meth:`residual`: ∂F/∂y at y = 0 and cj = 0 in ``mode``.

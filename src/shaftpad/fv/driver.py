@@ -35,7 +35,7 @@ from collections.abc import Callable
 import numpy as np
 
 from shaftpad.fv.dae import N_EVENTS, OMEGA2, PHI1, PHI2, UZ, ShaftPadDAE, W
-from shaftpad.fv.linsolve import linear_solver_name, linear_solver_options
+from shaftpad.fv.linsolve import LINEAR_SOLVERS, linear_solver_kind, linear_solver_setup
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.fv.sundae import Segment, SegmentSolver
 from shaftpad.model.errors import (
@@ -97,13 +97,20 @@ class FVIntegrator:
 
     def __init__(self, params: Parameters, mesh: RadialMesh | None = None,
                  model: HybridModel | None = None,
-                 observer: Callable[[np.ndarray, np.ndarray], None] | None = None) -> None:
+                 observer: Callable[[np.ndarray, np.ndarray], None] | None = None,
+                 linear_solver: str | None = None) -> None:
         """``observer(t, y)``, if given, sees every state the solver returns: the steps of
-        each segment (arrays of times and states) and each restart (one row)."""
+        each segment (arrays of times and states) and each restart (one row);
+        ``linear_solver`` forces one of :data:`~shaftpad.fv.linsolve.LINEAR_SOLVERS`
+        (default: chosen by the number of cells)."""
         self.params = params
         self.observer = observer
         self.model = model if model is not None else HybridModel(params)
         self.mesh = mesh if mesh is not None else RadialMesh.graded(params.n_cells)
+        self.linear_solver = linear_solver or linear_solver_kind(self.mesh.n_cells)
+        if self.linear_solver not in LINEAR_SOLVERS:
+            raise ValueError(f"linear_solver = {linear_solver!r}: must be one of "
+                             f"{', '.join(LINEAR_SOLVERS)}")
         self.dae = ShaftPadDAE(params, self.mesh, self.model)
         self.chunk = segment_step_limit(self.dae.layout.size)
         self._section_row = np.zeros(self.dae.layout.size)
@@ -138,11 +145,12 @@ class FVIntegrator:
             direction = section.direction
         if self._solver is None or direction != self._section_slot_direction:
             self._section_slot_direction = direction
+            options, system = linear_solver_setup(self.dae, self.linear_solver)
             self._solver = SegmentSolver(
                 self.dae.residual, lay.size, self._events,
                 [*DIRECTIONS, 1, direction], [*TERMINAL, True, True],
                 rtol=self.params.rtol, atol=self.params.atol, algebraic=lay.algebraic,
-                linear_solver=linear_solver_options(self.dae))
+                linear_solver=options, system=system)
         return self._solver
 
     def run(self, start: HybridState, t_end: float | None = None,
@@ -225,7 +233,7 @@ class _Run:
         info = {
             "mesh": "graded (sin-mapped faces, refined toward r = 1)",
             "integrator": "SUNDIALS IDA (scikit-sundae), analytic Jacobian",
-            "linear_solver": linear_solver_name(self.dae.mesh.n_cells),
+            "linear_solver": LINEAR_SOLVERS[self.integ.linear_solver],
             "stop": self.stop,
         }
         final = (self.dae.hybrid_state(rec.times[-1], Y[-1], self.dae.mode)

@@ -1,18 +1,21 @@
-"""The linear algebra of IDA's Newton iterations: dense LU for small grids, sparse LU above.
+"""The linear algebra of IDA's Newton iterations: dense LU for small grids, band LU above.
 
 Each Newton iteration of IDA solves (∂F/∂y + cj ∂F/∂ẏ) δ = −F. The matrix of the
 finite-volume DAE (:mod:`shaftpad.fv.dae`) is tridiagonal in the cells, bordered by the dense
-pressure row p − Σ V_i θ_i + u_z and a few mechanical rows and columns, so
+pressure row p − Σ V_i θ_i + u_z and a few mechanical rows and columns. Three solvers:
 
-* up to :data:`DENSE_LIMIT` cells IDA's own dense LU with the analytic Jacobian is fastest;
-* above it, a plain band solver does not fit (the pressure row couples every cell), and
-  SUNDIALS' SuperLU_MT as bound by scikit-sundae costs ~8 ms a factorisation whatever the
-  size. shaftpad then runs IDA's GMRES with an *exact* preconditioner: the setup factorises
-  the analytic sparse Jacobian with SciPy's SuperLU (fill-reducing COLAMD order; the
-  bordered pattern gives O(N) fill), the solve applies it, and the matrix–vector product is
-  the analytic sparse Jacobian too. GMRES then converges in one iteration, so each Newton
-  step costs one sparse triangular solve, O(N), and the cost per step grows linearly with
-  the grid.
+* ``"dense"``: IDA's dense LU with the analytic Jacobian, on the DAE itself; O(N³) a
+  factorisation and O(N²) a solve, fastest up to :data:`DENSE_LIMIT` cells;
+* ``"band"``: IDA's band LU on the cumulative-sum form of :mod:`shaftpad.fv.banded`, whose
+  Jacobian is banded with half-bandwidths independent of N: O(N) a factorisation and a
+  solve, chosen above :data:`DENSE_LIMIT` cells;
+* ``"gmres"``: IDA's GMRES with an *exact* preconditioner, the analytic sparse Jacobian
+  factorised by SciPy's SuperLU (COLAMD order, O(N) fill): one Krylov iteration per Newton
+  step, but two Python calls per iteration; slower than the band LU at every size measured
+  (640–2560 cells), so never chosen by itself (``linear_solver_setup(dae, "gmres")``).
+
+SUNDIALS' SuperLU_MT (scikit-sundae's ``"sparse"``) costs ~0.6 ms a step whatever the size,
+and LAPACK's dense LU is slower than IDA's own at every size measured: neither is used.
 """
 
 from __future__ import annotations
@@ -21,21 +24,31 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse.linalg as spla
-from sksundae.ida import IDAJacTimes, IDAPrecond
 
+from shaftpad.fv.banded import BandedSystem
 from shaftpad.fv.dae import ShaftPadDAE
+from shaftpad.fv.sundae import IDAJacTimes, IDAPrecond
 
 __all__ = [
     "DENSE_LIMIT",
+    "LINEAR_SOLVERS",
     "ExactSparsePreconditioner",
-    "linear_solver_name",
-    "linear_solver_options",
+    "linear_solver_kind",
+    "linear_solver_setup",
 ]
 
-#: the largest number of cells solved with IDA's dense LU (the exact-preconditioned GMRES
-#: above); measured on the acceleration case (2 cores): dense 0.19 s, GMRES 0.30 s at
-#: 320 cells; 0.81 s and 0.38 s at 640
-DENSE_LIMIT = 400
+#: the largest number of cells solved with IDA's dense LU (the band LU above); measured on
+#: the acceleration case (benchmarks/bench_solvers.py): dense and band per step alike at
+#: 120 cells, band 1.5x faster at 200, 2x at 320
+DENSE_LIMIT = 120
+
+#: the linear solvers, by name, as recorded in the output attributes
+LINEAR_SOLVERS = {
+    "dense": "dense LU (IDA), analytic Jacobian",
+    "band": "band LU (IDA) on cumulative-sum unknowns, analytic Jacobian",
+    "gmres": "GMRES (IDA) with an exact sparse-LU preconditioner (SciPy SuperLU), "
+             "analytic Jacobian",
+}
 
 
 class ExactSparsePreconditioner:
@@ -68,21 +81,33 @@ class ExactSparsePreconditioner:
         Jv[:] = self.matrix @ v + (cj - self.cj) * self.mass * v
 
 
-def linear_solver_name(n_cells: int) -> str:
-    """The linear solver used for ``n_cells`` cells, as recorded in the output attributes."""
-    if n_cells <= DENSE_LIMIT:
-        return "dense LU (IDA), analytic Jacobian"
-    return "GMRES (IDA) with an exact sparse-LU preconditioner (SciPy SuperLU), analytic Jacobian"
+#: the fewest cells solved with IDA's band LU on the cumulative-sum form (fv.banded)
+BAND_LIMIT = 10**9
 
 
-def linear_solver_options(dae: ShaftPadDAE) -> dict[str, Any]:
-    """The IDA options of the linear solver for this DAE (see the module docstring)."""
-    if dae.mesh.n_cells <= DENSE_LIMIT:
-        return {"linsolver": "dense", "jacfn": dae.jacobian_dense}
+def linear_solver_kind(n_cells: int) -> str:
+    """The linear solver chosen for ``n_cells`` cells (a key of :data:`LINEAR_SOLVERS`)."""
+    return "dense" if n_cells <= DENSE_LIMIT else "band"
+
+
+def linear_solver_setup(dae: ShaftPadDAE, kind: str | None = None
+                        ) -> tuple[dict[str, Any], BandedSystem | None]:
+    """The IDA options of the linear solver ``kind`` (default: :func:`linear_solver_kind`)
+    for this DAE, and the banded system IDA integrates instead of the DAE itself (None: the
+    DAE as it is)."""
+    kind = kind or linear_solver_kind(dae.mesh.n_cells)
+    if kind == "dense":
+        return {"linsolver": "dense", "jacfn": dae.jacobian_dense}, None
+    if kind == "band":
+        system = BandedSystem(dae)
+        return {"linsolver": "band", "lband": system.lband, "uband": system.uband,
+                "jacfn": system.jacobian}, system
+    if kind != "gmres":
+        raise ValueError(f"linear solver {kind!r}: must be one of {', '.join(LINEAR_SOLVERS)}")
     pre = ExactSparsePreconditioner(dae)
     return {
         "linsolver": "gmres",
         "krylov_dim": 5,
         "precond": IDAPrecond(pre.setup, pre.solve),
         "jactimes": IDAJacTimes(None, pre.jac_times),
-    }
+    }, None

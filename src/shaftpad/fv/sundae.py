@@ -20,12 +20,15 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from sksundae.ida import IDA, IDAJacTimes, IDAPrecond
 
 from shaftpad.model.errors import SimulationError
+
+if TYPE_CHECKING:
+    from shaftpad.fv.banded import BandedSystem
 
 __all__ = [
     "MAX_STALLED_STEPS",
@@ -68,12 +71,22 @@ class SegmentSolver:
     """One IDA object for a whole run, called once per segment.
 
     ``events(t, y, yp, ev)`` fills the first ``len(directions)`` entries of ``ev``;
-    ``terminal`` says which of them end a call.
+    ``terminal`` says which of them end a call. With a ``system``
+    (:class:`~shaftpad.fv.banded.BandedSystem`), IDA integrates the system's unknowns z
+    with its residual and tolerances, and every state going in or out is converted, so
+    that the caller sees y only.
     """
 
     def __init__(self, residual: Callable, size: int, events: Callable,
                  directions: Sequence[int], terminal: Sequence[bool], *, rtol: float,
-                 atol: float, algebraic: Sequence[int], linear_solver: dict[str, Any]) -> None:
+                 atol: float, algebraic: Sequence[int], linear_solver: dict[str, Any],
+                 system: BandedSystem | None = None) -> None:
+        self.system = system
+        tolerances: dict[str, Any] = {"rtol": rtol, "atol": atol}
+        if system is not None:
+            residual, events = system.residual, system.events(events)
+            algebraic = system.algebraic
+            tolerances["rtol"], tolerances["atol"] = system.tolerances(rtol, atol)
         self.n_events = len(directions)
         self.budget = 0
         self._front, self._calls, self._stalled = -np.inf, 0, 0
@@ -94,7 +107,7 @@ class SegmentSolver:
         eventsfn.terminal = [*terminal, True]
         eventsfn.direction = [*directions, -1]
         self._eventsfn = eventsfn
-        self.solver = IDA(residual, rtol=rtol, atol=atol, algebraic_idx=list(algebraic),
+        self.solver = IDA(residual, **tolerances, algebraic_idx=list(algebraic),
                           eventsfn=eventsfn, num_events=n + 1, calc_initcond=None,
                           **linear_solver)
 
@@ -104,6 +117,9 @@ class SegmentSolver:
         steps; ``where`` describes the mode for error messages."""
         self._front, self._calls, self._stalled = -np.inf, 0, 0
         self.budget = budget
+        system = self.system
+        if system is not None:
+            y0, yp0 = system.to_z(y0, yp0)
         try:
             res = self.solver.solve(np.array([t0, t1]), y0, yp0)
         except KeyError as exc:  # scikit-sundae has no message for this IDA flag
@@ -117,11 +133,16 @@ class SegmentSolver:
                 if info[self.n_events] != 0:
                     spent = True
                 if info[: self.n_events].any():
+                    if system is not None:
+                        y, yp = system.to_y(y), system.to_y(yp)
                     roots.append((t, y, yp, info[: self.n_events]))
             for name in _ROOT_LISTS:
                 getattr(fn, name).clear()
             getattr(fn, _ROOT_COUNT)[:] = 0
-        return Segment(np.asarray(res.t), np.asarray(res.y), np.asarray(res.yp),
+        y, yp = np.asarray(res.y), np.asarray(res.yp)
+        if system is not None:
+            y, yp = system.to_y(y), system.to_y(yp)
+        return Segment(np.asarray(res.t), y, yp,
                        int(res.status), str(res.message), roots, spent,
                        self._stalled > MAX_STALLED_STEPS, int(res.nfev), int(res.njev))
 
