@@ -29,6 +29,14 @@ the regularised law: the first four crossings of |w| = ε0 after τ = 0.1) withi
 relative of that converged solution. The converged event times of all routes are printed
 with their difference from IDA's of the same friction law (the hybrid and the regularised
 models differ by up to 2e-4 in these times).
+
+Per step
+--------
+After the route tables: every route's time per step from 20 to 1280 cells at rtol 1e-6;
+then shaftpad's own FV–IDA table (linear solver chosen, unknowns IDA integrates, calls per
+step of the residual, the root functions and the Jacobian) beside the scikit-sundae floor
+of the same size and linear solver; the issue's targets on those figures; and cProfile's
+top entries of ``simulate()`` at 40 and 160 cells.
 """
 
 from __future__ import annotations
@@ -378,8 +386,8 @@ def main(argv=None) -> int:
             summary["kernel_horizon"][t_end] = wall / steps
             print(f"   t_end {t_end:6.0f}: {steps:6d} steps, {wall:6.3f} s, "
                   f"{wall / steps * 1e6:7.1f} us/step")
-    print("\n== the scikit-sundae floor at 40 cells: IDA on y' + y = 0 of the same size")
-    summary["floor"] = ida_floor(base.replace(n_cells=40))
+    summary["per_step"] = fv_per_step(base, grids)
+    _print_targets(summary)
     for n in (40, 160):
         print(f"\n== profile of simulate() at {n} cells (ida-hybrid, rtol 1e-5), by own time")
         profile(base.replace(n_cells=n, rtol=1e-5, atol=1e-7))
@@ -388,24 +396,15 @@ def main(argv=None) -> int:
     return 0
 
 
-def ida_floor(params: shaftpad.Parameters) -> dict:
-    """Time per step of IDA on a DAE as small as shaftpad's with callbacks that do nothing.
-
-    Same size, dense LU, an analytic Jacobian and as many root functions as the driver
-    uses; the residual is one NumPy call. What this costs per step is what any
-    scikit-sundae model of this size pays (IDA's C work and the Python callbacks'
-    wrapping); the rest of shaftpad's time per step is its own residual, root functions
-    and Jacobian, printed beside it (same process).
-    """
+def ida_floor(size: int, band: tuple[int, int] | None, repeats: int = 5) -> float:
+    """Time per step of IDA on y' + y = 0 with ``size`` unknowns and callbacks that do
+    nothing, with shaftpad's linear solver (dense LU, or band LU of half-bandwidths
+    ``band``), an analytic Jacobian and as many root functions as the driver uses: what any
+    scikit-sundae model of this size pays (IDA's C work and the callbacks' wrapping)."""
     from sksundae.ida import IDA
 
-    from shaftpad.fv.driver import integrate_fv
     from shaftpad.model.hybrid import SLOTS
 
-    traj = integrate_fv(params.replace(rtol=1e-6, atol=1e-8, output_step=0.1))
-    n_steps, n_res = traj.counters["n_steps"], traj.counters["n_residual_evals"]
-    shaftpad_step = traj.wall_time / n_steps
-    size = params.n_cells + 8
     diag = np.arange(size)
 
     def res(t, y, yp, r):
@@ -417,24 +416,97 @@ def ida_floor(params: shaftpad.Parameters) -> dict:
     def events(t, y, yp, ev):
         ev[:] = 1.0
 
-    events.terminal = [False] * (len(SLOTS) + 3)  # the model's slots and the driver's
+    n_events = len(SLOTS) + 3  # the model's slots and the driver's
+    events.terminal = [False] * n_events
+    solver_kw = ({"linsolver": "dense"} if band is None else
+                 {"linsolver": "band", "lband": band[0], "uband": band[1]})
     solver = IDA(res, rtol=1e-9, atol=1e-11, jacfn=jac, eventsfn=events,
-                 num_events=len(SLOTS) + 3, max_num_steps=100_000)
+                 num_events=n_events, max_num_steps=100_000, **solver_kw)
     y0 = np.ones(size)
-    t_end = 25.0  # about 450 steps at rtol 1e-9: a step count like shaftpad's run
-    walls = []
-    for _ in range(3):
+    walls, out = [], None
+    for _ in range(repeats):  # t_end 25: about 450 steps at rtol 1e-9, like shaftpad's runs
         start = time.perf_counter()
-        out = solver.solve([0.0, t_end], y0, -y0)
+        out = solver.solve([0.0, 25.0], y0, -y0)
         walls.append(time.perf_counter() - start)
-    floor = statistics.median(walls) / (out.t.size - 1)
-    print(f"   IDA floor {floor * 1e6:7.1f} us/step ({out.t.size - 1} steps, "
-          f"{out.nfev / (out.t.size - 1):.2f} residual calls a step); shaftpad ida-hybrid "
-          f"{shaftpad_step * 1e6:7.1f} us/step ({n_steps} steps, "
-          f"{n_res / n_steps:.2f} residual calls a step): floor = "
-          f"{floor / shaftpad_step:.0%} of shaftpad's time per step")
-    return dict(floor_per_step=floor, shaftpad_per_step=shaftpad_step,
-                floor_steps=out.t.size - 1, shaftpad_steps=n_steps)
+    return min(walls) / (out.t.size - 1)
+
+
+def fv_per_step(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
+    """shaftpad's FV–IDA time per step against the grid (acceleration case, rtol 1e-6):
+    the linear solver chosen, the calls per step of the residual, the root functions and
+    the Jacobian, and the scikit-sundae floor of the same size and linear solver; each
+    time the fastest of ``repeats`` runs, floor and shaftpad alternated in one process."""
+    from shaftpad.fv.banded import BandedSystem
+    from shaftpad.fv.dae import ShaftPadDAE
+    from shaftpad.fv.driver import FVIntegrator
+
+    print("\n== shaftpad FV-IDA per step (integrate_fv, rtol 1e-6, atol 1e-8; fastest of "
+          f"{repeats}) and the scikit-sundae floor: IDA on y' + y = 0, same size and solver")
+    print(f"{'n_cells':>8} {'solver':>6} {'unknowns':>8} {'steps':>6} {'us/step':>8} "
+          f"{'/ 40':>6} {'floor us':>9} {'/ floor':>8} {'res/step':>9} {'roots/step':>11} "
+          f"{'jac/step':>9}")
+    calls = {"events": 0}
+    original = ShaftPadDAE.events
+
+    def counted(self, t, y, yp, ev):
+        calls["events"] += 1
+        original(self, t, y, yp, ev)
+
+    out: dict = {}
+    for n in grids:
+        params = base.replace(n_cells=n, rtol=1e-6, atol=1e-8, output_step=0.1)
+        integ = FVIntegrator(params)
+        kind = integ.linear_solver
+        band = None
+        size = integ.dae.layout.size
+        if kind == "band":
+            system = BandedSystem(integ.dae)
+            band, size = (system.lband, system.uband), system.size
+        walls, floors, result = [], [], None
+        for _ in range(repeats):
+            integ = FVIntegrator(params)
+            start = time.perf_counter()
+            result = integ.run(integ.model.rest_state(n))
+            walls.append(time.perf_counter() - start)
+            floors.append(ida_floor(size, band, repeats=1))
+        ShaftPadDAE.events = counted  # one more run, not timed, counts the root calls
+        calls["events"] = 0
+        try:
+            integ = FVIntegrator(params)
+            integ.run(integ.model.rest_state(n))
+        finally:
+            ShaftPadDAE.events = original
+        c = result.counters
+        steps = c["n_steps"]
+        per, floor = min(walls) / steps, min(floors)
+        out[n] = dict(solver=kind, unknowns=size, steps=steps, per_step=per, floor=floor,
+                      residual_per_step=c["n_residual_evals"] / steps,
+                      roots_per_step=calls["events"] / steps,
+                      jacobian_per_step=c["n_jacobian_evals"] / steps)
+        rel = per / out[40]["per_step"] if 40 in out else float("nan")
+        print(f"{n:8d} {kind:>6} {size:8d} {steps:6d} {per * 1e6:8.1f} {rel:6.2f} "
+              f"{floor * 1e6:9.1f} {per / floor:8.2f} {out[n]['residual_per_step']:9.2f} "
+              f"{out[n]['roots_per_step']:11.2f} {out[n]['jacobian_per_step']:9.3f}",
+              flush=True)
+    return out
+
+
+def _print_targets(summary: dict) -> None:
+    """The issue's targets on the figures printed above."""
+    per, tables = summary["per_step"], summary["tables"]
+    print("\n== targets")
+    if 40 in per:
+        print(f"   time per step at 40 cells / floor = {per[40]['per_step'] / per[40]['floor']:.2f}"
+              " (target <= 1.5)")
+        for n, target in ((320, 1.3), (1280, 3.0)):
+            if n in per:
+                print(f"   time per step at {n} cells / at 40 cells = "
+                      f"{per[n]['per_step'] / per[40]['per_step']:.2f} (target <= {target:g})")
+    for n, target in ((40, 7.0), (160, 15.0)):
+        if f"speedup_{n}" in tables:
+            print(f"   fastest solve_ivp route / ida-hybrid at {n} cells = "
+                  f"{tables[f'speedup_{n}']:.1f}x ({tables[f'fastest_{n}']}; target >= "
+                  f"{target:g}x)")
 
 
 def profile(params: shaftpad.Parameters, top: int = 12) -> None:
