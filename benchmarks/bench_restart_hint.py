@@ -33,9 +33,12 @@ _init, _solve = sundae.SegmentSolver.__init__, sundae.SegmentSolver.solve
 
 
 def _patched_init(self, residual, size, events, directions, terminal, *, rtol, atol,
-                  algebraic, linear_solver):
+                  algebraic, linear_solver, system=None):
     _init(self, residual, size, events, directions, terminal, rtol=rtol, atol=atol,
-          algebraic=algebraic, linear_solver=linear_solver)
+          algebraic=algebraic, linear_solver=linear_solver, system=system)
+    if system is not None:  # IDA integrates the banded system: its functions and tolerances
+        residual, algebraic = system.residual, system.algebraic
+        rtol, atol = system.tolerances(rtol, atol)
     self._hint_args = dict(rtol=rtol, atol=atol, algebraic_idx=list(algebraic),
                            eventsfn=self._eventsfn, num_events=self.n_events + 1,
                            calc_initcond=None, **linear_solver)

@@ -58,3 +58,17 @@ def test_solver_choice_is_automatic_and_can_be_forced():
     assert FVIntegrator(params, linear_solver="band").linear_solver == "band"
     with pytest.raises(ValueError, match="linear_solver = 'lu'"):
         FVIntegrator(params, linear_solver="lu")
+
+
+def test_band_through_contact_loss():
+    """The paper's acceleration run with k_z = 0.1 loses contact at τ ≈ 50.6: through the
+    separated mode (p = 0, the sums still tracking the gap) and its switches the band LU
+    gives the dense LU's switch table, times to the integrator's tolerance (1e-6)."""
+    params = shaftpad.Parameters(m0=0.5, omega1_0=0.0, k_z=0.1, t_end=60.0, n_cells=40,
+                                 rtol=1e-7, atol=1e-9)
+    dense, band = run(params, "dense"), run(params, "band")
+    separated = int(shaftpad.Mode.SEPARATED)
+    assert any(after == separated for _, _, after in dense.events)
+    assert [e[1:] for e in band.events] == [e[1:] for e in dense.events]
+    np.testing.assert_allclose([e[0] for e in band.events], [e[0] for e in dense.events],
+                               rtol=1e-6)
