@@ -8,11 +8,13 @@ pressure row p − Σ V_i θ_i + u_z and a few mechanical rows and columns. Thre
   factorisation and O(N²) a solve, fastest up to :data:`DENSE_LIMIT` cells;
 * ``"band"``: IDA's band LU on the cumulative-sum form of :mod:`shaftpad.fv.banded`, whose
   Jacobian is banded with half-bandwidths independent of N: O(N) a factorisation and a
-  solve, chosen above :data:`DENSE_LIMIT` cells;
+  solve, chosen above :data:`DENSE_LIMIT` cells. scikit-sundae hands a band Jacobian to
+  Python as a dense 2-D array of the system's size and copies its band out, so the band LU
+  is used only while that array fits in :data:`BAND_MATRIX_BYTES` (about 2700 cells);
 * ``"gmres"``: IDA's GMRES with an *exact* preconditioner, the analytic sparse Jacobian
   factorised by SciPy's SuperLU (COLAMD order, O(N) fill): one Krylov iteration per Newton
   step, but two Python calls per iteration; slower than the band LU at every size measured
-  (640–2560 cells), so never chosen by itself (``linear_solver_setup(dae, "gmres")``).
+  (640–2560 cells), chosen only above the band LU's memory bound.
 
 SUNDIALS' SuperLU_MT (scikit-sundae's ``"sparse"``) costs ~0.6 ms a step whatever the size,
 and LAPACK's dense LU is slower than IDA's own at every size measured: neither is used.
@@ -25,11 +27,12 @@ from typing import Any
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from shaftpad.fv.banded import BandedSystem
-from shaftpad.fv.dae import ShaftPadDAE
+from shaftpad.fv.banded import BLOCK, BandedSystem
+from shaftpad.fv.dae import Layout, ShaftPadDAE
 from shaftpad.fv.sundae import IDAJacTimes, IDAPrecond
 
 __all__ = [
+    "BAND_MATRIX_BYTES",
     "DENSE_LIMIT",
     "LINEAR_SOLVERS",
     "ExactSparsePreconditioner",
@@ -41,6 +44,9 @@ __all__ = [
 #: the acceleration case (benchmarks/bench_solvers.py): dense and band per step alike at
 #: 120 cells, band 1.5x faster at 200, 2x at 320
 DENSE_LIMIT = 120
+
+#: the largest dense array scikit-sundae may allocate to hand over a band Jacobian
+BAND_MATRIX_BYTES = 64 * 2**20
 
 #: the linear solvers, by name, as recorded in the output attributes
 LINEAR_SOLVERS = {
@@ -87,7 +93,10 @@ BAND_LIMIT = 10**9
 
 def linear_solver_kind(n_cells: int) -> str:
     """The linear solver chosen for ``n_cells`` cells (a key of :data:`LINEAR_SOLVERS`)."""
-    return "dense" if n_cells <= DENSE_LIMIT else "band"
+    if n_cells <= DENSE_LIMIT:
+        return "dense"
+    unknowns = Layout(n_cells).size + -(-n_cells // BLOCK)  # y and the cumulative sums
+    return "band" if 8 * unknowns**2 <= BAND_MATRIX_BYTES else "gmres"
 
 
 def linear_solver_setup(dae: ShaftPadDAE, kind: str | None = None
