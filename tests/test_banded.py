@@ -76,7 +76,7 @@ def test_bandwidth_does_not_grow_with_the_grid():
               for n in (40, 160, 1280)}
     assert len(widths) == 1
     lband, uband = widths.pop()
-    assert lband == 17 and uband <= 8  # S_k reaches S_(k−1) one block and one place back
+    assert (lband, uband) == (17, 6)  # S_k reaches S_(k−1) a block and a place back
 
 
 def test_error_test_weights_give_the_plain_dae_norm():

@@ -2,25 +2,29 @@
 
 The Jacobian of :class:`~shaftpad.fv.dae.ShaftPadDAE` is tridiagonal in the cells but
 bordered by the pressure row p − (Σ V_i θ_i − u_z) of (8), (10), (14), which couples every
-cell, so no ordering of its unknowns is banded. With the cumulative sums
+cell, so no ordering of its unknowns is banded. With one cumulative sum per block of B
+cells (:data:`BLOCK`),
 
-    S_i = S_(i−1) + V_i θ_i,   S_0 = 0   (one algebraic unknown and row per cell),
+    S_k = S_(k−1) + Σ_(i in block k) V_i θ_i,   S_0 = 0   (K = ⌈N/B⌉ algebraic unknowns),
 
-the pressure row becomes p − (S_N − u_z), and with the order
+the pressure row becomes p − (S_K − u_z), and with each S_k placed after its block,
 
-    z = [θ_1, S_1, θ_2, S_2, …, θ_N, S_N, θ_s, p, λ, u_z, w, ω2, φ2, φ1]
+    z = [θ_1 … θ_B, S_1, θ_(B+1) … θ_2B, S_2, …, θ_N, S_K, θ_s, p, λ, u_z, w, ω2, φ2, φ1],
 
-every entry of the Jacobian lies within a few places of the diagonal (:attr:`lband`,
-:attr:`uband`), so that IDA factors and solves it in O(N).
+every entry of the Jacobian lies within max(B + 1, 4) places below and 6 above the diagonal
+(:attr:`lband`, :attr:`uband`) whatever N, so that IDA factors and solves it in O(N).
+B = 1 would give the smallest band but twice the unknowns, and IDA's own vector work per
+step grows with the unknowns (benchmarks/bench_linear_algebra.py).
 
-The S_i are linear functions of θ, exact after every Newton iteration; they carry no error
+The S_k are linear functions of θ, exact after every Newton iteration; they carry no error
 of their own, so they are left out of IDA's error test (an absolute tolerance so large
 that their weight vanishes), and the tolerances of the other unknowns are scaled by
-√(m / (m + N)) (m unknowns of y) so that IDA's weighted RMS norm of y's error is the one of
-the plain DAE: same steps, same accuracy, only the linear algebra changes.
+√(m / (m + K)) (m unknowns of y) so that IDA's weighted RMS norm of y's error is the one of
+the plain DAE: the same error test, only the linear algebra changes.
 
-The residual, the Jacobian and the root functions of the DAE are reused as they are,
-through :meth:`to_y` (z → y, one gather) and a scatter of the residual back.
+The residual is A_mode z + M ż plus the DAE's own scalar terms
+(:meth:`ShaftPadDAE.add_sources`); the Jacobian is the DAE's, moved; the root functions
+are the DAE's, on y = :meth:`to_y` (z).
 """
 
 from __future__ import annotations
@@ -102,7 +106,7 @@ class BandedSystem:
 
     # --- conversions -----------------------------------------------------------------
     def to_z(self, y: np.ndarray, yp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(z, ż) of a consistent (y, ẏ): the S_i and Ṡ_i are the sums of V_i θ_i, V_i θ̇_i."""
+        """(z, ż) of a consistent (y, ẏ): S_k and Ṡ_k the block sums of V_i θ_i, V_i θ̇_i."""
         z, zp = np.empty(self.size), np.empty(self.size)
         th = self.dae.layout.theta
         z[self.pos_y], zp[self.pos_y] = y, yp
@@ -124,7 +128,8 @@ class BandedSystem:
     # --- IDA's functions on z ----------------------------------------------------------
     def residual(self, t: float, z: np.ndarray, zp: np.ndarray, res: np.ndarray) -> None:
         """F on z (IDA's ``resfn``): A_mode z + M ż, A_mode the Jacobian at z = 0, cj = 0
-        (the DAE's rows, with p − (S_N − u_z) for the pressure, and S_i − S_(i−1) − V_i θ_i),
+        (the DAE's rows, with p − (S_K − u_z) for the pressure, and the sum rows
+        S_k − S_(k−1) − Σ V_i θ_i),
         plus the DAE's scalar terms (:meth:`ShaftPadDAE.add_sources`)."""
         dae = self.dae
         mode = dae.mode
