@@ -435,16 +435,34 @@ def fv_per_step(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
     """shaftpad's FV–IDA time per step against the grid (acceleration case, rtol 1e-6):
     the linear solver chosen, the calls per step of the residual, the root functions and
     the Jacobian, and the scikit-sundae floor of the same size and linear solver; each
-    time the fastest of ``repeats`` runs, floor and shaftpad alternated in one process."""
+    time the fastest of ``repeats`` rounds, every round running every grid and its floor
+    in turn, so that a burst of load on a shared machine is spread over all grids."""
     from shaftpad.fv.banded import BandedSystem
     from shaftpad.fv.dae import ShaftPadDAE
     from shaftpad.fv.driver import FVIntegrator
 
     print("\n== shaftpad FV-IDA per step (integrate_fv, rtol 1e-6, atol 1e-8; fastest of "
-          f"{repeats}) and the scikit-sundae floor: IDA on y' + y = 0, same size and solver")
-    print(f"{'n_cells':>8} {'solver':>6} {'unknowns':>8} {'steps':>6} {'us/step':>8} "
-          f"{'/ 40':>6} {'floor us':>9} {'/ floor':>8} {'res/step':>9} {'roots/step':>11} "
-          f"{'jac/step':>9}")
+          f"{repeats} rounds over all grids) and the scikit-sundae floor: IDA on y' + y = 0, "
+          "same size and solver")
+    setups = {}
+    for n in grids:
+        params = base.replace(n_cells=n, rtol=1e-6, atol=1e-8, output_step=0.1)
+        integ = FVIntegrator(params)
+        band, size = None, integ.dae.layout.size
+        if integ.linear_solver == "band":
+            system = BandedSystem(integ.dae)
+            band, size = (system.lband, system.uband), system.size
+        setups[n] = (params, integ.linear_solver, band, size)
+    walls = {n: [] for n in grids}
+    floors = {n: [] for n in grids}
+    results = {}
+    for _ in range(repeats):
+        for n, (params, _, band, size) in setups.items():
+            integ = FVIntegrator(params)
+            start = time.perf_counter()
+            results[n] = integ.run(integ.model.rest_state(n))
+            walls[n].append(time.perf_counter() - start)
+            floors[n].append(ida_floor(size, band, repeats=1))
     calls = {"events": 0}
     original = ShaftPadDAE.events
 
@@ -452,23 +470,11 @@ def fv_per_step(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
         calls["events"] += 1
         original(self, t, y, yp, ev)
 
+    print(f"{'n_cells':>8} {'solver':>6} {'unknowns':>8} {'steps':>6} {'us/step':>8} "
+          f"{'/ 40':>6} {'floor us':>9} {'/ floor':>8} {'res/step':>9} {'roots/step':>11} "
+          f"{'jac/step':>9}")
     out: dict = {}
-    for n in grids:
-        params = base.replace(n_cells=n, rtol=1e-6, atol=1e-8, output_step=0.1)
-        integ = FVIntegrator(params)
-        kind = integ.linear_solver
-        band = None
-        size = integ.dae.layout.size
-        if kind == "band":
-            system = BandedSystem(integ.dae)
-            band, size = (system.lband, system.uband), system.size
-        walls, floors, result = [], [], None
-        for _ in range(repeats):
-            integ = FVIntegrator(params)
-            start = time.perf_counter()
-            result = integ.run(integ.model.rest_state(n))
-            walls.append(time.perf_counter() - start)
-            floors.append(ida_floor(size, band, repeats=1))
+    for n, (params, kind, _, size) in setups.items():
         ShaftPadDAE.events = counted  # one more run, not timed, counts the root calls
         calls["events"] = 0
         try:
@@ -476,18 +482,19 @@ def fv_per_step(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
             integ.run(integ.model.rest_state(n))
         finally:
             ShaftPadDAE.events = original
-        c = result.counters
+        c = results[n].counters
         steps = c["n_steps"]
-        per, floor = min(walls) / steps, min(floors)
+        per, floor = min(walls[n]) / steps, min(floors[n])
         out[n] = dict(solver=kind, unknowns=size, steps=steps, per_step=per, floor=floor,
                       residual_per_step=c["n_residual_evals"] / steps,
                       roots_per_step=calls["events"] / steps,
                       jacobian_per_step=c["n_jacobian_evals"] / steps)
-        rel = per / out[40]["per_step"] if 40 in out else float("nan")
-        print(f"{n:8d} {kind:>6} {size:8d} {steps:6d} {per * 1e6:8.1f} {rel:6.2f} "
-              f"{floor * 1e6:9.1f} {per / floor:8.2f} {out[n]['residual_per_step']:9.2f} "
-              f"{out[n]['roots_per_step']:11.2f} {out[n]['jacobian_per_step']:9.3f}",
-              flush=True)
+    for n, row in out.items():
+        rel = row["per_step"] / out[40]["per_step"] if 40 in out else float("nan")
+        print(f"{n:8d} {row['solver']:>6} {row['unknowns']:8d} {row['steps']:6d} "
+              f"{row['per_step'] * 1e6:8.1f} {rel:6.2f} {row['floor'] * 1e6:9.1f} "
+              f"{row['per_step'] / row['floor']:8.2f} {row['residual_per_step']:9.2f} "
+              f"{row['roots_per_step']:11.2f} {row['jacobian_per_step']:9.3f}", flush=True)
     return out
 
 
