@@ -33,9 +33,13 @@ FLAG_VALUES = [int(m) for m in Mode]
 FLAG_MEANINGS = " ".join(m.label for m in Mode)
 
 
+#: built once: the root functions ask for the slip direction at every solver step
+_SLIP_SIGNS = {Mode.SLIP_FORWARD: 1, Mode.SLIP_BACKWARD: -1}
+
+
 def slip_sign(mode: Mode) -> int:
     """+1 in forward slip, −1 in backward slip, 0 otherwise."""
-    return {Mode.SLIP_FORWARD: 1, Mode.SLIP_BACKWARD: -1}.get(mode, 0)
+    return _SLIP_SIGNS.get(mode, 0)
 
 
 def slip_mode(sign: float) -> Mode:
