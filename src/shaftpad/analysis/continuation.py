@@ -43,10 +43,10 @@ from shaftpad.io.dataset import global_attrs
 from shaftpad.io.provenance import python_history
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError, Parameters
-from shaftpad.model.run import STOP_AT_STICK, Hyperplane
+from shaftpad.model.run import STOP_AT_STICK, HybridState, Hyperplane
 
-__all__ = ["CONTINUATION_PARAMETERS", "SPECIAL", "BranchPoint", "branch_dataset",
-           "continue_orbit"]
+__all__ = ["CONTINUATION_PARAMETERS", "SPECIAL", "Branch", "BranchPoint", "branch_dataset",
+           "continue_orbit", "solve_constrained"]
 
 #: the parameters a branch may follow
 CONTINUATION_PARAMETERS = ("m0", "gamma", "Bi", "h", "F0", "alpha", "beta", "epsilon", "a_M",
@@ -69,13 +69,16 @@ class BranchPoint:
     special: str = "none"
 
 
-class _Branch:
-    """The augmented system of one continuation: G(x, λ) and its Jacobian [DP − I | G_λ]."""
+class Branch:
+    """The augmented system of one continuation: G(x, λ) and its Jacobian [DP − I | G_λ],
+    on the section ``section`` with ``returns`` crossings per period, the full states
+    built on ``template`` (its mode and wear)."""
 
-    def __init__(self, params: Parameters, name: str, orbit: PeriodicOrbit) -> None:
+    def __init__(self, params: Parameters, name: str, section: str | Hyperplane,
+                 template: HybridState, returns: int) -> None:
         self.params, self.name = params, name
-        self.section = Section(orbit.params, orbit.section)
-        self.template, self.returns = orbit.state, orbit.returns
+        self.section = Section(params, section)
+        self.template, self.returns = template, returns
 
     def parameters(self, value: float) -> Parameters:
         return autonomous_parameters(self.params.replace(**{self.name: float(value)}))
@@ -157,7 +160,7 @@ def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None 
                              f"differ from the start value {start!r}")
     Parameters.check_value(name, stop, source="continuation end")
     orbit = find_orbit(params, section, returns=returns)
-    branch = _Branch(params, name, orbit)
+    branch = Branch(params, name, orbit.section, orbit.state, orbit.returns)
     points = [BranchPoint(start, orbit)]
     ds = span / 20.0 if ds is None else float(ds)
     X = np.append(branch.section.coords(orbit.state), start)
@@ -183,22 +186,31 @@ def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None 
     return points
 
 
-def _correct(branch: _Branch, X: np.ndarray, t: np.ndarray, ds: float):
-    """The corrector from the predictor X + ds t; None when it fails."""
-    Y, wt = X + ds * t, _weights(t.size) * t
+def _correct(branch: Branch, X: np.ndarray, t: np.ndarray, ds: float):
+    """The pseudo-arclength corrector from the predictor X + ds t; None when it fails."""
+    wt = _weights(t.size) * t
+    return solve_constrained(branch, X + ds * t, wt, float(wt @ X) + ds)
+
+
+def solve_constrained(branch: Branch, Y: np.ndarray, row: np.ndarray, target: float
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list, list[float]] | None:
+    """Newton's method from Y on G(Y) = 0 with the one linear condition row · Y = target:
+    (Y, DP, G_λ, the runs of one period, the residuals) at convergence (|G| and the
+    condition within NEWTON_TOL · max(1, |x|)), None when it fails in
+    :data:`CORRECTOR_MAX` iterations or a run fails."""
     residuals: list[float] = []
     for _ in range(CORRECTOR_MAX):
         try:
             G, J, g_lam, runs = branch.evaluate(Y)
         except (OrbitError, SimulationError, ParameterError):
             return None
-        arc = float(wt @ (Y - X) - ds)
+        cond = float(row @ Y - target)
         residuals.append(float(np.max(np.abs(G))))
         scale = max(1.0, float(np.max(np.abs(Y[:-1]))))
-        if residuals[-1] <= NEWTON_TOL * scale and abs(arc) <= NEWTON_TOL * scale:
+        if residuals[-1] <= NEWTON_TOL * scale and abs(cond) <= NEWTON_TOL * scale:
             return Y, J, g_lam, runs, residuals
-        A = np.vstack([np.hstack([J - np.eye(J.shape[0]), g_lam[:, None]]), wt[None, :]])
-        Y = Y - np.linalg.solve(A, np.append(G, arc))
+        A = np.vstack([np.hstack([J - np.eye(J.shape[0]), g_lam[:, None]]), row[None, :]])
+        Y = Y - np.linalg.solve(A, np.append(G, cond))
     return None
 
 
