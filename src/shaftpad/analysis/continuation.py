@@ -34,6 +34,7 @@ from shaftpad.analysis.orbits import (
     PeriodicOrbit,
     Section,
     autonomous_parameters,
+    describe_section,
     find_orbit,
     jacobian,
     make_orbit,
@@ -218,7 +219,8 @@ def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
     """The branch table: dimension ``point``; the parameter under its own name, ``period``,
     ``n_stick``, ``stick_fraction``, the amplitude measures, ``multiplier_real`` and
     ``multiplier_imag`` (point, multiplier), ``stable``, ``section_state`` (point,
-    section_coordinate) and ``special`` (CF flags of :data:`SPECIAL`)."""
+    section_coordinate) and ``special`` (CF flags of :data:`SPECIAL`); the global attribute
+    ``section`` says which section."""
     reports = [p.orbit.report() for p in points]
     mus = np.array([p.orbit.multipliers for p in points])
     amp = ("omega1_min", "omega1_max", "omega2_min", "omega2_max", "p_min", "p_max",
@@ -241,7 +243,8 @@ def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
         "section_state": (("point", "section_coordinate"),
                           np.array([Section(p.orbit.params, p.orbit.section).coords(p.orbit.state)
                                     for p in points]),
-                          {"long_name": "section point (phi2, omega2, theta cells)"}),
+                          {"long_name": "section point: (phi2, omega2, w, theta cells) but the "
+                                        "coordinate the section fixes"}),
         "special": ("point", np.array([SPECIAL.index(p.special) for p in points], dtype=np.int8),
                     {"long_name": "special point", "flag_values": list(range(len(SPECIAL))),
                      "flag_meanings": " ".join(SPECIAL)}),
@@ -251,5 +254,6 @@ def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
     attrs = global_attrs(points[0].orbit.params, "orbit continuation",
                          python_history(f"shaftpad.analysis.continuation.continue_orbit("
                                         f"name={name!r})"))
-    attrs.update(kind="branch", parameter=name)
+    attrs.update(kind="branch", parameter=name,
+                 section=describe_section(points[0].orbit.section))
     return xr.Dataset(data, attrs=attrs)

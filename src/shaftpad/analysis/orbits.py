@@ -43,7 +43,8 @@ from shaftpad.model.run import FIELDS, STOP_AT_STICK, HybridState, Hyperplane, R
 from shaftpad.simulation import integrate
 
 __all__ = ["FD_STEP", "NEWTON_TOL", "SHOOT_ATOL", "SHOOT_RTOL", "T_AUTONOMOUS",
-           "OrbitError", "PeriodicOrbit", "Section", "autonomous_parameters", "find_orbit",
+           "OrbitError", "PeriodicOrbit", "Section", "autonomous_parameters", "describe_section",
+           "find_orbit",
            "jacobian", "make_orbit", "return_map", "settle"]
 
 #: start time of every shooting run: the forcing is saturated to the last bit there
@@ -126,6 +127,16 @@ class Section:
         w = 0.0 if template.mode is Mode.STICK else float(z[2])
         return HybridState(T_AUTONOMOUS, template.mode, 0.0, float(z[0]), float(z[1]), w,
                            template.wear, np.array(z[3:]))
+
+
+def describe_section(until: str | Hyperplane) -> str:
+    """The section in words, for files and reports: ``stick onset`` or e.g.
+    ``1*omega2 = 0 rising``."""
+    if not isinstance(until, Hyperplane):
+        return "stick onset"
+    plane = " + ".join(f"{w:g}*{name}" for name, w in until.weights.items())
+    way = {1: " rising", -1: " falling", 0: ""}[until.direction]
+    return f"{plane} = {until.offset:g}{way}"
 
 
 def _cross(params: Parameters, state: HybridState, until: str | Hyperplane) -> RunResult:

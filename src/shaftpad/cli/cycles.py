@@ -1,10 +1,13 @@
-"""``shaftpad cycles CASE.toml [--set NAME=VALUE]... [--json] [-o PATH]`` and
-``shaftpad continue CASE.toml --param NAME=START:STOP [--max-points N] [-o BRANCH.nc]``
+"""``shaftpad cycles CASE.toml [--set NAME=VALUE]... [--section NAME=VALUE[:up|down]]
+[--json] [-o PATH]`` and ``shaftpad continue CASE.toml --param NAME=START:STOP
+[--section ...] [--max-points N] [-o BRANCH.nc]``
 and ``shaftpad bifurcation CASE.toml --param NAME=START:STOP:N [--workers N | --scheduler
 ADDR] [--lyapunov] [-o DIAGRAM.nc]``.
 
 ``cycles``: the stick–slip periodic orbit of the autonomous system (k_z = 0, saturated
-forcing) by shooting on the stick-onset section (:mod:`shaftpad.analysis.orbits`): the report,
+forcing) by shooting on the stick-onset section, or the hyperplane NAME = VALUE crossed up, down or
+either way (``--section``, for cycles that never stick; :mod:`shaftpad.analysis.orbits`): the
+report,
 and one period of rows written as a result netCDF file (default ``output/<case>_orbit.nc``).
 ``continue``: the orbit at NAME = START continued to STOP
 (:mod:`shaftpad.analysis.continuation`), the branch table written (default
@@ -32,6 +35,14 @@ from shaftpad.model.parameters import ParameterError, Parameters
 #: that ``--help`` imports no solver; a test checks they agree)
 CONTINUATION_PARAMETERS = ("m0", "gamma", "Bi", "h", "F0", "alpha", "beta", "epsilon", "a_M",
                            "omega_tilde")
+#: the names a ``--section`` may use (those of ``analysis.orbits.SECTION_NAMES``, repeated
+#: for the same reason; a test checks they agree) and its directions
+SECTION_NAMES = ("phi2", "omega2", "omega1", "slip_velocity")
+DIRECTIONS = {"up": 1, "down": -1, "": 0}
+SECTION_HELP = ("Poincare section: the hyperplane NAME = VALUE (NAME one of "
+                + ", ".join(SECTION_NAMES) + "), crossed up, down or, without the suffix, "
+                "either way; e.g. omega2=0:up for a cycle that never sticks (default: the "
+                "stick onset)")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -44,6 +55,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                     "frictional power, the Floquet multipliers and the stability; write one "
                     "period of rows to netCDF.")
     add_case_arguments(p)
+    p.add_argument("--section", metavar="NAME=VALUE[:up|down]", help=SECTION_HELP)
     p.add_argument("--json", action="store_true", help="print the report as one JSON object")
     p.add_argument("-o", "--output", metavar="PATH",
                    help="netCDF file of one period (default output/<case>_orbit.nc)")
@@ -59,6 +71,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="continue the orbit in NAME (one of "
                         + ", ".join(CONTINUATION_PARAMETERS)
                         + ") from START to STOP")
+    c.add_argument("--section", metavar="NAME=VALUE[:up|down]", help=SECTION_HELP)
     c.add_argument("--max-points", type=int, default=40, metavar="N",
                    help="the most points of a branch (default 40)")
     c.add_argument("-o", "--output", metavar="PATH",
@@ -107,6 +120,30 @@ def parse_param(text: str) -> tuple[str, float, float]:
         raise ParameterError(f"--param {name!r} is not allowed: must be one of "
                              f"{CONTINUATION_PARAMETERS}")
     return name, start, stop
+
+
+def parse_section(text: str | None):
+    """The section of ``--section NAME=VALUE[:up|down]``: a Hyperplane, or the stick onset
+    when not given; ParameterError naming the option otherwise."""
+    from shaftpad.model.run import STOP_AT_STICK, Hyperplane
+
+    if text is None:
+        return STOP_AT_STICK
+    name, sep, rest = text.partition("=")
+    value, _, direction = rest.partition(":")
+    if name not in SECTION_NAMES:
+        raise ParameterError(f"--section {text!r}: NAME {name!r} is not allowed: must be one "
+                             f"of {SECTION_NAMES}")
+    try:
+        if not sep or direction not in DIRECTIONS:
+            raise ValueError
+        offset = float(value)
+    except ValueError:
+        raise ParameterError(f"--section {text!r}: must be NAME=VALUE, NAME=VALUE:up or "
+                             "NAME=VALUE:down, e.g. omega2=0:up") from None
+    if not abs(offset) < float("inf"):
+        raise ParameterError(f"--section {text!r}: VALUE = {offset!r} must be finite")
+    return Hyperplane({name: 1.0}, offset, DIRECTIONS[direction])
 
 
 def parse_values(text: str) -> tuple[str, list[float]]:
@@ -210,7 +247,9 @@ def run_branch(args: argparse.Namespace, params: Parameters) -> int:
     path = default_output(args, ".nc", "_branch")
     inputs = case_inputs(args)
     check_output_path(path, inputs)
-    ds = branch_dataset(continue_orbit(params, name, stop, max_points=args.max_points), name)
+    section = parse_section(args.section)
+    ds = branch_dataset(continue_orbit(params, name, stop, max_points=args.max_points,
+                                       section=section), name)
     write_netcdf(ds, path, inputs)
     print(branch_table(ds))
     print(f"written {path}")
@@ -239,21 +278,22 @@ def text(report: dict[str, object]) -> str:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from shaftpad.analysis.orbits import find_orbit
+    from shaftpad.analysis.orbits import describe_section, find_orbit
     from shaftpad.fv.mesh import RadialMesh
     from shaftpad.io.dataset import result_dataset, write_netcdf
     from shaftpad.io.files import check_output_path
 
     params = parameters_from_args(args)
+    section = parse_section(args.section)
     path = default_output(args, ".nc", "_orbit")
     inputs = case_inputs(args)
     check_output_path(path, inputs)  # fail before the shooting, not after it
-    orbit = find_orbit(params)
+    orbit = find_orbit(params, section)
     report = orbit.report()
     mus = np.asarray(report["multipliers"], dtype=float)
     scalars = {k: v for k, v in report.items() if k not in ("multipliers", "n_stick")}
     scalars.update(multipliers_real=mus[:, 0], multipliers_imag=mus[:, 1],
-                   section="stick onset", kind="orbit")
+                   section=describe_section(section), kind="orbit")
     result = dataclasses.replace(orbit.run, info={**orbit.run.info, **scalars})
     mesh = RadialMesh.graded(orbit.params.n_cells)
     write_netcdf(result_dataset(result, orbit.params, mesh.centres, mesh.faces), path, inputs)
