@@ -17,7 +17,16 @@ Special points, tagged on the first point past them (the multipliers μ of both 
 * ``period_doubling``: a real multiplier through −1, a sign change of det(I + DP);
 * ``neimark_sacker``: the number of complex μ with |μ| > 1 changes;
 * ``stick_change``: the number of sticks per period changes (a grazing or sliding
-  bifurcation of the hybrid orbit).
+  bifurcation of the hybrid orbit);
+* ``grazing``: a phase of the orbit comes within :data:`GRAZING_MARGIN` of its boundary
+  from inside, or leaves that band: the orbit's
+  :attr:`~shaftpad.analysis.orbits.PeriodicOrbit.stick_margin` (a stick about to split in
+  two, a sliding bifurcation) or
+  :attr:`~shaftpad.analysis.orbits.PeriodicOrbit.slip_margin` (a new stick about to appear,
+  a grazing bifurcation) crosses it. The return map is not smooth at such a point: the
+  finite differences of DP cross the boundary and the multipliers are meaningless, so no
+  other tag is given while a margin is in the band, and the corrector fails just past it,
+  where the branch then ends.
 """
 
 from __future__ import annotations
@@ -53,12 +62,16 @@ __all__ = ["CONTINUATION_PARAMETERS", "SPECIAL", "Branch", "BranchPoint", "branc
 CONTINUATION_PARAMETERS = ("m0", "gamma", "Bi", "h", "F0", "alpha", "beta", "epsilon", "a_M",
                            "omega_tilde")
 #: the special-point flags of the branch table (index = flag value)
-SPECIAL = ("none", "fold", "period_doubling", "neimark_sacker", "stick_change")
+SPECIAL = ("none", "fold", "period_doubling", "neimark_sacker", "stick_change", "grazing")
 #: step growth after an easy corrector; the smallest and largest step (in the metric W, in
 #: which the state moves several times the parameter), as fractions of the range
 GROW, DS_MIN, DS_MAX = 1.5, 1e-4, 1.0
 #: corrector iterations before the step is halved
 CORRECTOR_MAX = 6
+#: a margin below this marks a grazing point: above the margins at which the FD steps of DP
+#: were seen to cross the boundary (6e-5) and the rows' interpolation error of the margins
+#: (5e-5 at output_step 0.05), far below their O(0.1) values on a smooth stretch of branch
+GRAZING_MARGIN = 1e-3
 
 
 @dataclass(frozen=True)
@@ -123,6 +136,11 @@ def _tangent(J: np.ndarray, g_lam: np.ndarray, previous: np.ndarray) -> np.ndarr
     return t / np.sqrt(t @ (w * t))
 
 
+def _grazes(orbit: PeriodicOrbit) -> bool:
+    """A margin below :data:`GRAZING_MARGIN` (NaN, no interior peak, is far from it)."""
+    return bool(np.nanmin([orbit.stick_margin, orbit.slip_margin, np.inf]) < GRAZING_MARGIN)
+
+
 def _special(a: PeriodicOrbit, b: PeriodicOrbit) -> str:
     """The special point between two consecutive orbits, if any (module docstring)."""
     def det_sign(mu: np.ndarray, s: float) -> float:
@@ -131,6 +149,10 @@ def _special(a: PeriodicOrbit, b: PeriodicOrbit) -> str:
     def unstable_pairs(mu: np.ndarray) -> int:
         return int(np.sum((np.abs(mu.imag) > 0.0) & (np.abs(mu) > 1.0)))
 
+    if _grazes(a) != _grazes(b):
+        return "grazing"
+    if _grazes(b):
+        return "none"
     if det_sign(a.multipliers, 1.0) != det_sign(b.multipliers, 1.0):
         return "fold"
     if det_sign(a.multipliers, -1.0) != det_sign(b.multipliers, -1.0):
@@ -144,12 +166,14 @@ def _special(a: PeriodicOrbit, b: PeriodicOrbit) -> str:
 
 def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None = None,
                    max_points: int = 50, section: str | Hyperplane = STOP_AT_STICK,
-                   returns: int | None = None) -> list[BranchPoint]:
+                   returns: int | None = None, guess: HybridState | None = None
+                   ) -> list[BranchPoint]:
     """Follow the periodic orbit of ``params`` (found by
     :func:`~shaftpad.analysis.orbits.find_orbit`) in parameter ``name`` from its value
     toward ``stop``, by pseudo-arclength steps (first step ``ds``, default 1/20 of the
     range), until the parameter passes ``stop`` or leaves the range back past its start,
-    ``max_points`` points, or the step falls below :data:`DS_MIN` of the range.
+    ``max_points`` points, or the step falls below :data:`DS_MIN` of the range. ``guess``
+    (a state on the section) selects the orbit when several coexist.
     """
     if name not in CONTINUATION_PARAMETERS:
         raise ParameterError(f"continuation parameter '{name}' is not allowed: must be one of "
@@ -160,7 +184,7 @@ def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None 
         raise ParameterError(f"the continuation end {name} = {stop!r} is out of range: must "
                              f"differ from the start value {start!r}")
     Parameters.check_value(name, stop, source="continuation end")
-    orbit = find_orbit(params, section, returns=returns)
+    orbit = find_orbit(params, section, guess=guess, returns=returns)
     branch = Branch(params, name, orbit.section, orbit.state, orbit.returns)
     points = [BranchPoint(start, orbit)]
     ds = span / 20.0 if ds is None else float(ds)
@@ -217,7 +241,8 @@ def solve_constrained(branch: Branch, Y: np.ndarray, row: np.ndarray, target: fl
 
 def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
     """The branch table: dimension ``point``; the parameter under its own name, ``period``,
-    ``n_stick``, ``stick_fraction``, the amplitude measures, ``multiplier_real`` and
+    ``n_stick``, ``stick_fraction``, the amplitude measures, ``stick_margin``,
+    ``slip_margin``, ``multiplier_real`` and
     ``multiplier_imag`` (point, multiplier), ``stable``, ``section_state`` (point,
     section_coordinate) and ``special`` (CF flags of :data:`SPECIAL`); the global attribute
     ``section`` says which section."""
@@ -251,6 +276,11 @@ def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
     }
     for key in amp:
         data[key] = ("point", np.array([r[key] for r in reports]), {"long_name": key})
+    data["stick_margin"] = ("point", np.array([p.orbit.stick_margin for p in points]), {
+        "long_name": "1 - largest interior |friction_force|/(F0 pressure) in stick",
+        "units": "1"})
+    data["slip_margin"] = ("point", np.array([p.orbit.slip_margin for p in points]), {
+        "long_name": "smallest interior |slip_velocity| in slip", "units": "1"})
     attrs = global_attrs(points[0].orbit.params, "orbit continuation",
                          python_history(f"shaftpad.analysis.continuation.continue_orbit("
                                         f"name={name!r})"))

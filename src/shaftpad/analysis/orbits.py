@@ -214,6 +214,27 @@ class PeriodicOrbit:
                    if b == Mode.STICK and a in (Mode.SLIP_FORWARD, Mode.SLIP_BACKWARD))
 
     @property
+    def stick_margin(self) -> float:
+        """1 − the largest interior maximum of |λ|/(F0 p) in stick (NaN when no stick has
+        one): how far a stick phase is from splitting in two, where it touches the bound
+        |λ| ≤ F0 p of its stick force from inside (a sliding bifurcation at 0)."""
+        f = self.run.fields
+        stuck = f["mode"] == Mode.STICK
+        ratio = np.abs(f["friction_force"]) / np.maximum(self.params.F0 * f["pressure"],
+                                                         np.finfo(float).tiny)
+        peaks = _interior_peaks(ratio, stuck)
+        return float(1.0 - peaks.max()) if peaks.size else float("nan")
+
+    @property
+    def slip_margin(self) -> float:
+        """The smallest interior minimum of |w| in slip (NaN when no slip phase has one): how
+        far a slip phase is from touching w = 0, where a new stick appears (grazing at 0)."""
+        f = self.run.fields
+        slipping = np.isin(f["mode"], (Mode.SLIP_FORWARD, Mode.SLIP_BACKWARD))
+        dips = -_interior_peaks(-np.abs(f["slip_velocity"]), slipping)
+        return float(dips.min()) if dips.size else float("nan")
+
+    @property
     def stick_fraction(self) -> float:
         """The fraction of the period spent in stick (from the exact switch times)."""
         t0, t1 = self.state.t, self.state.t + self.period
@@ -243,6 +264,16 @@ class PeriodicOrbit:
         out["multipliers"] = [[float(m.real), float(m.imag)] for m in self.multipliers]
         out["stable"] = self.stable
         return out
+
+
+def _interior_peaks(values: np.ndarray, inside: np.ndarray) -> np.ndarray:
+    """The local maxima of ``values`` at rows where ``inside`` holds for the row and both
+    its neighbours (so that a phase's end, where the bound is met by the switch, is not
+    one)."""
+    k = np.arange(1, values.size - 1)
+    ok = (inside[k - 1] & inside[k] & inside[k + 1] & (values[k] > values[k - 1])
+          & (values[k] >= values[k + 1]))
+    return values[k[ok]]
 
 
 def _join(runs: Sequence[RunResult]) -> RunResult:

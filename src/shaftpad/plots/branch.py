@@ -15,7 +15,8 @@ from matplotlib.figure import Figure
 __all__ = ["branch_figure", "diagram_figure", "orbit_figure"]
 
 #: marker of each special-point type of the branch's ``special`` flags
-_MARKERS = {"fold": "s", "period_doubling": "D", "neimark_sacker": "^", "stick_change": "o"}
+_MARKERS = {"fold": "s", "period_doubling": "D", "neimark_sacker": "^", "stick_change": "o",
+            "grazing": "v"}
 
 
 def _stability_segments(ax, x: np.ndarray, y: np.ndarray, stable: np.ndarray, **kw) -> None:
