@@ -53,7 +53,8 @@ __all__ = ["DEFAULT_AMPLITUDES", "HOPF_SECTION", "HopfPoint", "amplitude", "extr
 HOPF_SECTION = Hyperplane({"omega2": 1.0}, 0.0, direction=1)
 #: the amplitudes a = ε m0 − φ2 of the orbits on the way to the Hopf point (φ_st = 0.5 at
 #: m0 = 0.5): measured at m0 = 0.5, 8 cells, the fit through them is within 1e-7 in γ and
-#: 2e-5 in the period of the Hopf point, through the last three within 3e-5 and 2e-4
+#: 2e-5 in the period of the Hopf point in γ, 3e-7 and 1e-7 in Bi; through the last three
+#: within 3e-5 and 2e-4 in γ
 DEFAULT_AMPLITUDES = (0.002, 0.004, 0.008, 0.012)
 #: Brent's tolerance on the Hopf parameter (absolute): far below the 1e-3 of the check
 HOPF_XTOL = 1e-12
