@@ -1,10 +1,11 @@
-"""What bounds the hysteresis of the m0 diagram (8 cells, no wear): the edges of small
-brute-force sweeps, up and down, against the special points continuation reports.
+"""What bounds the hysteresis of the m0 and Bi diagrams (8 cells, no wear): the edges of
+small brute-force sweeps, up and down, against the special points continuation reports.
 
-Two one-stick cycles coexist: a short one (period about 6.2-6.6) and a long one (about
-18-21). Swept down, the long cycle is left where its branch ends at a sliding bifurcation
-(its stick phase touches the bound |λ| = F0 p from inside: ``grazing``); swept up, the
-short cycle is left at its period doubling."""
+Two one-stick cycles coexist in m0: a short one (period about 6.2-6.6) and a long one
+(about 18-21). Swept down, the long cycle is left where its branch ends at a sliding
+bifurcation (its stick phase touches the bound |λ| = F0 p from inside: ``grazing``); swept
+up, the short cycle is left at its period doubling. In Bi the short cycle's stick shrinks
+to nothing (``grazing`` too), and the sweep slides from there on."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ import numpy as np
 import pytest
 
 from shaftpad.analysis.bifurcation import sweep_diagram
-from shaftpad.analysis.continuation import GRAZING_MARGIN, continue_orbit
+from shaftpad.analysis.continuation import GRAZING_FRACTION, GRAZING_MARGIN, continue_orbit
 from shaftpad.analysis.orbits import find_orbit
 from shaftpad.model.parameters import Parameters
 from shaftpad.simulation import integrate
@@ -101,3 +102,26 @@ def test_upper_edge_is_the_short_branch_period_doubling():
     a, b = branch[j - 1].value, branch[j].value
     m_pd = a + (b - a) * (lowest[j - 1] + 1.0) / (lowest[j - 1] - lowest[j])
     assert _distance(m_pd, values[k], values[k + 1]) <= spacing
+
+
+@pytest.mark.slow  # a 30-point continuation and an 11-value sweep both ways: about 70 s
+def test_short_branch_in_bi_ends_where_its_stick_vanishes():
+    """The one-stick cycle continued from Bi = 1 upward stays stable while its stick
+    shrinks, and is tagged ``grazing`` where the stick fraction falls below
+    GRAZING_FRACTION, with no fold or other tag before; an up sweep from rest at Bi = 1 in
+    steps of 0.1 leaves the cycle (for the sliding state) within one step of that point."""
+    branch = continue_orbit(CYCLE, "Bi", 2.0, max_points=40)
+    tags = [p.special for p in branch]
+    g = tags.index("grazing")
+    assert set(tags[:g]) == {"none"}
+    fractions = np.array([p.orbit.stick_fraction for p in branch[:g + 1]])
+    assert np.all(np.diff(fractions) < 0.0)
+    assert fractions[-1] < GRAZING_FRACTION <= fractions[-2]
+    assert all(p.orbit.stable for p in branch[:g])
+    values = np.round(np.arange(1.0, 2.0001, 0.1), 6)
+    diagram = sweep_diagram(CYCLE, "Bi", values, t_transient=100.0, t_record=40.0)
+    up = np.isfinite(diagram.omega2[0]).sum(axis=1) > 0  # stick onsets recorded
+    assert up[0] and not up[-1]
+    k = int(np.argmin(up)) - 1  # the last value with stick onsets
+    assert up[:k + 1].all() and not up[k + 1:].any()
+    assert _distance(branch[g].value, values[k], values[k + 1]) <= 0.1

@@ -23,10 +23,11 @@ Special points, tagged on the first point past them (the multipliers μ of both 
   :attr:`~shaftpad.analysis.orbits.PeriodicOrbit.stick_margin` (a stick about to split in
   two, a sliding bifurcation) or
   :attr:`~shaftpad.analysis.orbits.PeriodicOrbit.slip_margin` (a new stick about to appear,
-  a grazing bifurcation) crosses it. The return map is not smooth at such a point: the
-  finite differences of DP cross the boundary and the multipliers are meaningless, so no
-  other tag is given while a margin is in the band, and the corrector fails just past it,
-  where the branch then ends.
+  a grazing bifurcation) crosses it, or the stick fraction falls below
+  :data:`GRAZING_FRACTION` (a stick shrinking to nothing). The return map is not smooth at
+  such a point: the finite differences of DP cross the boundary and the multipliers are
+  meaningless, so no other tag is given while the orbit is in the band, and the corrector
+  fails just past it, where the branch then ends.
 """
 
 from __future__ import annotations
@@ -72,6 +73,10 @@ CORRECTOR_MAX = 6
 #: were seen to cross the boundary (6e-5) and the rows' interpolation error of the margins
 #: (5e-5 at output_step 0.05), far below their O(0.1) values on a smooth stretch of branch
 GRAZING_MARGIN = 1e-3
+#: a stick shorter than this fraction of the period is vanishing: measured on the one-stick
+#: branch in Bi, the stick flow's trivial multiplier grows from 0.002 at a fraction of 4 %
+#: to 0.07 at 2 % and 1 at 0.7 %, where the stick ends and the return map is no longer smooth
+GRAZING_FRACTION = 0.02
 
 
 @dataclass(frozen=True)
@@ -137,8 +142,10 @@ def _tangent(J: np.ndarray, g_lam: np.ndarray, previous: np.ndarray) -> np.ndarr
 
 
 def _grazes(orbit: PeriodicOrbit) -> bool:
-    """A margin below :data:`GRAZING_MARGIN` (NaN, no interior peak, is far from it)."""
-    return bool(np.nanmin([orbit.stick_margin, orbit.slip_margin, np.inf]) < GRAZING_MARGIN)
+    """A margin below :data:`GRAZING_MARGIN` (NaN, no interior peak, is far from it), or a
+    stick fraction in (0, :data:`GRAZING_FRACTION`)."""
+    margin = np.nanmin([orbit.stick_margin, orbit.slip_margin, np.inf])
+    return bool(margin < GRAZING_MARGIN or 0.0 < orbit.stick_fraction < GRAZING_FRACTION)
 
 
 def _special(a: PeriodicOrbit, b: PeriodicOrbit) -> str:

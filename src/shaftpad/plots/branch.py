@@ -26,14 +26,18 @@ def _stability_segments(ax, x: np.ndarray, y: np.ndarray, stable: np.ndarray, **
 
 
 def _special_points(ax, ds: xr.Dataset, x: np.ndarray, y: np.ndarray) -> None:
-    """Mark the branch's special points on (x, y) by type."""
+    """Mark the branch's special points on (x, y) by type, each type once in the legend
+    whatever the number of branches drawn."""
     meanings = str(ds.special.attrs["flag_meanings"]).split()
+    shown = set(ax.get_legend_handles_labels()[1])
     for flag in np.unique(ds.special.values):
         kind = meanings[int(flag)]
         if kind != "none":
             at = ds.special.values == flag
+            label = kind.replace("_", " ")
             ax.plot(x[at], y[at], _MARKERS.get(kind, "x"), color="k", mfc="none", ms=8,
-                    label=kind.replace("_", " "))
+                    label=None if label in shown else label)
+            shown.add(label)
 
 
 def branch_figure(ds: xr.Dataset) -> Figure:
