@@ -49,7 +49,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "cycles", help="the stick-slip periodic orbit (k_z = 0): period, multipliers, stability",
         description="Find the periodic orbit of the autonomous system (k_z = 0, forcing "
-                    "saturated) by Newton shooting on the stick-onset section, starting from "
+                    "saturated) by Newton shooting on the stick-onset section (or --section), "
+                    "starting from "
                     "the end of a long run from rest; print the period, sticks per period, "
                     "stick fraction, min/max of omega1, omega2, p and theta_s, the mean "
                     "frictional power, the Floquet multipliers and the stability; write one "
@@ -64,7 +65,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "continue", help="follow the stick-slip orbit through a parameter (branch table)",
         description="Continue the periodic orbit of 'shaftpad cycles' in one parameter by "
                     "pseudo-arclength with step control; tag folds, period doublings, "
-                    "Neimark-Sacker points and changes of the number of sticks; write the "
+                    "Neimark-Sacker points, changes of the number of sticks and grazing points "
+                    "(a stick about to split or vanish, a slip about to stick); write the "
                     "branch table to netCDF ('shaftpad plot BRANCH.nc' draws it).")
     add_case_arguments(c)
     c.add_argument("--param", required=True, metavar="NAME=START:STOP",
