@@ -17,7 +17,17 @@ Special points, tagged on the first point past them (the multipliers μ of both 
 * ``period_doubling``: a real multiplier through −1, a sign change of det(I + DP);
 * ``neimark_sacker``: the number of complex μ with |μ| > 1 changes;
 * ``stick_change``: the number of sticks per period changes (a grazing or sliding
-  bifurcation of the hybrid orbit).
+  bifurcation of the hybrid orbit);
+* ``grazing``: a phase of the orbit comes within :data:`GRAZING_MARGIN` of its boundary
+  from inside, or leaves that band: the orbit's
+  :attr:`~shaftpad.analysis.orbits.PeriodicOrbit.stick_margin` (a stick about to split in
+  two, a sliding bifurcation) or
+  :attr:`~shaftpad.analysis.orbits.PeriodicOrbit.slip_margin` (a new stick about to appear,
+  a grazing bifurcation) crosses it, or the stick fraction falls below
+  :data:`GRAZING_FRACTION` (a stick shrinking to nothing). The return map is not smooth at
+  such a point: the finite differences of DP cross the boundary and the multipliers are
+  meaningless, so no other tag is given while the orbit is in the band, and the corrector
+  fails just past it, where the branch then ends.
 """
 
 from __future__ import annotations
@@ -34,6 +44,7 @@ from shaftpad.analysis.orbits import (
     PeriodicOrbit,
     Section,
     autonomous_parameters,
+    describe_section,
     find_orbit,
     jacobian,
     make_orbit,
@@ -43,21 +54,29 @@ from shaftpad.io.dataset import global_attrs
 from shaftpad.io.provenance import python_history
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError, Parameters
-from shaftpad.model.run import STOP_AT_STICK, Hyperplane
+from shaftpad.model.run import STOP_AT_STICK, HybridState, Hyperplane
 
-__all__ = ["CONTINUATION_PARAMETERS", "SPECIAL", "BranchPoint", "branch_dataset",
-           "continue_orbit"]
+__all__ = ["CONTINUATION_PARAMETERS", "SPECIAL", "Branch", "BranchPoint", "branch_dataset",
+           "continue_orbit", "solve_constrained"]
 
 #: the parameters a branch may follow
 CONTINUATION_PARAMETERS = ("m0", "gamma", "Bi", "h", "F0", "alpha", "beta", "epsilon", "a_M",
                            "omega_tilde")
 #: the special-point flags of the branch table (index = flag value)
-SPECIAL = ("none", "fold", "period_doubling", "neimark_sacker", "stick_change")
+SPECIAL = ("none", "fold", "period_doubling", "neimark_sacker", "stick_change", "grazing")
 #: step growth after an easy corrector; the smallest and largest step (in the metric W, in
 #: which the state moves several times the parameter), as fractions of the range
 GROW, DS_MIN, DS_MAX = 1.5, 1e-4, 1.0
 #: corrector iterations before the step is halved
 CORRECTOR_MAX = 6
+#: a margin below this marks a grazing point: above the margins at which the FD steps of DP
+#: were seen to cross the boundary (6e-5) and the rows' interpolation error of the margins
+#: (5e-5 at output_step 0.05), far below their O(0.1) values on a smooth stretch of branch
+GRAZING_MARGIN = 1e-3
+#: a stick shorter than this fraction of the period is vanishing: measured on the one-stick
+#: branch in Bi, the stick flow's trivial multiplier grows from 0.002 at a fraction of 4 %
+#: to 0.07 at 2 % and 1 at 0.7 %, where the stick ends and the return map is no longer smooth
+GRAZING_FRACTION = 0.02
 
 
 @dataclass(frozen=True)
@@ -69,13 +88,16 @@ class BranchPoint:
     special: str = "none"
 
 
-class _Branch:
-    """The augmented system of one continuation: G(x, λ) and its Jacobian [DP − I | G_λ]."""
+class Branch:
+    """The augmented system of one continuation: G(x, λ) and its Jacobian [DP − I | G_λ],
+    on the section ``section`` with ``returns`` crossings per period, the full states
+    built on ``template`` (its mode and wear)."""
 
-    def __init__(self, params: Parameters, name: str, orbit: PeriodicOrbit) -> None:
+    def __init__(self, params: Parameters, name: str, section: str | Hyperplane,
+                 template: HybridState, returns: int) -> None:
         self.params, self.name = params, name
-        self.section = Section(orbit.params, orbit.section)
-        self.template, self.returns = orbit.state, orbit.returns
+        self.section = Section(params, section)
+        self.template, self.returns = template, returns
 
     def parameters(self, value: float) -> Parameters:
         return autonomous_parameters(self.params.replace(**{self.name: float(value)}))
@@ -119,6 +141,13 @@ def _tangent(J: np.ndarray, g_lam: np.ndarray, previous: np.ndarray) -> np.ndarr
     return t / np.sqrt(t @ (w * t))
 
 
+def _grazes(orbit: PeriodicOrbit) -> bool:
+    """A margin below :data:`GRAZING_MARGIN` (NaN, no interior peak, is far from it), or a
+    stick fraction in (0, :data:`GRAZING_FRACTION`)."""
+    margin = np.nanmin([orbit.stick_margin, orbit.slip_margin, np.inf])
+    return bool(margin < GRAZING_MARGIN or 0.0 < orbit.stick_fraction < GRAZING_FRACTION)
+
+
 def _special(a: PeriodicOrbit, b: PeriodicOrbit) -> str:
     """The special point between two consecutive orbits, if any (module docstring)."""
     def det_sign(mu: np.ndarray, s: float) -> float:
@@ -127,6 +156,10 @@ def _special(a: PeriodicOrbit, b: PeriodicOrbit) -> str:
     def unstable_pairs(mu: np.ndarray) -> int:
         return int(np.sum((np.abs(mu.imag) > 0.0) & (np.abs(mu) > 1.0)))
 
+    if _grazes(a) != _grazes(b):
+        return "grazing"
+    if _grazes(b):
+        return "none"
     if det_sign(a.multipliers, 1.0) != det_sign(b.multipliers, 1.0):
         return "fold"
     if det_sign(a.multipliers, -1.0) != det_sign(b.multipliers, -1.0):
@@ -140,12 +173,14 @@ def _special(a: PeriodicOrbit, b: PeriodicOrbit) -> str:
 
 def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None = None,
                    max_points: int = 50, section: str | Hyperplane = STOP_AT_STICK,
-                   returns: int | None = None) -> list[BranchPoint]:
+                   returns: int | None = None, guess: HybridState | None = None
+                   ) -> list[BranchPoint]:
     """Follow the periodic orbit of ``params`` (found by
     :func:`~shaftpad.analysis.orbits.find_orbit`) in parameter ``name`` from its value
     toward ``stop``, by pseudo-arclength steps (first step ``ds``, default 1/20 of the
     range), until the parameter passes ``stop`` or leaves the range back past its start,
-    ``max_points`` points, or the step falls below :data:`DS_MIN` of the range.
+    ``max_points`` points, or the step falls below :data:`DS_MIN` of the range. ``guess``
+    (a state on the section) selects the orbit when several coexist.
     """
     if name not in CONTINUATION_PARAMETERS:
         raise ParameterError(f"continuation parameter '{name}' is not allowed: must be one of "
@@ -156,8 +191,8 @@ def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None 
         raise ParameterError(f"the continuation end {name} = {stop!r} is out of range: must "
                              f"differ from the start value {start!r}")
     Parameters.check_value(name, stop, source="continuation end")
-    orbit = find_orbit(params, section, returns=returns)
-    branch = _Branch(params, name, orbit)
+    orbit = find_orbit(params, section, guess=guess, returns=returns)
+    branch = Branch(params, name, orbit.section, orbit.state, orbit.returns)
     points = [BranchPoint(start, orbit)]
     ds = span / 20.0 if ds is None else float(ds)
     X = np.append(branch.section.coords(orbit.state), start)
@@ -183,30 +218,41 @@ def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None 
     return points
 
 
-def _correct(branch: _Branch, X: np.ndarray, t: np.ndarray, ds: float):
-    """The corrector from the predictor X + ds t; None when it fails."""
-    Y, wt = X + ds * t, _weights(t.size) * t
+def _correct(branch: Branch, X: np.ndarray, t: np.ndarray, ds: float):
+    """The pseudo-arclength corrector from the predictor X + ds t; None when it fails."""
+    wt = _weights(t.size) * t
+    return solve_constrained(branch, X + ds * t, wt, float(wt @ X) + ds)
+
+
+def solve_constrained(branch: Branch, Y: np.ndarray, row: np.ndarray, target: float
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list, list[float]] | None:
+    """Newton's method from Y on G(Y) = 0 with the one linear condition row · Y = target:
+    (Y, DP, G_λ, the runs of one period, the residuals) at convergence (|G| and the
+    condition within NEWTON_TOL · max(1, |x|)), None when it fails in
+    :data:`CORRECTOR_MAX` iterations or a run fails."""
     residuals: list[float] = []
     for _ in range(CORRECTOR_MAX):
         try:
             G, J, g_lam, runs = branch.evaluate(Y)
         except (OrbitError, SimulationError, ParameterError):
             return None
-        arc = float(wt @ (Y - X) - ds)
+        cond = float(row @ Y - target)
         residuals.append(float(np.max(np.abs(G))))
         scale = max(1.0, float(np.max(np.abs(Y[:-1]))))
-        if residuals[-1] <= NEWTON_TOL * scale and abs(arc) <= NEWTON_TOL * scale:
+        if residuals[-1] <= NEWTON_TOL * scale and abs(cond) <= NEWTON_TOL * scale:
             return Y, J, g_lam, runs, residuals
-        A = np.vstack([np.hstack([J - np.eye(J.shape[0]), g_lam[:, None]]), wt[None, :]])
-        Y = Y - np.linalg.solve(A, np.append(G, arc))
+        A = np.vstack([np.hstack([J - np.eye(J.shape[0]), g_lam[:, None]]), row[None, :]])
+        Y = Y - np.linalg.solve(A, np.append(G, cond))
     return None
 
 
 def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
     """The branch table: dimension ``point``; the parameter under its own name, ``period``,
-    ``n_stick``, ``stick_fraction``, the amplitude measures, ``multiplier_real`` and
+    ``n_stick``, ``stick_fraction``, the amplitude measures, ``stick_margin``,
+    ``slip_margin``, ``multiplier_real`` and
     ``multiplier_imag`` (point, multiplier), ``stable``, ``section_state`` (point,
-    section_coordinate) and ``special`` (CF flags of :data:`SPECIAL`)."""
+    section_coordinate) and ``special`` (CF flags of :data:`SPECIAL`); the global attribute
+    ``section`` says which section."""
     reports = [p.orbit.report() for p in points]
     mus = np.array([p.orbit.multipliers for p in points])
     amp = ("omega1_min", "omega1_max", "omega2_min", "omega2_max", "p_min", "p_max",
@@ -230,7 +276,8 @@ def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
         "section_state": (("point", "section_coordinate"),
                           np.array([Section(p.orbit.params, p.orbit.section).coords(p.orbit.state)
                                     for p in points]),
-                          {"long_name": "section point (phi2, omega2, theta cells)"}),
+                          {"long_name": "section point: (phi2, omega2, w, theta cells) but the "
+                                        "coordinate the section fixes"}),
         "special": ("point", np.array([SPECIAL.index(p.special) for p in points], dtype=np.int8),
                     {"long_name": "special point",
                      "flag_values": np.arange(len(SPECIAL), dtype=np.int8),
@@ -238,8 +285,14 @@ def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
     }
     for key in amp:
         data[key] = ("point", np.array([r[key] for r in reports]), {"long_name": key})
+    data["stick_margin"] = ("point", np.array([p.orbit.stick_margin for p in points]), {
+        "long_name": "1 - largest interior |friction_force|/(F0 pressure) in stick",
+        "units": "1"})
+    data["slip_margin"] = ("point", np.array([p.orbit.slip_margin for p in points]), {
+        "long_name": "smallest interior |slip_velocity| in slip", "units": "1"})
     attrs = global_attrs(points[0].orbit.params, "orbit continuation",
                          python_history(f"shaftpad.analysis.continuation.continue_orbit("
                                         f"name={name!r})"))
-    attrs.update(kind="branch", parameter=name)
+    attrs.update(kind="branch", parameter=name,
+                 section=describe_section(points[0].orbit.section))
     return xr.Dataset(data, attrs=attrs)

@@ -43,7 +43,8 @@ from shaftpad.model.run import FIELDS, STOP_AT_STICK, HybridState, Hyperplane, R
 from shaftpad.simulation import integrate
 
 __all__ = ["FD_STEP", "NEWTON_TOL", "SHOOT_ATOL", "SHOOT_RTOL", "T_AUTONOMOUS",
-           "OrbitError", "PeriodicOrbit", "Section", "autonomous_parameters", "find_orbit",
+           "OrbitError", "PeriodicOrbit", "Section", "autonomous_parameters", "describe_section",
+           "find_orbit",
            "jacobian", "make_orbit", "return_map", "settle"]
 
 #: start time of every shooting run: the forcing is saturated to the last bit there
@@ -128,6 +129,16 @@ class Section:
                            template.wear, np.array(z[3:]))
 
 
+def describe_section(until: str | Hyperplane) -> str:
+    """The section in words, for files and reports: ``stick onset`` or e.g.
+    ``1*omega2 = 0 rising``."""
+    if not isinstance(until, Hyperplane):
+        return "stick onset"
+    plane = " + ".join(f"{w:g}*{name}" for name, w in until.weights.items())
+    way = {1: " rising", -1: " falling", 0: ""}[until.direction]
+    return f"{plane} = {until.offset:g}{way}"
+
+
 def _cross(params: Parameters, state: HybridState, until: str | Hyperplane) -> RunResult:
     """Integrate from ``state`` to the next crossing of Σ; OrbitError if none comes within
     :data:`MAX_RETURN_TIME`."""
@@ -203,6 +214,27 @@ class PeriodicOrbit:
                    if b == Mode.STICK and a in (Mode.SLIP_FORWARD, Mode.SLIP_BACKWARD))
 
     @property
+    def stick_margin(self) -> float:
+        """1 − the largest interior maximum of |λ|/(F0 p) in stick (NaN when no stick has
+        one): how far a stick phase is from splitting in two, where it touches the bound
+        |λ| ≤ F0 p of its stick force from inside (a sliding bifurcation at 0)."""
+        f = self.run.fields
+        stuck = f["mode"] == Mode.STICK
+        ratio = np.abs(f["friction_force"]) / np.maximum(self.params.F0 * f["pressure"],
+                                                         np.finfo(float).tiny)
+        peaks = _interior_peaks(ratio, stuck)
+        return float(1.0 - peaks.max()) if peaks.size else float("nan")
+
+    @property
+    def slip_margin(self) -> float:
+        """The smallest interior minimum of |w| in slip (NaN when no slip phase has one): how
+        far a slip phase is from touching w = 0, where a new stick appears (grazing at 0)."""
+        f = self.run.fields
+        slipping = np.isin(f["mode"], (Mode.SLIP_FORWARD, Mode.SLIP_BACKWARD))
+        dips = -_interior_peaks(-np.abs(f["slip_velocity"]), slipping)
+        return float(dips.min()) if dips.size else float("nan")
+
+    @property
     def stick_fraction(self) -> float:
         """The fraction of the period spent in stick (from the exact switch times)."""
         t0, t1 = self.state.t, self.state.t + self.period
@@ -232,6 +264,16 @@ class PeriodicOrbit:
         out["multipliers"] = [[float(m.real), float(m.imag)] for m in self.multipliers]
         out["stable"] = self.stable
         return out
+
+
+def _interior_peaks(values: np.ndarray, inside: np.ndarray) -> np.ndarray:
+    """The local maxima of ``values`` at rows where ``inside`` holds for the row and both
+    its neighbours (so that a phase's end, where the bound is met by the switch, is not
+    one)."""
+    k = np.arange(1, values.size - 1)
+    ok = (inside[k - 1] & inside[k] & inside[k + 1] & (values[k] > values[k - 1])
+          & (values[k] >= values[k + 1]))
+    return values[k[ok]]
 
 
 def _join(runs: Sequence[RunResult]) -> RunResult:
