@@ -3,8 +3,8 @@
 A ``shaftpad sweep --workers 2`` runs in a session of its own; once its two workers run,
 the main process gets a signal. Afterwards no process of the session may be left (zombies
 waiting for a reaper are dead), and stdout reaches end-of-file (so ``… | tee log`` ends).
-Every wait is bounded. Starting Python, the forkserver and two workers takes about 6 s, so
-only ``kill -9`` (the case no handler can soften) is in the default suite.
+Every wait is bounded. Starting Python and forking two workers takes about 3 s, so only
+``kill -9`` (the case no handler can soften) is in the default suite.
 """
 
 from __future__ import annotations
@@ -65,8 +65,8 @@ def _sweep_then_signal(tmp_path: Path, signum: int) -> tuple[subprocess.Popen, P
     proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             start_new_session=True)
     try:
-        # main, resource tracker, forkserver and two workers
-        started = wait_until(lambda: len(live_processes(proc.pid)) >= 5, START_TIMEOUT)
+        # main and two workers forked from it
+        started = wait_until(lambda: len(live_processes(proc.pid)) >= 3, START_TIMEOUT)
         assert started, f"the workers did not start: {live_processes(proc.pid)}"
         time.sleep(1.5)  # runs finish: the workers are inside their runs
         os.kill(proc.pid, signum)

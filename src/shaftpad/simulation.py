@@ -19,7 +19,7 @@ from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import HybridState, Hyperplane, RunResult
 from shaftpad.model.work import DEFAULT_MAX_OUTPUT, check_output_size
 
-__all__ = ["METHODS", "integrate", "simulate", "state_from_dataset"]
+__all__ = ["METHODS", "integrate", "run_result", "simulate", "state_from_dataset"]
 
 METHODS = ("fv", "kernel")
 
@@ -62,26 +62,42 @@ def simulate(
     params = Parameters() if params is None else params
     if overrides:
         params = params.replace(**overrides)
+    mesh = RadialMesh.graded(params.n_cells)
+    try:
+        result = run_result(params, method, start=start, max_output=max_output)
+    except SimulationError as exc:
+        if isinstance(exc.partial, RunResult):
+            exc.dataset = result_dataset(exc.partial, params, mesh.centres, mesh.faces)
+        raise
+    return result_dataset(result, params, mesh.centres, mesh.faces)
+
+
+def run_result(
+    params: Parameters,
+    method: Literal["fv", "kernel"] = "fv",
+    *,
+    start: HybridState | None = None,
+    max_output: float = DEFAULT_MAX_OUTPUT,
+) -> RunResult:
+    """The run of :func:`simulate` as a :class:`~shaftpad.model.run.RunResult`: its rows,
+    switch table and final state, without the Dataset (no stresses, no metadata), for
+    callers that reduce a run to a few numbers (a sweep's metrics).
+
+    Raises what :func:`simulate` raises; a :class:`SimulationError` carries the rows so far
+    in ``exc.partial``.
+    """
     if method not in METHODS:
         raise ParameterError(f"method = {method!r} is not allowed: must be one of {METHODS}")
     if start is not None and method != "fv":
         raise ParameterError(f"method = {method!r} cannot start from a given state: use 'fv'")
     check_output_size(params, max_output, option="max_output")
     mesh = RadialMesh.graded(params.n_cells)
-    try:
-        if method == "fv":
-            if start is None:
-                result = integrate_fv(params, mesh)
-            else:
-                _check_start(params, start)
-                result = FVIntegrator(params, mesh).run(start)
-        else:
-            result = integrate_kernel(params, mesh.centres, DEFAULT_MODES, DEFAULT_STEP)
-    except SimulationError as exc:
-        if isinstance(exc.partial, RunResult):
-            exc.dataset = result_dataset(exc.partial, params, mesh.centres, mesh.faces)
-        raise
-    return result_dataset(result, params, mesh.centres, mesh.faces)
+    if method == "kernel":
+        return integrate_kernel(params, mesh.centres, DEFAULT_MODES, DEFAULT_STEP)
+    if start is None:
+        return integrate_fv(params, mesh)
+    _check_start(params, start)
+    return FVIntegrator(params, mesh).run(start)
 
 
 def integrate(

@@ -46,6 +46,7 @@ __all__ = [
     "coordinate_attrs",
     "global_attrs",
     "mode_intervals",
+    "switch_intervals",
     "netcdf_attr",
     "netcdf_encoding",
     "write_netcdf",
@@ -107,22 +108,32 @@ def mode_intervals(ds: xr.Dataset, keep_empty: bool = False) -> list[tuple[float
     """
     if "mode" not in ds.variables:
         raise ValueError("the Dataset has no variable 'mode': not a shaftpad result")
-    t = ds["tau"].values
+    events = np.empty((0, 3))
+    if "event_time" in ds.variables and ds.sizes.get("event", 0) > 0:
+        events = np.column_stack([ds["event_time"].values.astype(float),
+                                  ds["event_mode_before"].values,
+                                  ds["event_mode_after"].values])
+    return switch_intervals(ds["tau"].values, events, ds["mode"].values, keep_empty)
+
+
+def switch_intervals(time: np.ndarray, events: Any, modes: np.ndarray,
+                     keep_empty: bool = False) -> list[tuple[float, float, Mode]]:
+    """:func:`mode_intervals` of the arrays of a run: output ``time``, the switch table
+    ``events`` (rows of time, mode before, mode after) and the sampled ``modes``."""
+    t = np.asarray(time)
     if t.size == 0:
         return []
     t0, t1 = float(t[0]), float(t[-1])
-    if "event_time" in ds.variables and ds.sizes.get("event", 0) > 0:
-        times = ds["event_time"].values.astype(float)
-        after = ds["event_mode_after"].values.astype(int)
-        first = int(ds["event_mode_before"].values[0])
-        bounds = [t0, *np.clip(times, t0, t1).tolist(), t1]
-        modes = [first, *after.tolist()]
+    ev = np.asarray(events, dtype=float).reshape(-1, 3)
+    if ev.shape[0] > 0:
+        bounds = [t0, *np.clip(ev[:, 0], t0, t1).tolist(), t1]
+        kinds = [int(ev[0, 1]), *ev[:, 2].astype(int).tolist()]
     else:
-        m = ds["mode"].values.astype(int)
+        m = np.asarray(modes).astype(int)
         change = np.flatnonzero(np.diff(m)) + 1
         bounds = [t0, *(0.5 * (t[change - 1] + t[change])).tolist(), t1]
-        modes = [int(m[0]), *m[change].tolist()]
-    return [(a, b, Mode(k)) for a, b, k in zip(bounds[:-1], bounds[1:], modes, strict=True)
+        kinds = [int(m[0]), *m[change].tolist()]
+    return [(a, b, Mode(k)) for a, b, k in zip(bounds[:-1], bounds[1:], kinds, strict=True)
             if b > a or keep_empty]
 
 

@@ -1,8 +1,9 @@
 """Parameter sweeps: every combination of some grids, on a local process pool or on dask.
 
-A sweep runs :func:`shaftpad.simulate` once per point of the Cartesian product of one grid
-per swept parameter and reduces each result Dataset to the summary metrics of
-:data:`METRICS`. The pieces, one module each:
+A sweep runs the model once per point of the Cartesian product of one grid per swept
+parameter (:func:`shaftpad.simulation.run_result`: the run without its Dataset) and reduces
+each run to the summary metrics of :data:`METRICS`, in the worker, so that only those few
+numbers travel back. The pieces, one module each:
 
 - :mod:`~shaftpad.analysis.sweep.grid`: the ``--grid`` syntax and the ``[sweep]`` table;
 - :mod:`~shaftpad.analysis.sweep.metrics`: the metrics of one run, one point's run;

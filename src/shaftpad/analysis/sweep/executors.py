@@ -8,8 +8,11 @@ dask worker), which the caller records as a failed run.
 
 Pool workers die with the main process: each one ignores SIGINT, SIGTERM and SIGHUP (the
 main process handles them, writes its checkpoint and kills the workers), asks Linux to kill
-it when its parent (the forkserver) ends, and runs a watchdog thread that ends it once the
-main process is gone, however it ended (``kill -9`` included).
+it when its parent (the main process, or the forkserver) ends, and runs a watchdog thread
+that ends it once the main process is gone, however it ended (``kill -9`` included).
+
+The pool is kept between calls in one process (:func:`shared_pool`): a fit's Jacobians, a
+map's rows after a sweep reuse its workers.
 
 A pool whose worker died is replaced; the runs that were in flight are run again one at a
 time, so the point that kills its worker is recorded as failed and the others are not.
@@ -17,6 +20,7 @@ time, so the point that kills its worker is recorded as failed and the others ar
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import multiprocessing
 import os
@@ -33,8 +37,8 @@ from typing import Any
 
 from shaftpad.model.parameters import ParameterError
 
-__all__ = ["check_scheduler", "check_workers", "connect", "run_dask", "run_pool",
-           "run_serial"]
+__all__ = ["check_scheduler", "check_workers", "close_shared_pool", "connect", "run_dask",
+           "run_pool", "run_serial", "shared_pool"]
 
 Job = Callable[[Mapping[str, Any]], dict[str, Any]]
 Task = tuple[tuple[int, ...], dict[str, Any]]
@@ -44,6 +48,8 @@ Outcome = Iterator[tuple[tuple[int, ...], "dict[str, Any] | BaseException"]]
 WATCHDOG_INTERVAL = 0.5
 #: seconds to wait for killed workers to be reaped
 STOP_TIMEOUT = 2.0
+#: runs in flight per pool worker (one running, one queued behind it)
+PREFETCH = 2
 #: seconds to wait for a dask scheduler to answer
 CONNECT_TIMEOUT = 10.0
 #: prctl option: the signal a Linux process gets when its parent ends
@@ -97,13 +103,48 @@ def _worker_start(main_pid: int) -> None:
                      daemon=True).start()
 
 
-def _new_pool(workers: int) -> ProcessPoolExecutor:
-    # forkserver: children fork from a clean server (no inherited threads or open files)
-    # that has imported shaftpad once, so a worker starts in milliseconds.
+def _context() -> multiprocessing.context.BaseContext:
+    """``fork`` on Linux when this process runs no other thread: a worker then starts in
+    milliseconds with every module already imported; else ``forkserver``, whose children fork
+    from a clean server (no inherited threads or locks) that imports shaftpad once."""
+    if sys.platform.startswith("linux") and threading.active_count() == 1:
+        return multiprocessing.get_context("fork")
     ctx = multiprocessing.get_context("forkserver")
     ctx.set_forkserver_preload(["shaftpad.analysis.sweep"])
-    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+    return ctx
+
+
+def _new_pool(workers: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(max_workers=workers, mp_context=_context(),
                                initializer=_worker_start, initargs=(os.getpid(),))
+
+
+#: the pool kept between calls of :func:`run_pool` in this process, and its size
+_SHARED: dict[str, Any] = {"pool": None, "workers": 0}
+
+
+def shared_pool(workers: int) -> ProcessPoolExecutor:
+    """The process pool of ``workers`` workers that this process keeps between calls (its
+    start-up, about 1 s with ``forkserver``, is paid once), ended at exit; a pool of
+    another size replaces it."""
+    pool = _SHARED["pool"]
+    if pool is not None and _SHARED["workers"] == workers:
+        return pool
+    close_shared_pool()
+    pool = _new_pool(workers)
+    _SHARED.update(pool=pool, workers=workers)
+    return pool
+
+
+def close_shared_pool(now: bool = False) -> None:
+    """End the kept pool, if any (``now``: kill its workers, see :func:`_stop`)."""
+    pool = _SHARED["pool"]
+    _SHARED.update(pool=None, workers=0)
+    if pool is not None:
+        _stop(pool, now)
+
+
+atexit.register(close_shared_pool)
 
 
 def _stop(pool: ProcessPoolExecutor, now: bool) -> None:
@@ -120,20 +161,22 @@ def _stop(pool: ProcessPoolExecutor, now: bool) -> None:
 
 
 def run_pool(tasks: Sequence[Task], job: Job, workers: int) -> Outcome:
-    """The runs on a pool of ``workers`` local processes, at most ``workers`` in flight.
+    """The runs on the kept pool of ``workers`` local processes (:func:`shared_pool`).
 
+    :data:`PREFETCH` runs per worker are in flight, so that a worker finds its next run
+    queued when it ends one; each run is its own task (no chunks): a round trip costs about
+    0.1 ms, far below a run, and a run that kills its worker then takes only itself down.
     A worker that dies (killed, out of memory) breaks the pool: the runs then in flight are
     run again alone on a new pool; one that breaks it again yields the BrokenProcessPool.
+    An interrupt (or a consumer that stops early) kills the pool's workers.
     """
     todo, suspects = deque(tasks), deque()
-    pool: ProcessPoolExecutor | None = None
     finished = False
     try:
         while todo or suspects:
-            if pool is None:
-                pool = _new_pool(workers)
+            pool = shared_pool(workers)
             alone = bool(suspects)
-            source, limit = (suspects, 1) if alone else (todo, workers)
+            source, limit = (suspects, 1) if alone else (todo, PREFETCH * workers)
             inflight: dict[Future, Task] = {}
             broken = False
             while (source or inflight) and not broken:
@@ -157,12 +200,11 @@ def run_pool(tasks: Sequence[Task], job: Job, workers: int) -> Outcome:
                         yield task[0], exc
             if broken:
                 suspects.extend(inflight.values())
-                _stop(pool, now=True)
-                pool = None
+                close_shared_pool(now=True)
         finished = True
     finally:
-        if pool is not None:
-            _stop(pool, now=not finished)
+        if not finished:
+            close_shared_pool(now=True)
 
 
 def check_workers(workers: int | None) -> int:

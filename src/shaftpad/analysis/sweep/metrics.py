@@ -1,6 +1,7 @@
 """The metrics of one sweep run, and the run of one sweep point.
 
-:func:`run_metrics` reduces a result Dataset to the summary metrics of :data:`METRICS`
+:func:`run_metrics` reduces a run (its :class:`~shaftpad.model.run.RunResult`, or the result
+Dataset) to the summary metrics of :data:`METRICS`
 (stick phases from the event table, the pressure peak, contact loss, final wear and shaft
 speed, …); :func:`evaluate_point` runs one point and returns its record, ``status =
 "failed"`` with the message for any exception of the run (a documented
@@ -18,12 +19,13 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from shaftpad.io.dataset import VARIABLES, mode_intervals
+from shaftpad.io.dataset import VARIABLES, switch_intervals
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import Parameters
+from shaftpad.model.run import RunResult
 from shaftpad.model.work import DEFAULT_MAX_OUTPUT, check_output_size
-from shaftpad.simulation import simulate
+from shaftpad.simulation import run_result
 
 __all__ = [
     "COMPLETED",
@@ -64,23 +66,42 @@ METRICS: dict[str, tuple[str, str]] = {
 #: the time series kept with ``trajectories=True`` (θ(r) is left out: n_cells times larger)
 TRAJECTORY_VARIABLES = tuple(name for name in VARIABLES if name != "theta")
 
-#: a runner: parameters in, a result Dataset of the schema of :mod:`shaftpad.io.dataset` out
-Runner = Callable[[Parameters], xr.Dataset]
+#: a runner: parameters in, a run out: a :class:`~shaftpad.model.run.RunResult` (the default,
+#: :func:`shaftpad.simulation.run_result`) or a result Dataset of :mod:`shaftpad.io.dataset`
+Runner = Callable[[Parameters], "RunResult | xr.Dataset"]
 
 
-def stick_intervals(ds: xr.Dataset) -> list[tuple[float, float]]:
-    """The stick phases (start, end) of a result Dataset, from its event table
-    (:func:`shaftpad.io.dataset.mode_intervals`)."""
-    return [(a, b) for a, b, m in mode_intervals(ds, keep_empty=True) if m is Mode.STICK]
+class _Run:
+    """The 1-D series, switch table and time of a run, read alike from a RunResult or from a
+    result Dataset, so that a sweep need not build the Dataset (θ(r, τ), stresses)."""
+
+    def __init__(self, run: RunResult | xr.Dataset) -> None:
+        if isinstance(run, RunResult):
+            self.time = np.asarray(run.time, dtype=float)
+            self.series: Mapping[str, np.ndarray] = run.fields
+            self.events = np.asarray(run.events, dtype=float).reshape(-1, 3)
+        else:
+            self.time = run["tau"].values
+            self.series = {name: run[name].values for name in TRAJECTORY_VARIABLES}
+            self.events = np.empty((0, 3))
+            if run.sizes.get("event", 0) > 0:
+                self.events = np.column_stack([run["event_time"].values.astype(float),
+                                               run["event_mode_before"].values,
+                                               run["event_mode_after"].values])
+
+    def intervals(self) -> list[tuple[float, float, Mode]]:
+        return switch_intervals(self.time, self.events, self.series["mode"], keep_empty=True)
 
 
-def _final_mode(ds: xr.Dataset) -> int:
-    after = ds["event_mode_after"].values
-    return int(after[-1]) if after.size else int(ds["mode"].values[0])
+def stick_intervals(ds: RunResult | xr.Dataset) -> list[tuple[float, float]]:
+    """The stick phases (start, end) of a run (a RunResult or its Dataset), from its event
+    table (:func:`shaftpad.io.dataset.mode_intervals`)."""
+    return [(a, b) for a, b, m in _Run(ds).intervals() if m is Mode.STICK]
 
 
-def run_metrics(ds: xr.Dataset) -> dict[str, Any]:
-    """The summary metrics of :data:`METRICS` (except ``wall_time``) of one result Dataset.
+def run_metrics(ds: RunResult | xr.Dataset) -> dict[str, Any]:
+    """The summary metrics of :data:`METRICS` (except ``wall_time``) of one run: a
+    :class:`~shaftpad.model.run.RunResult` or its result Dataset (the same numbers).
 
     Stick phases come from the event table (:func:`stick_intervals`; phases of zero length
     are not counted), so a stick shorter than the output step is not missed; ``p_max`` is
@@ -88,16 +109,17 @@ def run_metrics(ds: xr.Dataset) -> dict[str, Any]:
     ``contact_loss_time`` is the time of the last switch if the run ends separated (p = 0,
     eqs. (8), (10), (14)): the contact loss caused by wear (18) in the paper's Section 3.
     """
-    time = ds["tau"].values
+    run = _Run(ds)
+    time = run.time
     if time.size == 0:
         raise SimulationError("the result has no output times")
-    sticks = [(a, b) for a, b in stick_intervals(ds) if b > a]
-    pressure = ds["pressure"].values
+    sticks = [(a, b) for a, b, m in run.intervals() if m is Mode.STICK and b > a]
+    pressure = np.asarray(run.series["pressure"], dtype=float)
     i_max = int(np.argmax(pressure))
     loss = math.nan
-    if _final_mode(ds) == Mode.SEPARATED:
-        events = ds["event_time"].values
-        loss = float(events[-1]) if events.size else float(time[0])
+    final_mode = int(run.events[-1, 2]) if run.events.size else int(run.series["mode"][0])
+    if final_mode == Mode.SEPARATED:
+        loss = float(run.events[-1, 0]) if run.events.size else float(time[0])
     return {
         "n_stick": len(sticks),
         "stick_time": float(sum(b - a for a, b in sticks)),
@@ -105,9 +127,9 @@ def run_metrics(ds: xr.Dataset) -> dict[str, Any]:
         "p_max": float(pressure[i_max]),
         "p_max_time": float(time[i_max]),
         "contact_loss_time": loss,
-        "final_wear": float(ds["wear"].values[-1]),
-        "final_omega1": float(ds["omega1"].values[-1]),
-        "n_events": int(ds.sizes["event"]),
+        "final_wear": float(run.series["wear"][-1]),
+        "final_omega1": float(run.series["omega1"][-1]),
+        "n_events": int(run.events.shape[0]),
         "status": COMPLETED,
         "message": "",
     }
@@ -121,20 +143,21 @@ def _no_metrics(status: str, message: str) -> dict[str, Any]:
     return record
 
 
-def _resample(ds: xr.Dataset, grid: np.ndarray) -> dict[str, np.ndarray]:
-    """The 1-D time series of ``ds`` on ``grid`` (linear; the mode of the row at or before
+def _resample(run: _Run, grid: np.ndarray) -> dict[str, np.ndarray]:
+    """The 1-D time series of ``run`` on ``grid`` (linear; the mode of the row at or before
     each grid time); NaN (mode -1) outside the run's time span."""
-    time = ds["tau"].values
+    time = run.time
     out = {}
     for name in TRAJECTORY_VARIABLES:
         if name == "mode":
             row = np.searchsorted(time, grid, side="right") - 1
             ok = (row >= 0) & (grid <= time[-1])
             mode = np.full(grid.shape, MISSING_INT, dtype=np.int8)
-            mode[ok] = ds["mode"].values[row[ok]]
+            mode[ok] = np.asarray(run.series["mode"])[row[ok]]
             out[name] = mode
         else:
-            out[name] = np.interp(grid, time, ds[name].values, left=np.nan, right=np.nan)
+            out[name] = np.interp(grid, time, np.asarray(run.series[name], dtype=float),
+                                  left=np.nan, right=np.nan)
     return out
 
 
@@ -146,7 +169,7 @@ def failed_record(exc: BaseException, wall_time: float = math.nan) -> dict[str, 
     return record
 
 
-def evaluate_point(values: Mapping[str, Any], runner: Runner = simulate,
+def evaluate_point(values: Mapping[str, Any], runner: Runner = run_result,
                    time_grid: np.ndarray | None = None,
                    max_output: float = DEFAULT_MAX_OUTPUT) -> dict[str, Any]:
     """Run one sweep point (a full parameter mapping) and return its metrics record.
@@ -161,10 +184,10 @@ def evaluate_point(values: Mapping[str, Any], runner: Runner = simulate,
     try:
         params = Parameters.from_mapping(values, source="sweep point")
         check_output_size(params, max_output)
-        ds = runner(params)
-        record = run_metrics(ds)
+        run = runner(params)
+        record = run_metrics(run)
         if time_grid is not None:
-            record["trajectory"] = _resample(ds, np.asarray(time_grid, dtype=float))
+            record["trajectory"] = _resample(_Run(run), np.asarray(time_grid, dtype=float))
     except Exception as exc:  # a point's failure is data, not a crash
         return failed_record(exc, _time.perf_counter() - start)
     record["wall_time"] = _time.perf_counter() - start

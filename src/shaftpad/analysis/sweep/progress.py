@@ -15,6 +15,13 @@ from tqdm.auto import tqdm
 
 __all__ = ["Progress"]
 
+
+class _Bar(tqdm):
+    """tqdm without its monitor thread (which only redraws a bar idle for 10 s), so that a
+    pool's workers can be forked from a process with no other thread."""
+
+    monitor_interval = 0
+
 #: seconds between two redraws of the bar on a terminal (elsewhere: every tenth of a minute)
 PROGRESS_REFRESH = 0.2
 NOT_A_TERMINAL_REFRESH = 6.0
@@ -29,7 +36,7 @@ class Progress:
         self.total, self.done, self.failed, self.stream = total, done, failed, stream
         self.start_done, self.start = done, _time.perf_counter()
         tty = bool(stream is not None and getattr(stream, "isatty", lambda: False)())
-        self.bar = tqdm(total=total, initial=done, file=stream, unit="run", desc="sweep",
+        self.bar = _Bar(total=total, initial=done, file=stream, unit="run", desc="sweep",
                         disable=stream is None or not bar, dynamic_ncols=True,
                         mininterval=PROGRESS_REFRESH if tty else NOT_A_TERMINAL_REFRESH,
                         postfix={"failed": failed})

@@ -44,7 +44,7 @@ from shaftpad.io.dataset import write_netcdf
 from shaftpad.io.files import check_output_path
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.work import DEFAULT_MAX_OUTPUT, check_size, output_rows, sweep_size
-from shaftpad.simulation import simulate
+from shaftpad.simulation import run_result
 
 __all__ = ["CHECKPOINT_INTERVAL", "check_sweep_size", "run_sweep"]
 
@@ -90,7 +90,7 @@ def run_sweep(
     scheduler: Any = None,
     trajectories: bool = False,
     retry_failed: bool = False,
-    runner: Runner = simulate,
+    runner: Runner = run_result,
     progress: TextIO | None = sys.stderr,
     checkpoint_interval: float = CHECKPOINT_INTERVAL,
     max_output: float = DEFAULT_MAX_OUTPUT,
@@ -120,8 +120,9 @@ def run_sweep(
     retry_failed
         Recompute the stored runs that failed (by default they are kept).
     runner
-        The function run per point (default :func:`shaftpad.simulate`); it must be
-        picklable (module level) for the process pool.
+        The function run per point: parameters in, a RunResult or a result Dataset out
+        (default :func:`shaftpad.simulation.run_result`, which builds no Dataset); it must
+        be picklable (module level) for the process pool.
     progress
         Stream for the progress bar (default stderr); None for silence.
     max_output

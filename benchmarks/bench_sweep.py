@@ -1,0 +1,121 @@
+"""Sweep throughput: 1 against 2 workers, and the per-run work outside the solver.
+
+Run with ``.venv/bin/python benchmarks/bench_sweep.py``. The sweep is the braking case over
+``k_z = 0:0.1:25`` and ``m0 = 0,0.1,0.2,0.3`` (100 runs). Everything is timed in this one
+process:
+
+1. the per-run work outside the solver, serially: the time of
+   :func:`~shaftpad.analysis.sweep.evaluate_point` minus that inside
+   :func:`shaftpad.fv.driver.integrate_fv` (IDA's set-up, the integration and its rows),
+   for the sweep's runner (:func:`shaftpad.simulation.run_result`: metrics from the
+   RunResult) and, as the baseline, for :func:`shaftpad.simulate` (metrics from the full
+   Dataset with its stresses);
+2. :func:`~shaftpad.analysis.sweep.run_sweep` wall times with ``workers=1`` and
+   ``workers=2``: the pool started by this sweep (cold) and the pool kept from it (warm);
+   and the baseline route (``simulate`` per run, a new ``forkserver`` pool per sweep).
+
+The machine's load average is printed: other processes on the two cores lower the ratio.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import shaftpad.simulation as simulation
+from shaftpad.analysis.sweep import evaluate_point, executors, parse_grid, run_sweep
+from shaftpad.model.casefile import load_case
+
+AXES = [parse_grid("k_z=0:0.1:25"), parse_grid("m0=0,0.1,0.2,0.3")]
+_inside: list[float] = []
+_integrate_fv = simulation.integrate_fv
+
+
+def _timed_integrate_fv(*args, **kwargs):
+    t0 = time.perf_counter()
+    try:
+        return _integrate_fv(*args, **kwargs)
+    finally:
+        _inside.append(time.perf_counter() - t0)
+
+
+def _outside_share(base, runner) -> tuple[float, float]:
+    """(median solver seconds per run, total outside / total inside) over the sweep's points."""
+    _inside.clear()
+    total = 0.0
+    values = base.as_dict()
+    for k_z in AXES[0].values:
+        for m0 in AXES[1].values:
+            t0 = time.perf_counter()
+            record = evaluate_point({**values, "k_z": k_z, "m0": m0}, runner=runner)
+            total += time.perf_counter() - t0
+            assert record["status"] == "completed", record["message"]
+    inside = sum(_inside)
+    return statistics.median(_inside), (total - inside) / inside
+
+
+def _sweep_time(base, workers: int, runner=None) -> float:
+    kwargs = {} if runner is None else {"runner": runner}
+    t0 = time.perf_counter()
+    ds = run_sweep(base, AXES, workers=workers, progress=None, **kwargs)
+    elapsed = time.perf_counter() - t0
+    assert int(ds.attrs["n_completed"]) == ds.attrs["n_runs"] == 100
+    return elapsed
+
+
+def _forkserver_context():
+    ctx = executors.multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(["shaftpad.analysis.sweep"])
+    return ctx
+
+
+def main() -> int:
+    base = load_case(Path(__file__).resolve().parent.parent / "cases" / "braking.toml")
+    print(f"sweep: braking case, {' x '.join(f'{a.name} ({len(a.values)})' for a in AXES)} "
+          f"= 100 runs; {os.cpu_count()} cores, load average "
+          f"{os.getloadavg()[0]:.2f} at the start")
+    simulation.integrate_fv = _timed_integrate_fv
+    try:
+        evaluate_point(base.as_dict())  # imports and first-call set-up out of the timings
+        solver, share = _outside_share(base, simulation.run_result)
+        solver_old, share_old = _outside_share(base, simulation.simulate)
+    finally:
+        simulation.integrate_fv = _integrate_fv
+    print("\nper-run work outside the solver (serial, this process)")
+    print(f"  {'route':<44} {'solver/run':>10} {'outside/solver':>14}")
+    print(f"  {'run_result + metrics from the RunResult':<44} {solver * 1e3:8.1f}ms "
+          f"{share:13.1%}")
+    print(f"  {'baseline: simulate + metrics from the Dataset':<44} "
+          f"{solver_old * 1e3:8.1f}ms {share_old:13.1%}")
+    print(f"  outside-the-solver work cut by {share_old / share:.2f}x")
+
+    executors.close_shared_pool()
+    serial = _sweep_time(base, 1)
+    cold = _sweep_time(base, 2)  # starts the pool
+    warm = _sweep_time(base, 2)  # the pool kept from the sweep before
+    executors.close_shared_pool()
+    old_serial = _sweep_time(base, 1, simulation.simulate)
+    context, executors._context = executors._context, _forkserver_context
+    try:
+        old_pool = _sweep_time(base, 2, simulation.simulate)
+    finally:
+        executors.close_shared_pool()  # the baseline had no kept pool
+        executors._context = context
+    print("\nrun_sweep wall time, 100 runs")
+    print(f"  {'route':<52} {'1 worker':>9} {'2 workers':>9} {'ratio':>6}")
+    print(f"  {'sweep runner, pool started by the sweep (fork)':<52} {serial:8.2f}s "
+          f"{cold:8.2f}s {serial / cold:5.2f}x")
+    print(f"  {'sweep runner, pool kept from an earlier call':<52} {serial:8.2f}s "
+          f"{warm:8.2f}s {serial / warm:5.2f}x")
+    print(f"  {'baseline: simulate, new forkserver pool':<52} {old_serial:8.2f}s "
+          f"{old_pool:8.2f}s {old_serial / old_pool:5.2f}x")
+    print(f"  1 worker: the sweep runner takes {serial / old_serial:.2f} of the baseline's "
+          f"time; load average {os.getloadavg()[0]:.2f} at the end")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
