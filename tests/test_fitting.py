@@ -317,10 +317,11 @@ def test_finite_difference_step_keeps_the_switch_sequence():
     assert not obj.straddled
 
 
-def test_parallel_jacobians_equal_the_serial_one(clean):
+def test_parallel_jacobians_equal_the_serial_one(clean, monkeypatch):
     """The finite-difference runs on a process pool and on a dask cluster give the serial
-    Jacobian exactly: the same runs, only elsewhere."""
+    Jacobian exactly: the same runs, only elsewhere. Two Jacobians share one pool."""
     from shaftpad.analysis.fitting import _Objective
+    from shaftpad.analysis.sweep import executors
 
     distributed = pytest.importorskip("distributed")
     t, values = clean
@@ -333,7 +334,13 @@ def test_parallel_jacobians_equal_the_serial_one(clean):
         return obj.jacobian(x)
 
     serial = jacobian(workers=1)
+    executors.close_shared_pool()
+    started = []
+    new_pool = executors._new_pool
+    monkeypatch.setattr(executors, "_new_pool", lambda n: started.append(n) or new_pool(n))
     np.testing.assert_array_equal(jacobian(workers=2), serial)
+    np.testing.assert_array_equal(jacobian(workers=2), serial)
+    assert started == [2]  # one pool for both Jacobians
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:

@@ -37,8 +37,9 @@ objective has kinks within about 1 % of the parameters of wear-driven records, a
 standard errors there hold only inside the kink-free neighbourhood.
 
 Finite-difference runs go to the sweep executors (:mod:`shaftpad.analysis.sweep.executors`):
-in this process (``workers=1``), on a local process pool (a new one for each Jacobian), or
-on a dask.distributed cluster (``scheduler``).
+in this process (``workers=1``), on the local process pool that this process keeps between
+calls (:func:`~shaftpad.analysis.sweep.executors.shared_pool`: started once, at the first
+Jacobian, and reused by every later one), or on a dask.distributed cluster (``scheduler``).
 """
 
 from __future__ import annotations
