@@ -10,7 +10,7 @@ from shaftpad.analysis.compare import DEFAULT_TOLERANCE
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.model.casefile import load_case, load_case_and_physical
 from shaftpad.model.parameters import ParameterError, Parameters
-from shaftpad.model.stresses import shaft_stresses, surface_stresses
+from shaftpad.model.stresses import peak_von_mises, shaft_stresses, surface_stresses, von_mises
 from shaftpad.model.units import add_dimensional
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
@@ -139,3 +139,33 @@ def test_si_case_has_pascal_companions():
     np.testing.assert_allclose(ds.von_mises_max_si.values, p_star * ds.von_mises_max.values)
     assert ds.von_mises_max_si.attrs["units"] == "Pa"
     assert "si_P_star" in ds.sigma_phi.attrs["comment"]
+
+
+def test_von_mises_is_the_invariant_from_tiny_to_huge_stresses():
+    """The direct formula, and its scaled fallback where squares under- or overflow, give
+    √(3 J2) of the deviator: for (σ, 0, 0) it is |σ|, for (σ, −σ, 0) √3 |σ|, any scale."""
+    for scale in (1e-200, 1e-160, 1e-3, 1.0, 1e3, 1e160, 1e300):
+        s = np.array([scale, -scale, 0.5 * scale])
+        np.testing.assert_allclose(von_mises(s, 0.0, 0.0), np.abs(s), rtol=1e-15)
+        np.testing.assert_allclose(von_mises(s, -s, 0.0), np.sqrt(3.0) * np.abs(s),
+                                   rtol=1e-15)
+    assert von_mises(0.0, 0.0, 0.0) == 0.0
+    assert von_mises(2.0, 2.0, 2.0) == 0.0  # hydrostatic: no deviator
+    assert np.isnan(von_mises(np.nan, 0.0, 0.0))
+
+
+def test_peak_von_mises_is_the_largest_of_the_cells_and_the_surface():
+    """Independently: the argmax over the cell values with the surface value appended."""
+    rng = np.random.default_rng(3)
+    mesh = RadialMesh.graded(12)
+    theta = rng.normal(size=(50, 12))
+    theta[:25] *= np.linspace(0.0, 3.0, 12) ** 4  # steep near r = 1: the surface peaks
+    theta_s, p = theta[:, -1] * 1.5, rng.uniform(0.0, 2.0, 50)
+    inner = shaft_stresses(theta, p, mesh.faces, NU).von_mises
+    surface = surface_stresses(theta, theta_s, p, mesh.faces, NU).von_mises
+    both = np.column_stack([inner, surface])
+    k = np.argmax(both, axis=1)
+    peak, radius = peak_von_mises(theta, theta_s, p, mesh.faces, NU)
+    np.testing.assert_array_equal(peak, both[np.arange(50), k])
+    np.testing.assert_array_equal(radius, np.append(mesh.centres, 1.0)[k])
+    assert 0 < np.count_nonzero(radius == 1.0) < 50  # both kinds of peak occur

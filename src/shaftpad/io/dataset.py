@@ -235,7 +235,8 @@ def build_dataset(
     for name in (*VARIABLES, *(n for n in STRESS_VARIABLES if n in fields)):
         values = np.asarray(fields[name])
         if values.ndim == 2:
-            data_vars[name] = (("tau", "r"), values.astype(float), _attrs(name))
+            # no copy: θ and the stresses are the largest arrays of a result
+            data_vars[name] = (("tau", "r"), values.astype(float, copy=False), _attrs(name))
         elif name == "mode":
             data_vars[name] = (("tau",), values.astype(np.int8), _attrs(name))
         else:
@@ -281,7 +282,8 @@ def stress_fields(fields: Mapping[str, np.ndarray], params: Parameters,
                   r_faces: np.ndarray) -> dict[str, np.ndarray]:
     """The :data:`STRESS_VARIABLES` of result ``fields`` on the cells bounded by ``r_faces``,
     for the Poisson ratio ``nu`` and the ``axial`` condition of ``params``."""
-    theta, p = fields["theta"], fields["pressure"]
+    # one contiguous copy: θ is read by a dozen passes, and the solver's rows are strided
+    theta, p = np.ascontiguousarray(fields["theta"], dtype=float), fields["pressure"]
     st = shaft_stresses(theta, p, r_faces, params.nu, params.axial)
     vm_max, vm_r = peak_von_mises(theta, fields["theta_surface"], p, r_faces, params.nu,
                                   params.axial, inner=st)

@@ -18,7 +18,8 @@ uniform ε_z adds a uniform σ_r = σ_φ, which the surface traction fixes.
 θ is a cell value on the finite-volume mesh; I is integrated exactly for θ constant in each
 cell: at the faces I(r_{j+1/2}) = Σ_{i≤j} V_i θ_i with V_i = (r²_{i+1/2} − r²_{i−1/2}) / 2
 (so I(1) is the Σ V_i θ_i of the pressure and σ_r(1) = −p to round-off), and at a cell centre
-I(r_i) = I(r_{i−1/2}) + θ_i (r_i² − r²_{i−1/2}) / 2. Both are second order in the cell width.
+I(r_i) = I(r_{i−1/2}) + θ_i (r_i² − r²_{i−1/2}) / 2 = I(r_{i+1/2}) − θ_i (r²_{i+1/2} − r_i²) / 2.
+Both are second order in the cell width.
 """
 
 from __future__ import annotations
@@ -45,10 +46,36 @@ class Stresses:
     von_mises: np.ndarray
 
 
+#: a direct von Mises value outside [_TINY, _HUGE] (or not finite) may have under- or
+#: overflowed in its squares: such entries are computed again scaled by their largest stress
+_TINY, _HUGE = 1e-150, 1e150
+
+
 def von_mises(s_r: ArrayLike, s_phi: ArrayLike, s_z: ArrayLike) -> np.ndarray:
-    """√(((σ_r − σ_φ)² + (σ_φ − σ_z)² + (σ_z − σ_r)²) / 2): no shear in the axisymmetric state."""
-    s_r, s_phi, s_z = (np.asarray(s, dtype=float) for s in (s_r, s_phi, s_z))
-    # scaled by the largest component, so that stresses near the float range do not overflow
+    """√(((σ_r − σ_φ)² + (σ_φ − σ_z)² + (σ_z − σ_r)²) / 2): no shear in the axisymmetric state.
+
+    Computed directly in place (a handful of passes over the arrays); the few entries whose
+    squares could under- or overflow are computed again scaled by the largest component.
+    """
+    s_r, s_phi, s_z = np.broadcast_arrays(*(np.asarray(s, dtype=float)
+                                            for s in (s_r, s_phi, s_z)))
+    shape = s_r.shape
+    s_r, s_phi, s_z = (np.atleast_1d(s) for s in (s_r, s_phi, s_z))  # in-place needs arrays
+    with np.errstate(over="ignore", invalid="ignore"):
+        d = np.subtract(s_r, s_phi)
+        vm = np.square(d)
+        vm += np.square(np.subtract(s_phi, s_z, out=d), out=d)
+        vm += np.square(np.subtract(s_z, s_r, out=d), out=d)
+        vm *= 0.5
+        np.sqrt(vm, out=vm)
+    redo = ~(vm < _HUGE) | (vm < _TINY)
+    if redo.any():
+        vm[redo] = _scaled_von_mises(s_r[redo], s_phi[redo], s_z[redo])
+    return vm.reshape(shape)
+
+
+def _scaled_von_mises(s_r: np.ndarray, s_phi: np.ndarray, s_z: np.ndarray) -> np.ndarray:
+    """:func:`von_mises` scaled by the largest component: no overflow near the float range."""
     scale = np.maximum(np.maximum(np.abs(s_r), np.abs(s_phi)), np.abs(s_z))
     safe = np.where(scale > 0.0, scale, 1.0)
     a, b, c = s_r / safe, s_phi / safe, s_z / safe
@@ -74,21 +101,23 @@ def shaft_stresses(theta: ArrayLike, p: ArrayLike, r_faces: ArrayLike, nu: float
     """The stresses at the cell centres of the mesh with faces ``r_faces`` (module docstring).
 
     ``theta`` has shape (time, n_cells) (or (n_cells,)), ``p`` shape (time,) (or scalar).
+    Vectorised over time with in-place operations: about twenty passes over θ in all.
     """
     faces = np.asarray(r_faces, dtype=float)
     theta = np.atleast_2d(np.asarray(theta, dtype=float))
     p = np.atleast_1d(np.asarray(p, dtype=float))[:, None]
     centres = 0.5 * (faces[1:] + faces[:-1])
     volumes = 0.5 * (faces[1:] ** 2 - faces[:-1] ** 2)
-    I_faces = np.cumsum(theta * volumes, axis=1)
-    I1 = I_faces[:, -1:]
-    I_inner = np.concatenate([np.zeros_like(I1), I_faces[:, :-1]], axis=1)
-    I_centre = I_inner + theta * 0.5 * (centres**2 - faces[:-1] ** 2)
     a = _poisson_factor(nu)
+    I_faces = np.cumsum(theta * volumes, axis=1)
+    I1 = I_faces[:, -1:].copy()
     C = a * I1 - p
-    mean = I_centre / centres**2
-    s_r = C - a * mean
-    s_phi = C + a * (mean - theta)
+    # a I(r_i)/r_i², with I(r_i) = I(r_{i+1/2}) − θ_i (r²_{i+1/2} − r_i²)/2
+    mean = np.subtract(I_faces, theta * (0.5 * (faces[1:] ** 2 - centres**2)), out=I_faces)
+    mean *= a / centres**2
+    s_r = C - mean
+    s_phi = np.subtract(mean, a * theta, out=mean)
+    s_phi += C
     s_z = _axial(C, a, theta, I1, nu, axial)
     return Stresses(s_r, s_phi, s_z, von_mises(s_r, s_phi, s_z))
 
@@ -113,11 +142,16 @@ def peak_von_mises(theta: ArrayLike, theta_s: ArrayLike, p: ArrayLike, r_faces: 
                    nu: float, axial: str = "plane_strain",
                    inner: Stresses | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(max over r, its radius) of the von Mises stress at each time, over the cell centres
-    and the surface r = 1, where the frictional heat makes the steepest gradient."""
+    and the surface r = 1, where the frictional heat makes the steepest gradient.
+
+    The largest cell value is compared with the surface value (the surface wins only when
+    strictly larger, as the last entry of one argmax): no array of n_cells + 1 columns.
+    """
     faces = np.asarray(r_faces, dtype=float)
     inner = inner if inner is not None else shaft_stresses(theta, p, faces, nu, axial)
-    surface = surface_stresses(theta, theta_s, p, faces, nu, axial)
-    vm = np.concatenate([inner.von_mises, surface.von_mises[:, None]], axis=1)
-    radii = np.append(0.5 * (faces[1:] + faces[:-1]), 1.0)
-    k = np.argmax(vm, axis=1)
-    return vm[np.arange(vm.shape[0]), k], radii[k]
+    surface = surface_stresses(theta, theta_s, p, faces, nu, axial).von_mises
+    k = np.argmax(inner.von_mises, axis=1)
+    peak = np.take_along_axis(inner.von_mises, k[:, None], axis=1)[:, 0]
+    radius = 0.5 * (faces[1:] + faces[:-1])[k]
+    at_surface = surface > peak
+    return np.where(at_surface, surface, peak), np.where(at_surface, 1.0, radius)
