@@ -4,13 +4,15 @@ check of the map against simulations at a handful of points.
 
 Every grid point is analysed by :mod:`shaftpad.analysis.stationary` (the states of (25) and
 the case) and :mod:`shaftpad.analysis.characteristic` (for each state the number of roots of
-(26) with Re s > 0, argument principle). The result is a Dataset (coords ``m0``, ``gamma``;
-CF flags for ``case``); :mod:`shaftpad.plots.stability_map` draws it.
+(26) with Re s > 0, argument principle), one row of m0 per task on the sweep executors.
+The result is a Dataset (coords ``m0``, ``gamma``; CF flags for ``case``);
+:mod:`shaftpad.plots.stability_map` draws it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -18,13 +20,15 @@ import xarray as xr
 from shaftpad.analysis.characteristic import unstable_count
 from shaftpad.analysis.rootfinding import ContourError
 from shaftpad.analysis.stationary import classify, stationary_states
+from shaftpad.analysis.sweep.executors import run_tasks
 from shaftpad.io.provenance import parameters_doc, provenance_attrs, python_history
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.simulation import simulate
 
-__all__ = ["DEFAULT_CHECKS", "GAMMA_RANGE", "M0_RANGE", "add_checks", "check_point", "compute_map"]
+__all__ = ["DEFAULT_CHECKS", "GAMMA_RANGE", "M0_RANGE", "add_checks", "check_point", "compute_map",
+           "map_row"]
 
 #: default ranges of the map
 M0_RANGE = (0.0, 1.0)
@@ -44,6 +48,10 @@ VERDICTS = ("steady_slip", "steady_stick", "stick_slip", "slip_oscillation", "se
             "failed")
 
 
+#: the map's variables that :func:`_point` gives, in its order
+_ROW_VARIABLES = ("case", "n_states", "n_unstable_states", "omega_sliding", "sliding_stable")
+
+
 def _point(params: Parameters) -> tuple[int, int, int, float, int]:
     """(case, n_states, n_unstable_states, ω of the fastest sliding state, its stability)."""
     states = stationary_states(params)
@@ -61,23 +69,50 @@ def _point(params: Parameters) -> tuple[int, int, int, float, int]:
     return classify(states), len(states), unstable, omega, fastest_stable
 
 
-def compute_map(params: Parameters, m0: Sequence[float], gamma: Sequence[float]) -> xr.Dataset:
-    """The stability map of ``params`` (its Bi, ε, a_M, h, ω̃, friction law) over m0 × γ."""
+def map_row(task: Mapping[str, Any]) -> dict[str, list]:
+    """One row of the map (picklable for the executors): ``task`` holds ``params`` (a
+    parameter mapping), ``m0`` and the ``gamma`` values; the :func:`_point` values of each
+    (m0, γ) as lists named as the map's variables."""
+    params = Parameters.from_mapping(task["params"], source="stability map")
+    row: dict[str, list] = {name: [] for name in _ROW_VARIABLES}
+    for g in task["gamma"]:
+        pr = params.replace(m0=float(task["m0"]), gamma=float(g), k_z=0.0)
+        for name, value in zip(_ROW_VARIABLES, _point(pr), strict=True):
+            row[name].append(value)
+    return row
+
+
+def compute_map(params: Parameters, m0: Sequence[float], gamma: Sequence[float], *,
+                workers: int | None = 1, scheduler: Any = None) -> xr.Dataset:
+    """The stability map of ``params`` (its Bi, ε, a_M, h, ω̃, friction law) over m0 × γ.
+
+    The rows (one per m0) run where ``workers`` / ``scheduler`` say
+    (:func:`shaftpad.analysis.sweep.executors.run_tasks`: this process by default, a
+    local process pool, a dask cluster); the values do not depend on where.
+    """
     m0 = np.asarray(m0, dtype=float)
     gamma = np.asarray(gamma, dtype=float)
     if m0.ndim != 1 or gamma.ndim != 1 or m0.size < 1 or gamma.size < 1:
         raise ParameterError("the map needs at least one value of 'm0' and of 'gamma'")
     shape = (m0.size, gamma.size)
-    case = np.zeros(shape, np.int8)
-    n_states = np.zeros(shape, np.int8)
-    n_unstable = np.zeros(shape, np.int8)
-    omega = np.full(shape, np.nan)
-    sliding_stable = np.full(shape, -1, np.int8)
-    for i, m in enumerate(m0):
-        for j, g in enumerate(gamma):
-            pr = params.replace(m0=float(m), gamma=float(g), k_z=0.0)
-            case[i, j], n_states[i, j], n_unstable[i, j], omega[i, j], sliding_stable[i, j] = (
-                _point(pr))
+    values = {"case": np.zeros(shape, np.int8), "n_states": np.zeros(shape, np.int8),
+              "n_unstable_states": np.zeros(shape, np.int8),
+              "omega_sliding": np.full(shape, np.nan),
+              "sliding_stable": np.full(shape, -1, np.int8)}
+    base = params.as_dict()
+    tasks = [((i,), {"params": base, "m0": float(m), "gamma": gamma.tolist()})
+             for i, m in enumerate(m0)]
+    rows = run_tasks(tasks, map_row, workers, scheduler)
+    try:
+        for (i,), row in rows:
+            if isinstance(row, BaseException):
+                raise row
+            for name, series in row.items():
+                values[name][i] = series
+    finally:
+        rows.close()
+    case, n_states, n_unstable = (values[k] for k in _ROW_VARIABLES[:3])
+    omega, sliding_stable = values["omega_sliding"], values["sliding_stable"]
     expected = ((n_unstable == n_states) & (n_states > 0)).astype(np.int8)
     attrs = {k: v for k, v in params.as_dict().items() if k not in ("m0", "gamma", "k_z")}
     attrs.update(k_z=0.0, title="stability map of the stationary states (24)-(25)",

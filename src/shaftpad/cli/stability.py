@@ -13,7 +13,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from shaftpad.cli.common import CommandFailed, add_case_arguments, history, parameters_from_args
+from shaftpad.cli.common import (
+    CommandFailed,
+    add_case_arguments,
+    add_executor_arguments,
+    history,
+    parameters_from_args,
+)
 from shaftpad.model.parameters import ParameterError, Parameters
 
 if TYPE_CHECKING:
@@ -57,6 +63,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="grid points of the map in m0 and gamma (default 41,41)")
     p.add_argument("--map-checks", action="store_true",
                    help="also simulate a handful of map points and store the verdicts")
+    add_executor_arguments(
+        p, "with --map: local worker processes for the rows of the map (default: one per "
+           "core; 1: no pool)",
+        "with --map: compute the rows on the dask.distributed scheduler at ADDRESS, e.g. "
+        "tcp://10.0.0.5:8786 (shaftpad must be installed on the workers)")
     p.set_defaults(func=run)
 
 
@@ -115,9 +126,11 @@ def parse_size(text: str) -> tuple[int, int]:
 
 
 def run_map(params: Parameters, out: Path, size: str = "41,41", checks: bool = False,
-            history_line: Callable[[xr.Dataset], str] | None = None) -> list[Path]:
+            history_line: Callable[[xr.Dataset], str] | None = None,
+            workers: int | None = None, scheduler: str | None = None) -> list[Path]:
     """Compute the map over M0_RANGE × GAMMA_RANGE, write ``out`` (netCDF) and its PNG;
-    ``history_line(ds)`` replaces the file's ``history`` (the command line)."""
+    ``history_line(ds)`` replaces the file's ``history`` (the command line); the rows run
+    on ``workers`` local processes (None: one per core) or at ``scheduler``."""
     import numpy as np
 
     from shaftpad.analysis.stability_map import (
@@ -126,11 +139,17 @@ def run_map(params: Parameters, out: Path, size: str = "41,41", checks: bool = F
         add_checks,
         compute_map,
     )
+    from shaftpad.analysis.sweep.executors import check_scheduler, check_workers
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.plots.stability_map import map_figure
 
     n_m, n_g = parse_size(size)
-    ds = compute_map(params, np.linspace(*M0_RANGE, n_m), np.linspace(*GAMMA_RANGE, n_g))
+    if scheduler is not None:
+        check_scheduler(scheduler)
+    else:
+        workers = check_workers(workers)
+    ds = compute_map(params, np.linspace(*M0_RANGE, n_m), np.linspace(*GAMMA_RANGE, n_g),
+                     workers=workers, scheduler=scheduler)
     if checks:
         ds = add_checks(ds, params)
     if history_line is not None:
@@ -146,7 +165,7 @@ def run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     if args.map:
         for path in run_map(params, Path(args.map), args.map_size, args.map_checks,
-                            lambda ds: history(args, ds)):
+                            lambda ds: history(args, ds), args.workers, args.scheduler):
             print(f"written {path}")
         return 0
     from shaftpad.analysis.rootfinding import ContourError

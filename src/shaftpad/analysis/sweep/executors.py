@@ -38,7 +38,7 @@ from typing import Any
 from shaftpad.model.parameters import ParameterError
 
 __all__ = ["check_scheduler", "check_workers", "close_shared_pool", "connect", "run_dask",
-           "run_pool", "run_serial", "shared_pool"]
+           "run_pool", "run_serial", "run_tasks", "shared_pool"]
 
 Job = Callable[[Mapping[str, Any]], dict[str, Any]]
 Task = tuple[tuple[int, ...], dict[str, Any]]
@@ -286,3 +286,18 @@ def run_dask(tasks: Sequence[Task], job: Job, client: Any, bar: bool = False,
             shown.join(STOP_TIMEOUT)
         if close:
             client.close()
+
+
+def run_tasks(tasks: Sequence[Task], job: Job, workers: int | None = 1,
+              scheduler: Any = None) -> Outcome:
+    """The runs where the ``--workers N | --scheduler ADDRESS`` pair says: on the dask
+    cluster at ``scheduler`` (a client this function opens is closed at the end), else on
+    the kept pool of ``workers`` processes (None: one per core), or in this process for
+    one worker or one task."""
+    if scheduler is not None:
+        client = connect(scheduler)
+        return run_dask(tasks, job, client, close=client is not scheduler)
+    workers = check_workers(workers)
+    if workers == 1 or len(tasks) <= 1:
+        return run_serial(tasks, job)
+    return run_pool(tasks, job, min(workers, len(tasks)))
