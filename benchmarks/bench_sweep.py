@@ -12,7 +12,8 @@ process:
    Dataset with its stresses);
 2. :func:`~shaftpad.analysis.sweep.run_sweep` wall times with ``workers=1`` and
    ``workers=2``: the pool started by this sweep (cold) and the pool kept from it (warm);
-   and the baseline route (``simulate`` per run, a new ``forkserver`` pool per sweep).
+   and the baseline route (``simulate`` per run, a new ``forkserver`` pool per sweep);
+   the best of :data:`ROUNDS` rounds that alternate the routes.
 
 The machine's load average is printed: other processes on the two cores lower the ratio.
 """
@@ -30,6 +31,8 @@ from shaftpad.analysis.sweep import evaluate_point, executors, parse_grid, run_s
 from shaftpad.model.casefile import load_case
 
 AXES = [parse_grid("k_z=0:0.1:25"), parse_grid("m0=0,0.1,0.2,0.3")]
+#: rounds of all the sweeps; the best time of each route is printed
+ROUNDS = 2
 _inside: list[float] = []
 _integrate_fv = simulation.integrate_fv
 
@@ -72,6 +75,23 @@ def _forkserver_context():
     return ctx
 
 
+def _sweep_round(base) -> dict[str, float]:
+    """One wall time of each route."""
+    executors.close_shared_pool()
+    times = {"serial": _sweep_time(base, 1),
+             "cold": _sweep_time(base, 2),  # starts the pool
+             "warm": _sweep_time(base, 2)}  # the pool kept from the sweep before
+    executors.close_shared_pool()
+    times["old_serial"] = _sweep_time(base, 1, simulation.simulate)
+    context, executors._context = executors._context, _forkserver_context
+    try:
+        times["old_pool"] = _sweep_time(base, 2, simulation.simulate)
+    finally:
+        executors.close_shared_pool()  # the baseline had no kept pool
+        executors._context = context
+    return times
+
+
 def main() -> int:
     base = load_case(Path(__file__).resolve().parent.parent / "cases" / "braking.toml")
     print(f"sweep: braking case, {' x '.join(f'{a.name} ({len(a.values)})' for a in AXES)} "
@@ -92,19 +112,13 @@ def main() -> int:
           f"{solver_old * 1e3:8.1f}ms {share_old:13.1%}")
     print(f"  outside-the-solver work cut by {share_old / share:.2f}x")
 
-    executors.close_shared_pool()
-    serial = _sweep_time(base, 1)
-    cold = _sweep_time(base, 2)  # starts the pool
-    warm = _sweep_time(base, 2)  # the pool kept from the sweep before
-    executors.close_shared_pool()
-    old_serial = _sweep_time(base, 1, simulation.simulate)
-    context, executors._context = executors._context, _forkserver_context
-    try:
-        old_pool = _sweep_time(base, 2, simulation.simulate)
-    finally:
-        executors.close_shared_pool()  # the baseline had no kept pool
-        executors._context = context
-    print("\nrun_sweep wall time, 100 runs")
+    best: dict[str, float] = {}
+    for _ in range(ROUNDS):  # alternating, the best of each: the same load for every route
+        for name, seconds in _sweep_round(base).items():
+            best[name] = min(best.get(name, seconds), seconds)
+    serial, cold, warm = best["serial"], best["cold"], best["warm"]
+    old_serial, old_pool = best["old_serial"], best["old_pool"]
+    print(f"\nrun_sweep wall time, 100 runs, best of {ROUNDS}")
     print(f"  {'route':<52} {'1 worker':>9} {'2 workers':>9} {'ratio':>6}")
     print(f"  {'sweep runner, pool started by the sweep (fork)':<52} {serial:8.2f}s "
           f"{cold:8.2f}s {serial / cold:5.2f}x")
