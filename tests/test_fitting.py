@@ -392,3 +392,19 @@ def test_off_grid_times_are_sampled_within_the_interpolation_bound():
                       for a, b in zip(rows[j - 1], rows[j], strict=True)])
     error = np.abs(samples - np.interp(t, tt, y))
     assert np.all(error <= 1.5 * bound + 1e-9)
+
+
+def test_model_record_equals_the_one_read_from_the_dataset():
+    """The record of a fit run, read from the RunResult, is the one the result Dataset
+    gives: the same samples (exactly) and the same switch sequence."""
+    params = truth().replace(t_end=3.0)
+    t = np.linspace(0.05, 3.0, 40)
+    names = ["omega1", "pressure", "theta_surface"]
+    record = evaluate_model(params.as_dict(), t, names)
+    ds = shaftpad.simulate(params)
+    for name in names:
+        np.testing.assert_array_equal(record["samples"][name],
+                                      np.interp(t, ds.tau.values, ds[name].values))
+    switches = tuple(zip(ds.event_mode_before.values.tolist(),
+                         ds.event_mode_after.values.tolist(), strict=True))
+    assert record["switches"] == switches and len(switches) > 0

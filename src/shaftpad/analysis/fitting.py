@@ -68,7 +68,7 @@ from shaftpad.io.measurements import MEASURABLE, Measurements, read_measurements
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError, Parameters, parse_value
 from shaftpad.model.units import PhysicalParameters
-from shaftpad.simulation import simulate
+from shaftpad.simulation import run_result, simulate
 
 __all__ = [
     "FD_HALVINGS",
@@ -231,23 +231,18 @@ def sampling(params: Parameters, data: Measurements) -> Parameters:
     return params.replace(t_end=float(t[-1]), output_step=step)
 
 
-def _switch_sequence(ds: xr.Dataset) -> tuple[tuple[int, int], ...]:
-    return tuple(zip(ds["event_mode_before"].values.tolist(),
-                     ds["event_mode_after"].values.tolist(), strict=True))
-
-
 def evaluate_model(values: Mapping[str, Any], times: np.ndarray,
                    names: Sequence[str]) -> dict[str, Any]:
     """One model run (a full parameter mapping) sampled at ``times``: the record
     ``{"samples": {name: array}, "switches": switch sequence}``, or ``{"error": text}``
     when the run failed. Module-level, so that a process pool can run it."""
-    try:
-        ds = simulate(Parameters.from_mapping(values, source="fit"))
+    try:  # the RunResult: the sampled series are its fields, no Dataset is needed
+        run = run_result(Parameters.from_mapping(values, source="fit"))
     except (SimulationError, ParameterError) as exc:
         return {"error": " ".join(f"{type(exc).__name__}: {exc}".split())}
-    t = ds["tau"].values
-    samples = {n: np.interp(times, t, ds[n].values) for n in names}
-    return {"samples": samples, "switches": _switch_sequence(ds)}
+    samples = {n: np.interp(times, run.time, run.fields[n]) for n in names}
+    switches = tuple((int(before), int(after)) for _, before, after in run.events)
+    return {"samples": samples, "switches": switches}
 
 
 # --- the result ------------------------------------------------------------------------------
