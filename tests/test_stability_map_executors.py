@@ -55,3 +55,15 @@ def test_cli_map_on_two_workers(tmp_path, capsys):
     ref = compute_map(Parameters(), got.m0.values, got.gamma.values)  # the CLI default
     np.testing.assert_array_equal(got.case.values, ref.case.values)
     np.testing.assert_array_equal(got.n_unstable_states.values, ref.n_unstable_states.values)
+
+
+def test_checks_on_two_workers_equal_the_serial_ones():
+    from shaftpad.analysis.stability_map import VERDICTS, add_checks
+
+    points = ((0.5, 0.5), (0.1, 1.0), (0.5, 20.0))  # steady slip, steady stick, stick-slip
+    ds = compute_map(PAPER, [0.5], [20.0])
+    serial = add_checks(ds, PAPER, points)
+    xr.testing.assert_equal(add_checks(ds, PAPER, points, workers=2), serial)
+    verdicts = [VERDICTS[k] for k in serial.check_verdict.values]
+    assert verdicts == ["steady_slip", "steady_stick", "stick_slip"]
+    assert serial.check_agrees.values.tolist() == [1, 1, 1]

@@ -25,7 +25,7 @@ from shaftpad.io.provenance import parameters_doc, provenance_attrs, python_hist
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
-from shaftpad.simulation import simulate
+from shaftpad.simulation import run_result
 
 __all__ = ["DEFAULT_CHECKS", "GAMMA_RANGE", "M0_RANGE", "add_checks", "check_point", "compute_map",
            "map_row"]
@@ -160,19 +160,20 @@ def check_point(params: Parameters, m0: float, gamma: float) -> str:
     """
     pr = params.replace(m0=float(m0), gamma=float(gamma), **CHECK_SETTINGS)
     try:
-        ds = simulate(pr)
+        run = run_result(pr)  # the rows are enough: no Dataset
     except SimulationError:
         return "failed"
-    late = ds.tau.values >= 0.5 * pr.t_end
-    modes = set(int(m) for m in ds.mode.values[late])
-    w = ds.slip_velocity.values[late]
+    time = run.time
+    late = time >= 0.5 * pr.t_end
+    modes = set(int(m) for m in run.fields["mode"][late])
+    w = run.fields["slip_velocity"][late]
     if Mode.SEPARATED in modes:
         return "separation"
     if modes == {Mode.STICK}:
         return "steady_stick"
     if Mode.STICK in modes:
         return "stick_slip"
-    t = ds.tau.values[late]
+    t = time[late]
     last, before = w[t >= 0.75 * pr.t_end], w[t < 0.75 * pr.t_end]
     scale = max(abs(w).mean(), pr.eps0)
     spread_last, spread_before = np.ptp(last) / scale, np.ptp(before) / scale
@@ -180,9 +181,17 @@ def check_point(params: Parameters, m0: float, gamma: float) -> str:
     return "steady_slip" if settling else "slip_oscillation"
 
 
+def _check_job(task: Mapping[str, Any]) -> dict[str, str]:
+    """:func:`check_point` of one check (picklable for the executors)."""
+    params = Parameters.from_mapping(task["params"], source="stability map check")
+    return {"verdict": check_point(params, task["m0"], task["gamma"])}
+
+
 def add_checks(ds: xr.Dataset, params: Parameters,
-               points: Sequence[tuple[float, float]] = DEFAULT_CHECKS) -> xr.Dataset:
-    """Simulate ``points`` and add ``check_*`` variables on dim ``check``.
+               points: Sequence[tuple[float, float]] = DEFAULT_CHECKS, *,
+               workers: int | None = 1, scheduler: Any = None) -> xr.Dataset:
+    """Simulate ``points`` and add ``check_*`` variables on dim ``check``; the runs go where
+    ``workers`` / ``scheduler`` say, as in :func:`compute_map`.
 
     ``check_agrees`` is 1 when the map's verdict (no stable state ⇒ not steady) matches the
     run; in case 2 (several states) either outcome can be reached, so it is 1 there too
@@ -190,12 +199,24 @@ def add_checks(ds: xr.Dataset, params: Parameters,
     """
     pm = np.array([p[0] for p in points], dtype=float)
     pg = np.array([p[1] for p in points], dtype=float)
+    base = params.as_dict()
+    tasks = [((k,), {"params": base, "m0": float(m), "gamma": float(g)})
+             for k, (m, g) in enumerate(points)]
+    runs = run_tasks(tasks, _check_job, workers, scheduler)
+    verdict_of: dict[int, str] = {}
+    try:
+        for (k,), outcome in runs:
+            if isinstance(outcome, BaseException):
+                raise outcome
+            verdict_of[k] = outcome["verdict"]
+    finally:
+        runs.close()
     cases, expected, verdicts, agrees = [], [], [], []
-    for m, g in points:
+    for k, (m, g) in enumerate(points):
         pr = params.replace(m0=float(m), gamma=float(g), k_z=0.0)
         case, n_states, n_unstable, _, _ = _point(pr)
         exp = int(n_unstable == n_states > 0)
-        verdict = check_point(params, m, g)
+        verdict = verdict_of[k]
         steady = verdict in ("steady_slip", "steady_stick")
         ok = verdict != "failed" and (case == 2 or steady != bool(exp))
         cases.append(case)

@@ -151,7 +151,7 @@ def run_map(params: Parameters, out: Path, size: str = "41,41", checks: bool = F
     ds = compute_map(params, np.linspace(*M0_RANGE, n_m), np.linspace(*GAMMA_RANGE, n_g),
                      workers=workers, scheduler=scheduler)
     if checks:
-        ds = add_checks(ds, params)
+        ds = add_checks(ds, params, workers=workers, scheduler=scheduler)
     if history_line is not None:
         ds.attrs["history"] = history_line(ds)
     out = Path(out)
