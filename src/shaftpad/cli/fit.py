@@ -44,8 +44,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "others refitted at 13 values within 3 standard errors) and its "
                         "95 %% interval")
     add_executor_arguments(
-        p, "processes for the finite-difference runs (default 1: no pool; each Jacobian "
-        "starts a new pool, so for runs of a fraction of a second 1 is fastest)",
+        p, "processes for the finite-difference runs (default 1: no pool; the pool is "
+        "started once and kept for every Jacobian of the fit)",
         "run the finite-difference runs on the dask.distributed scheduler at ADDRESS, "
         "e.g. tcp://10.0.0.5:8786", default_workers=1)
     p.add_argument("-o", "--output", metavar="PATH",
