@@ -3,9 +3,11 @@
 Run with ``.venv/bin/python benchmarks/bench_stability_map.py``. It computes the map of
 ``shaftpad stability --map`` (the default parameters over
 :data:`~shaftpad.analysis.stability_map.M0_RANGE` × ``GAMMA_RANGE``) in this process and
-on 2 local workers (one row of m0 per task), checks that the two maps are equal, and prints
-the wall times and their ratio, with the machine's load average (other processes on the
-two cores lower the ratio). A small map first keeps the imports out of the timings.
+on 2 local workers (one row of m0 per task: on the pool the map starts, and on the pool kept
+from the map before), checks that the maps are equal, and prints the best wall time of
+:data:`ROUNDS` alternating rounds and the ratios, with the machine's load average (other
+processes on the two cores lower the ratio). A small map first keeps the imports out of
+the timings.
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ from shaftpad.analysis.sweep.executors import close_shared_pool
 from shaftpad.model.parameters import Parameters
 
 SIZE = 41
+#: rounds of the three maps; the best time of each is printed
+ROUNDS = 2
 
 
 def _timed(params: Parameters, workers: int) -> tuple[float, xr.Dataset]:
@@ -36,12 +40,18 @@ def main() -> int:
     compute_map(params, [0.5], [20.0])  # imports out of the timings
     print(f"stability map {SIZE} x {SIZE} ({SIZE * SIZE} points), {os.cpu_count()} cores, "
           f"load average {os.getloadavg()[0]:.2f} at the start")
-    serial, ref = _timed(params, 1)
-    cold, got = _timed(params, 2)  # the pool started by this map
-    xr.testing.assert_equal(got, ref)
-    warm, got = _timed(params, 2)  # the pool kept from the map before
-    xr.testing.assert_equal(got, ref)
+    best: dict[str, float] = {}
+    ref = None
+    for _ in range(ROUNDS):  # alternating, the best of each: the same load for every route
+        close_shared_pool()
+        for name, workers in (("serial", 1), ("cold", 2), ("warm", 2)):  # cold: starts it
+            seconds, ds = _timed(params, workers)
+            ref = ds if ref is None else ref
+            xr.testing.assert_equal(ds, ref)
+            best[name] = min(best.get(name, seconds), seconds)
     close_shared_pool()
+    serial, cold, warm = best["serial"], best["cold"], best["warm"]
+    print(f"  best of {ROUNDS} rounds")
     print(f"  serial                               {serial:7.2f} s")
     print(f"  2 workers, pool started by the map   {cold:7.2f} s   {serial / cold:5.2f}x")
     print(f"  2 workers, pool kept from before     {warm:7.2f} s   {serial / warm:5.2f}x")
