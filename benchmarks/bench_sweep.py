@@ -13,7 +13,9 @@ process:
 2. :func:`~shaftpad.analysis.sweep.run_sweep` wall times with ``workers=1`` and
    ``workers=2``: the pool started by this sweep (cold) and the pool kept from it (warm);
    and the baseline route (``simulate`` per run, a new ``forkserver`` pool per sweep);
-   the best of :data:`ROUNDS` rounds that alternate the routes.
+   the best of :data:`ROUNDS` rounds that alternate the routes. The CPU seconds of all
+   processes (this one and the reaped workers) show what the pool itself costs, whatever
+   the load.
 
 The machine's load average is printed: other processes on the two cores lower the ratio.
 """
@@ -21,6 +23,7 @@ The machine's load average is printed: other processes on the two cores lower th
 from __future__ import annotations
 
 import os
+import resource
 import statistics
 import sys
 import time
@@ -75,12 +78,28 @@ def _forkserver_context():
     return ctx
 
 
+def _cpu() -> float:
+    """CPU seconds of this process and of its ended (reaped) children."""
+    own, children = (resource.getrusage(who) for who in (resource.RUSAGE_SELF,
+                                                          resource.RUSAGE_CHILDREN))
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
+def _nothing(values: dict) -> dict:
+    return {}
+
+
 def _sweep_round(base) -> dict[str, float]:
-    """One wall time of each route."""
+    """One wall time of each route, and the CPU seconds of the first two (``cpu_*``)."""
     executors.close_shared_pool()
-    times = {"serial": _sweep_time(base, 1),
-             "cold": _sweep_time(base, 2),  # starts the pool
-             "warm": _sweep_time(base, 2)}  # the pool kept from the sweep before
+    cpu = _cpu()
+    times = {"serial": _sweep_time(base, 1)}
+    times["cpu_serial"], cpu = _cpu() - cpu, _cpu()
+    times["cold"] = _sweep_time(base, 2)  # starts the pool
+    executors.close_shared_pool()  # reaps the workers: their CPU time is counted
+    times["cpu_cold"] = _cpu() - cpu
+    list(executors.run_pool([((0,), {}), ((1,), {})], _nothing, 2))  # a pool to keep
+    times["warm"] = _sweep_time(base, 2)  # the pool kept from the call before
     executors.close_shared_pool()
     times["old_serial"] = _sweep_time(base, 1, simulation.simulate)
     context, executors._context = executors._context, _forkserver_context
@@ -126,6 +145,9 @@ def main() -> int:
           f"{warm:8.2f}s {serial / warm:5.2f}x")
     print(f"  {'baseline: simulate, new forkserver pool':<52} {old_serial:8.2f}s "
           f"{old_pool:8.2f}s {old_serial / old_pool:5.2f}x")
+    print(f"  CPU seconds, all processes: {best['cpu_serial']:.2f} on 1 worker, "
+          f"{best['cpu_cold']:.2f} on 2 (pool started by the sweep): the pool adds "
+          f"{best['cpu_cold'] / best['cpu_serial'] - 1:+.1%}")
     print(f"  1 worker: the sweep runner takes {serial / old_serial:.2f} of the baseline's "
           f"time; load average {os.getloadavg()[0]:.2f} at the end")
     return 0
