@@ -68,8 +68,8 @@ def von_mises(s_r: ArrayLike, s_phi: ArrayLike, s_z: ArrayLike) -> np.ndarray:
         vm += np.square(np.subtract(s_z, s_r, out=d), out=d)
         vm *= 0.5
         np.sqrt(vm, out=vm)
-    redo = ~(vm < _HUGE) | (vm < _TINY)
-    if redo.any():
+    if vm.size and not (vm.min() >= _TINY and vm.max() < _HUGE):  # NaN fails too
+        redo = ~(vm < _HUGE) | (vm < _TINY)
         vm[redo] = _scaled_von_mises(s_r[redo], s_phi[redo], s_z[redo])
     return vm.reshape(shape)
 
