@@ -67,7 +67,6 @@ def run(args: argparse.Namespace) -> int:
 
     from shaftpad.analysis.sweep import merge_axes, parse_grid, read_sweep_case, run_sweep
     from shaftpad.io.dataset import write_netcdf
-    from shaftpad.plots.runs import figure_format, save_figure
 
     flat, case_axes = read_sweep_case(args.case)
     overrides = dict(parse_assignment(text) for text in args.overrides)
@@ -75,7 +74,9 @@ def run(args: argparse.Namespace) -> int:
     base = Parameters.from_mapping({**flat, **overrides}, source=f"case file '{args.case}'")
     path = default_output(args, ".nc")
     limit = max_output(args)
-    if args.figure:
+    if args.figure:  # matplotlib only for a figure: half a second of a short sweep
+        from shaftpad.plots.runs import figure_format, save_figure
+
         figure_format(args.figure)  # refuse a bad suffix before any work
     inputs = case_inputs(args)
     check_outputs([path, args.figure] if args.figure else [path], inputs)
