@@ -317,10 +317,11 @@ def test_finite_difference_step_keeps_the_switch_sequence():
     assert not obj.straddled
 
 
-def test_parallel_jacobians_equal_the_serial_one(clean):
+def test_parallel_jacobians_equal_the_serial_one(clean, monkeypatch):
     """The finite-difference runs on a process pool and on a dask cluster give the serial
-    Jacobian exactly: the same runs, only elsewhere."""
+    Jacobian exactly: the same runs, only elsewhere. Two Jacobians share one pool."""
     from shaftpad.analysis.fitting import _Objective
+    from shaftpad.analysis.sweep import executors
 
     distributed = pytest.importorskip("distributed")
     t, values = clean
@@ -333,7 +334,13 @@ def test_parallel_jacobians_equal_the_serial_one(clean):
         return obj.jacobian(x)
 
     serial = jacobian(workers=1)
+    executors.close_shared_pool()
+    started = []
+    new_pool = executors._new_pool
+    monkeypatch.setattr(executors, "_new_pool", lambda n: started.append(n) or new_pool(n))
     np.testing.assert_array_equal(jacobian(workers=2), serial)
+    np.testing.assert_array_equal(jacobian(workers=2), serial)
+    assert started == [2]  # one pool for both Jacobians
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
@@ -385,3 +392,19 @@ def test_off_grid_times_are_sampled_within_the_interpolation_bound():
                       for a, b in zip(rows[j - 1], rows[j], strict=True)])
     error = np.abs(samples - np.interp(t, tt, y))
     assert np.all(error <= 1.5 * bound + 1e-9)
+
+
+def test_model_record_equals_the_one_read_from_the_dataset():
+    """The record of a fit run, read from the RunResult, is the one the result Dataset
+    gives: the same samples (exactly) and the same switch sequence."""
+    params = truth().replace(t_end=3.0)
+    t = np.linspace(0.05, 3.0, 40)
+    names = ["omega1", "pressure", "theta_surface"]
+    record = evaluate_model(params.as_dict(), t, names)
+    ds = shaftpad.simulate(params)
+    for name in names:
+        np.testing.assert_array_equal(record["samples"][name],
+                                      np.interp(t, ds.tau.values, ds[name].values))
+    switches = tuple(zip(ds.event_mode_before.values.tolist(),
+                         ds.event_mode_after.values.tolist(), strict=True))
+    assert record["switches"] == switches and len(switches) > 0

@@ -72,7 +72,6 @@ def run(args: argparse.Namespace) -> int:
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.model.casefile import load_physical
     from shaftpad.model.units import dimensional_attrs, split_overrides
-    from shaftpad.plots.runs import figure_format, save_figure
 
     physical = load_physical(args.case)
     changed, overrides = split_overrides(
@@ -84,7 +83,9 @@ def run(args: argparse.Namespace) -> int:
     base = Parameters.from_mapping({**flat, **overrides}, source=f"case file '{args.case}'")
     path = default_output(args, ".nc")
     limit = max_output(args)
-    if args.figure:
+    if args.figure:  # matplotlib only for a figure: half a second of a short sweep
+        from shaftpad.plots.runs import figure_format, save_figure
+
         figure_format(args.figure)  # refuse a bad suffix before any work
     inputs = case_inputs(args)
     check_outputs([path, args.figure] if args.figure else [path], inputs)
