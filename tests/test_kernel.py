@@ -44,6 +44,11 @@ def sol_modes(params: Parameters, mu: np.ndarray, tau: float) -> np.ndarray:
     return params.omega_tilde * params.Bi * conv
 
 
+def sol_accumulators(params: Parameters, kernel: HeatKernel, tau: float) -> np.ndarray:
+    """ω̃ a of every accumulator of ``kernel`` (modes, then groups) for g = Bi h_T, exactly."""
+    return sol_modes(params, np.concatenate([kernel.mu, kernel.group_mu]), tau)
+
+
 def sol_pressure(params: Parameters, tau: float, n_modes: int = 4000) -> float:
     """p(τ) = ∫θ r dr of the pure heat problem (series converging like M⁻³ without tail)."""
     mu = characteristic_roots(params.Bi, n_modes)
@@ -121,7 +126,8 @@ def test_kernels_at_surface_and_pressure():
 
 
 def test_truncation_error_in_modes():
-    """Kernel truncation with the closed-form tail: M⁻³ or faster, negligible at M = 100."""
+    """Kernel truncation with the grouped and closed-form tails: fast in M, negligible at
+    M = 100."""
     pr = Parameters(**HEAT)
     tau = 0.3
     ref_p, ref_s = sol_pressure(pr, tau), sol_surface(pr, tau)
@@ -130,14 +136,14 @@ def test_truncation_error_in_modes():
     err_p, err_s = [], []
     for M in (12, 25, 50, 100):
         k = HeatKernel(pr.Bi, pr.omega_tilde, M)
-        modes = sol_modes(pr, k.mu, tau)
+        acc = sol_accumulators(pr, k, tau)
         t1, t2 = k.radial_tails(np.array([1.0]))
-        err_s.append(abs(modes @ k.c_surface + t1[0] * g - t2[0] * dg - ref_s))
-        err_p.append(abs(modes @ k.b + k.tail_p * g - ref_p))
-    # observed order between M = 12, 25, 50 (M = 100 is at the reference's own 1e-9 floor):
-    # about 5 with the O(ġ) tail term, 3 without it
-    orders = np.log2(np.array(err_s[:2]) / np.array(err_s[1:3]))
-    assert np.all(orders > 4.0), (err_s, orders)
+        err_s.append(abs(acc @ k.surface_weights + t1[0] * g - t2[0] * dg - ref_s))
+        err_p.append(abs(acc @ k.pressure_weights + k.tail_p * g - ref_p))
+    # observed order between M = 12 and 25 (from M = 50 on the reference's own ~5e-10 floor):
+    # about 7 with the grouped tail, 5 with a quasi-static O(ġ) tail alone, 3 without it
+    order = math.log2(err_s[0] / err_s[1])
+    assert order > 5.0, (err_s, order)
     # default M = 100: truncation ≤ 1e-8 absolute, far below rtol = 1e-6 (θ_s ≈ 0.2 here)
     assert err_s[-1] < 1e-8 and err_p[-1] < 1e-10, (err_s, err_p)
 
@@ -147,7 +153,8 @@ def test_truncation_error_in_modes():
 
 def _fixed_steps(pr: Parameters, n: int, extrapolate: bool) -> float:
     run = KernelStepper(pr, 100, 1.0)
-    y = KernelState(0.0, 0.0, 0.0, 0.0, pr.omega1_0, 0.0, 0.0, 0.0, 0.0, 0.0, np.zeros(100))
+    y = KernelState(0.0, 0.0, 0.0, 0.0, pr.omega1_0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                    np.zeros(run.kernel.n_accumulators))
     y = run.consistent(y, run.model.initial_mode(pr.omega1_0))
     for _ in range(n):
         y = run.advance(y, pr.t_end / n)[0] if extrapolate else run.take_step(y, pr.t_end / n)
@@ -156,7 +163,8 @@ def _fixed_steps(pr: Parameters, n: int, extrapolate: bool) -> float:
 
 def test_time_step_observed_order():
     pr = Parameters(**HEAT)
-    ref = sol_pressure(pr, pr.t_end, n_modes=100) + HeatKernel(1.0, 0.1, 100).tail_p * (
+    k = HeatKernel(1.0, 0.1, 100)  # the time-continuous limit of the same accumulators
+    ref = float(sol_accumulators(pr, k, pr.t_end) @ k.pressure_weights) + k.tail_p * (
         pr.Bi * float(h_T(pr.t_end, pr.delta)))
     errs = [abs(_fixed_steps(pr, n, False) - ref) for n in (40, 80, 160)]
     orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))

@@ -21,14 +21,41 @@ linear in the step, a_m is advanced exactly:
 A_m = s ∫₀¹ e^{−x v} v dv, B_m = s ∫₀¹ e^{−x v} (1 − v) dv, x = κ_m s: a step costs O(M).
 
 **Truncation and the weak singularity.** G_θ(1, τ) ~ 1/√(π ω̃ τ) as τ → 0: the singular part
-lives in the fast modes m > M. These are summed in closed form as quasi-static responses,
-a_m ≈ g/κ_m − ġ/κ_m², using the exact static identities (the steady solution for constant g
-is θ ≡ g/Bi, so ∫₀¹ θ r dr = g/(2Bi))
+lives in the fast modes m > M. Their sums use the exact static identities (the steady
+solution for constant g is θ ≡ g/Bi, so ∫₀¹ θ r dr = g/(2Bi))
 
-    Σ_{m≥1} b_m / μ_m² = 1/(2 Bi),     Σ_{m≥1} c_m(r) / μ_m² = 1/Bi   (every r);
+    Σ_{m≥1} b_m / μ_m² = 1/(2 Bi),     Σ_{m≥1} c_m(r) / μ_m² = 1/Bi   (every r).
 
-the remainder after M modes is then O(M⁻³) at the surface (O(M⁻⁵) in p) instead of the
-O(M⁻¹) of the bare truncated series. The mechanics (15)–(16) and the wear (18) are
+*Grouped tail.* The modes M < m ≤ K M (K = :data:`TAIL_FACTOR`) are split into
+:data:`TAIL_GROUPS` log-spaced groups of κ, of ratio ρ = K^(2/G) = √2 each. A group j is
+one more accumulator, advanced exactly like the M modes, with the equivalent rate
+κ̄_j = μ̄_j² ω̃ and surface weight C_j that keep the group's two surface moments,
+
+    C_j / μ̄_j² = Σ_{m∈j} c_m(1) / μ_m²,     C_j / μ̄_j⁴ = Σ_{m∈j} c_m(1) / μ_m⁴,
+
+(pressure weight μ̄_j² Σ b_m/μ_m², radial weight μ̄_j² Σ c_m(r)/μ_m²). So a group is exact
+for slowly varying g (its static and lag responses g/κ − ġ/κ² are those of its modes),
+and, unlike a quasi-static lag term −ġ/κ², it is continuous in time whatever g does: the
+modes' amplitudes lag behind a fast fall of g and carry over a switch unchanged. Since κ̄_j
+is the mean of the group's κ_m under the weights w_m = c_m(1)/μ_m⁴, the error of the
+groups' θ(1) after a ramp g = ġ₀ (τ − τ₀)₊ is Σ_m w_m (e^{−κ_m t} − e^{−κ̄ t})/ω̃, at most
+(ρ − 1)² / (2 e²) ≈ 0.012 of T2_G |ġ₀| (0.0022 measured), with
+T2_G = Σ_{M<m≤KM} c_m(1)/(μ_m⁴ ω̃) ≈ 2/(3 π⁴ ω̃ M³); for any g (from rest) it is at most
+0.012 T2_G times the total variation of ġ. On the stick onset of
+``cases/steel_shaft_bronze_bush.toml`` (ω̃ = 1.9e-5, ġ falling to −2e5 within 0.01 and then
+0; T2_G ġ ≈ 70) the measured error of θ_s is 1.5e-3 of θ_s ≈ 91; a quasi-static lag term
+for all m > M puts it 73 too high.
+
+*Quasi-static remainder.* The modes m > K M relax within 1/κ_{KM+1} (K² = 1024 times
+faster than the first truncated mode) and are summed as a_m ≈ g/κ_m − ġ/κ_m²: θ(1) gets
+T1 g − T2 ġ, T1 = 1/Bi − Σ_{m≤KM} c_m(1)/μ_m², T2 = 2 / (3 π⁴ ω̃ (K M)³) (the integral
+remainder of c_m → 2, μ_m ~ m π). Its error is of the order of T2 times the largest |ġ|
+of the last 1/κ_{KM+1}; T2 is K³ = 32768 times below T2_G (1e-8 at ω̃ = 1.9e-5, M = 100).
+For a slowly varying g the error after M modes falls like M⁻⁷ at the surface, as measured
+(a quasi-static tail from m = M + 1 gives about M⁻⁵, its static part alone M⁻³, the bare
+series M⁻¹).
+
+The mechanics (15)–(16) and the wear (18) are
 integrated by the trapezoidal rule, implicitly together with (17) in each step; in slip
 the step reduces to one scalar Newton iteration for λ_{n+1}. The scheme is of second
 order in the step.
@@ -45,10 +72,14 @@ from scipy.special import j0, j1, jn_zeros
 
 from shaftpad.model.parameters import ParameterError
 
-__all__ = ["TAIL_FACTOR", "HeatKernel", "characteristic_roots"]
+__all__ = ["TAIL_FACTOR", "TAIL_GROUPS", "HeatKernel", "characteristic_roots"]
 
-#: extra roots used to sum the O(ġ) part of the modal tail
-TAIL_FACTOR = 8
+#: roots M+1 … TAIL_FACTOR·M are carried in groups; beyond them the tail is quasi-static
+TAIL_FACTOR = 32
+#: log-spaced groups of κ over the roots M+1 … TAIL_FACTOR·M
+TAIL_GROUPS = 20
+#: roots per slice when the groups' radial moments are summed
+_SLICE = 4096
 
 
 # --- roots and kernels (20)–(21) -----------------------------------------------------------
@@ -96,9 +127,18 @@ def _radial_coefficients(mu: np.ndarray, r: np.ndarray) -> np.ndarray:
     return 2.0 * j0(np.outer(mu, r)) * (J0 / (J0 * J0 + J1 * J1))[:, None]
 
 
+def _group_edges(mu_rest: np.ndarray, n_groups: int) -> np.ndarray:
+    """Indices splitting the roots ``mu_rest`` into ``n_groups`` log-spaced bins of κ ∝ μ²."""
+    log_k = np.log(mu_rest * mu_rest)
+    cuts = np.linspace(log_k[0], log_k[-1], n_groups + 1)[1:-1]
+    return np.unique(np.concatenate([[0], np.searchsorted(log_k, cuts), [mu_rest.size]]))
+
+
 @dataclass(frozen=True, eq=False)
 class HeatKernel:
-    """The truncated kernels (20) with their closed-form tails, for given Bi, ω̃ and M."""
+    """The truncated kernels (20) with their grouped and quasi-static tails, for given Bi,
+    ω̃ and M (module docstring): M exact accumulators, then :data:`TAIL_GROUPS` grouped
+    ones for the roots M+1 … TAIL_FACTOR·M, the rest quasi-static."""
 
     Bi: float
     omega_tilde: float
@@ -107,21 +147,44 @@ class HeatKernel:
     kappa: np.ndarray = field(init=False)
     b: np.ndarray = field(init=False)
     c_surface: np.ndarray = field(init=False)
+    #: equivalent roots μ̄_j of the groups (κ̄_j = μ̄_j² ω̃)
+    group_mu: np.ndarray = field(init=False)
+    #: every accumulator's decay rate, pressure weight and surface weight: M modes, groups
+    rates: np.ndarray = field(init=False)
+    pressure_weights: np.ndarray = field(init=False)
+    surface_weights: np.ndarray = field(init=False)
     tail_p: float = field(init=False)
 
     def __post_init__(self) -> None:
-        n_all = self.n_modes * TAIL_FACTOR
-        mu_all = characteristic_roots(self.Bi, n_all)
+        mu_all = characteristic_roots(self.Bi, self.n_modes * TAIL_FACTOR)
         mu = mu_all[: self.n_modes]
         Bi = self.Bi
-        b = 2.0 * Bi / (Bi * Bi + mu * mu)
+        b_all = 2.0 * Bi / (Bi * Bi + mu_all * mu_all)
+        c1_all = 2.0 * mu_all * mu_all / (Bi * Bi + mu_all * mu_all)  # c_m(1) by (21)
+        edges = self.n_modes + _group_edges(mu_all[self.n_modes:], TAIL_GROUPS)
+        # the surface moments Σ c/μ² and Σ c/μ⁴ of each group fix its μ̄² and weight
+        m0 = np.add.reduceat(c1_all / mu_all**2, edges[:-1])
+        m1 = np.add.reduceat(c1_all / mu_all**4, edges[:-1])
+        group_mu2 = m0 / m1
+        group_b = group_mu2 * np.add.reduceat(b_all / mu_all**2, edges[:-1])
         set_ = object.__setattr__
         set_(self, "_mu_all", mu_all)
+        set_(self, "_edges", edges)
         set_(self, "mu", mu)
         set_(self, "kappa", mu * mu * self.omega_tilde)
-        set_(self, "b", b)
-        set_(self, "c_surface", 2.0 * mu * mu / (Bi * Bi + mu * mu))
-        set_(self, "tail_p", 1.0 / (2.0 * Bi) - float(np.sum(b / (mu * mu))))
+        set_(self, "b", b_all[: self.n_modes])
+        set_(self, "c_surface", c1_all[: self.n_modes])
+        set_(self, "group_mu", np.sqrt(group_mu2))
+        set_(self, "rates", np.concatenate([mu, np.sqrt(group_mu2)]) ** 2 * self.omega_tilde)
+        set_(self, "pressure_weights", np.concatenate([b_all[: self.n_modes], group_b]))
+        set_(self, "surface_weights", np.concatenate([c1_all[: self.n_modes],
+                                                      group_mu2 * m0]))
+        set_(self, "tail_p", 1.0 / (2.0 * Bi) - float(np.sum(b_all / mu_all**2)))
+
+    @property
+    def n_accumulators(self) -> int:
+        """M + the number of groups: the length of the accumulator vector."""
+        return self.rates.size
 
     # kernels as functions of time -----------------------------------------------------
     def G_p(self, tau: ArrayLike) -> np.ndarray:
@@ -139,29 +202,46 @@ class HeatKernel:
         tau = np.atleast_1d(np.asarray(tau, dtype=float))
         return np.exp(-np.multiply.outer(tau, self.kappa)) @ _radial_coefficients(self.mu, r)
 
-    # quasi-static tails ---------------------------------------------------------------
+    # tails ------------------------------------------------------------------------------
     def radial_tails(self, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(T1(r), T2(r)): θ of the modes m > M is T1 g − T2 ġ (quasi-static response).
+        """(T1(r), T2(r)): θ of the modes beyond TAIL_FACTOR·M is T1 g − T2 ġ (quasi-static).
 
-        T1 = 1/Bi − Σ_{m≤M} c_m(r)/μ_m² exactly; T2 = Σ_{m>M} c_m(r)/(μ_m⁴ ω̃), summed over
-        the next (TAIL_FACTOR − 1) M roots plus, at r = 1, the integral remainder
-        2 / (3 π⁴ ω̃ M'³) of the asymptotic terms c_m → 2, μ_m ~ m π.
+        T1 = 1/Bi − Σ_{m≤K M} c_m(r)/μ_m² exactly (the groups carry the static moment of
+        their modes); T2 = 2 / (3 π⁴ ω̃ (K M)³) at r = 1, the integral remainder of the
+        asymptotic terms c_m → 2, μ_m ~ m π, and 0 inside, where it is smaller still.
         """
-        mu_all = self._mu_all  # type: ignore[attr-defined]
-        mu, rest = mu_all[: self.n_modes], mu_all[self.n_modes:]
-        t1 = 1.0 / self.Bi - (1.0 / mu**2) @ _radial_coefficients(mu, r)
-        t2 = (1.0 / (rest**4 * self.omega_tilde)) @ _radial_coefficients(rest, r)
-        t2 = t2 + np.where(r >= 1.0, 2.0 / (3.0 * np.pi**4 * self.omega_tilde
-                                            * mu_all.size**3), 0.0)
+        r = np.asarray(r, dtype=float)
+        n_all = self._mu_all.size  # type: ignore[attr-defined]
+        t1 = (1.0 / self.Bi - (1.0 / self.mu**2) @ self.radial_coefficients(r)
+              - self._group_moments(r).sum(axis=0))
+        t2 = np.where(r >= 1.0, 2.0 / (3.0 * np.pi**4 * self.omega_tilde * n_all**3), 0.0)
         return t1, t2
 
     def radial_coefficients(self, r: np.ndarray) -> np.ndarray:
         """c_m(r) for the M modes, shape (M, len(r))."""
         return _radial_coefficients(self.mu, np.asarray(r, dtype=float))
 
+    def accumulator_coefficients(self, r: np.ndarray) -> np.ndarray:
+        """θ(r) per unit ω̃ a of every accumulator, shape (M + groups, len(r)): c_m(r) for
+        the modes, μ̄_j² Σ_{m∈j} c_m(r)/μ_m² for group j (its static moment at r)."""
+        r = np.asarray(r, dtype=float)
+        groups = self._group_moments(r) * (self.group_mu**2)[:, None]
+        return np.vstack([self.radial_coefficients(r), groups])
+
+    def _group_moments(self, r: np.ndarray) -> np.ndarray:
+        """Σ_{m∈j} c_m(r)/μ_m² of every group j, shape (groups, len(r)), in slices of roots
+        so that memory stays O(len(r)) per root whatever M."""
+        mu_all, edges = self._mu_all, self._edges  # type: ignore[attr-defined]
+        out = np.zeros((edges.size - 1, r.size))
+        for j, (lo, hi) in enumerate(zip(edges[:-1], edges[1:], strict=True)):
+            for start in range(lo, hi, _SLICE):
+                mu = mu_all[start:min(hi, start + _SLICE)]
+                out[j] += (1.0 / mu**2) @ _radial_coefficients(mu, r)
+        return out
+
     def weights(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(e^{−κ s}, A(s), B(s)): the exact step of every accumulator for g linear in s."""
-        x = self.kappa * s
+        x = self.rates * s
         E = np.exp(-x)
         em1 = -np.expm1(-x)  # 1 − e^{−x}
         small = x < 1e-3

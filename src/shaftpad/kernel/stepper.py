@@ -129,7 +129,7 @@ class KernelStepper:
         #: the wear law (4) depends on θ_s only for κ ≠ 0; then θ(1) = ω̃ a·c + T1 g − T2 ġ
         self._wear_theta = params.wear_kappa != 0.0
         surface = np.array([1.0])
-        self._surface_c = self.kernel.radial_coefficients(surface)[:, 0]
+        self._surface_c = self.kernel.surface_weights
         self._surface_tails = tuple(float(t[0]) for t in self.kernel.radial_tails(surface))
 
     # friction in the current mode ------------------------------------------------------
@@ -163,7 +163,8 @@ class KernelStepper:
         cached = self._cache.get(s)
         if cached is None:
             E, A, B = self.kernel.weights(s)
-            beta = self.params.omega_tilde * float(self.kernel.b @ B) + self.kernel.tail_p
+            beta = (self.params.omega_tilde * float(self.kernel.pressure_weights @ B)
+                    + self.kernel.tail_p)
             cached = (E, A, B, beta, 0.0)
             if len(self._cache) > 16:
                 self._cache.clear()
@@ -177,7 +178,7 @@ class KernelStepper:
         E, A, B, beta, _ = self.weights(s)
         a_pred = E * y.a + A * y.g
         wt = pr.omega_tilde
-        gap0 = wt * float(self.kernel.b @ a_pred)  # heat content without the new input
+        gap0 = wt * float(self.kernel.pressure_weights @ a_pred)  # without the new input
         hm1, ht1 = float(h_M(t1, pr.delta)), float(h_T(t1, pr.delta))
         hm0 = float(h_M(y.t, pr.delta))
         # pad (15) by the trapezoidal rule: (φ2, ω2)_{n+1} = X0 + λ_{n+1} Xλ
@@ -302,7 +303,7 @@ class KernelStepper:
         ω̃ Σ b_m (g_apart − κ_m a_m) + (tail) Bi ḣ_T, from (17) with da_m/dτ = g − κ_m a_m."""
         pr, k = self.params, self.kernel
         g_apart = pr.Bi * float(h_T(y.t, pr.delta))
-        return float(pr.omega_tilde * (k.b @ (g_apart - k.kappa * y.a))
+        return float(pr.omega_tilde * (k.pressure_weights @ (g_apart - k.rates * y.a))
                      + k.tail_p * pr.Bi * float(h_T_rate(y.t, pr.delta)))
 
     def switch_state(self, y: KernelState) -> SwitchState:
@@ -432,7 +433,7 @@ class KernelStepper:
     def _integrate(self) -> None:
         pr = self.params
         y = KernelState(0.0, pr.phi1_0, 0.0, 0.0, pr.omega1_0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                   np.zeros(self.kernel.n_modes))
+                   np.zeros(self.kernel.n_accumulators))
         y = self.consistent(y, self.model.initial_mode(pr.omega1_0))
         self.label = self.model.label(self.mode, y.w)
         self.keep(y)
@@ -487,10 +488,10 @@ class KernelStepper:
         n = len(rows)
         col = {name: np.array([getattr(y, name) for y in rows], dtype=float) for name in
                ("phi1", "phi2", "omega2", "w", "uz", "p", "lam", "g", "g_slope")}
-        a = np.vstack([y.a for y in rows]) if n else np.zeros((0, kernel.n_modes))
+        a = np.vstack([y.a for y in rows]) if n else np.zeros((0, kernel.n_accumulators))
         r_all = np.append(np.asarray(r, dtype=float), 1.0)
         t1, t2 = kernel.radial_tails(r_all)
-        theta_all = (pr.omega_tilde * a @ kernel.radial_coefficients(r_all)
+        theta_all = (pr.omega_tilde * a @ kernel.accumulator_coefficients(r_all)
                      + np.outer(col["g"], t1) - np.outer(col["g_slope"], t2))
         if n:
             theta_all[0] = 0.0  # θ(r, 0) = 0 (the tail formula assumes g has acted a while)
@@ -517,7 +518,7 @@ class KernelStepper:
             "kernel_modes": kernel.n_modes,
             "kernel_max_step": self.step_max,
             "integrator": "Green's function (17)-(21): exponential product quadrature, "
-                          "trapezoidal mechanics, quasi-static modal tail",
+                          "trapezoidal mechanics, grouped and quasi-static modal tail",
             "mesh": "output r = cell centres of the graded FV mesh (no FV discretisation used)",
         }
         return self.record.finish("kernel", fields, counters, info, self.model.set_valued)

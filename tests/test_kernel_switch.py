@@ -1,0 +1,102 @@
+"""The kernel's surface temperature across a stick onset when heat is slow (ω̃ ≪ 1).
+
+The SI case ``cases/steel_shaft_bronze_bush.toml`` (ω̃ = 1.9e-5, γ = 1.5e5, Bi ≈ 2) cut to
+τ = 240 (0.14 s): the shaft slips, heats and seizes at τ ≈ 223.16. Just before the seizure
+the boundary input g = Bi h_T + γ λ w of (11) falls steeply (ġ ≈ −2e5) and then stops
+falling, within a time far shorter than the relaxation time 1/κ_{M+1} ≈ 0.5 of the first
+truncated mode of (20): the case for the grouped tail of :mod:`shaftpad.kernel.kernels`."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shaftpad import simulate
+from shaftpad.fv.mesh import RadialMesh
+from shaftpad.kernel import HeatKernel, KernelStepper, characteristic_roots
+from shaftpad.kernel.kernels import TAIL_FACTOR, TAIL_GROUPS
+from shaftpad.model.casefile import load_case
+from shaftpad.model.modes import Mode
+
+CASE = Path(__file__).resolve().parents[1] / "cases" / "steel_shaft_bronze_bush.toml"
+#: FV reference grid: its own θ_s error is ≤ 1e-3 here (second order, 320 → 640 cells)
+FINE_CELLS = 640
+#: kernel − fine FV in θ_s (θ_s ≈ 91 at the seizure): about twice the measured 1.5e-3 of the
+#: kernel at the switch row (its grouped tail) plus 1.2e-3 of the 640-cell FV elsewhere
+THETA_TOL = 5e-3
+
+
+@pytest.fixture(scope="module")
+def seizure():
+    pr = load_case(CASE, t_end=240.0)
+    fv = simulate(pr, "fv", n_cells=FINE_CELLS, rtol=1e-9, atol=1e-11)
+    seen: list[tuple[float, float, Mode, float]] = []
+    stepper = KernelStepper(pr)
+    tail = stepper.kernel.radial_tails(np.array([1.0]))[0][0]
+    # (τ, θ_s, mode, the quasi-static remainder's share T1 γ |λ w| of θ_s)
+    stepper.observer = lambda y, mode: seen.append(
+        (y.t, stepper.surface_temperature(y), mode, tail * pr.gamma * abs(y.lam * y.w)))
+    kernel = stepper.run(RadialMesh.graded(pr.n_cells).centres)
+    return pr, fv, kernel, seen
+
+
+def test_seizure_is_in_the_run(seizure):
+    _, fv, kernel, _ = seizure
+    assert len(kernel.events) == 1 and fv.event_time.size == 1
+    assert abs(kernel.events[0][0] - float(fv.event_time[0])) < 1e-3
+
+
+def test_surface_temperature_at_every_row_matches_fine_fv(seizure):
+    _, fv, kernel, _ = seizure
+    tau, theta = kernel.time, kernel.fields["theta_surface"]
+    ref = np.interp(tau, fv.tau.values, fv.theta_surface.values)
+    err = np.abs(theta - ref)
+    at_switch = np.argmin(np.abs(tau - kernel.events[0][0]))
+    assert err[at_switch] < THETA_TOL, (tau[at_switch], theta[at_switch], ref[at_switch])
+    assert np.max(err) < THETA_TOL, (tau[np.argmax(err)], np.max(err))
+
+
+def test_surface_temperature_is_continuous_across_the_switch(seizure):
+    _, _, kernel, seen = seizure
+    t_switch = kernel.events[0][0]
+    t = np.array([s[0] for s in seen])
+    theta = np.array([s[1] for s in seen])
+    stick = np.array([s[2] is Mode.STICK for s in seen])
+    # the states just before (slip) and just after (stick) at the switch time: the
+    # accumulators are carried over, so θ_s moves only by the quasi-static remainder's
+    # response to the reset of g by γ λ w (w at the root is of the order of atol)
+    at = np.abs(t - t_switch) < 1e-12
+    before, after = np.flatnonzero(at & ~stick), np.flatnonzero(at & stick)
+    assert before.size and after.size
+    jump = abs(theta[after[0]] - theta[before[-1]])
+    assert jump <= seen[before[-1]][3] * (1 + 1e-6) + 1e-12, (jump, seen[before[-1]][3])
+    # and the limit: after the switch θ_s falls no faster than it did just before it. In the
+    # half-space picture dθ_s/dτ ∝ ∫ ġ(ξ) (τ − ξ)^(−1/2) dξ, continuous at the switch and
+    # shrinking after it, since ġ ≈ 0 in stick; a quasi-static lag term jumps instead.
+    def slopes(idx: np.ndarray) -> np.ndarray:
+        dt, dtheta = np.diff(t[idx]), np.diff(theta[idx])
+        return np.abs(dtheta[dt > 0] / dt[dt > 0])
+
+    pre = np.flatnonzero((t > t_switch - 0.5) & (t <= t_switch) & ~stick)
+    post = np.concatenate([after[:1], np.flatnonzero((t > t_switch) & (t < t_switch + 0.5))])
+    assert pre.size > 5 and post.size > 5
+    assert np.max(slopes(post)) <= 2.0 * np.max(slopes(pre)), (slopes(pre), slopes(post))
+
+
+@pytest.mark.parametrize("Bi, omega_tilde, n_modes", [(1.96, 1.9e-5, 100), (1.0, 0.1, 40)])
+def test_grouped_tail_error_after_a_ramp_within_the_stated_bound(Bi, omega_tilde, n_modes):
+    """θ(1) of the grouped modes M < m ≤ K M after g = (τ − τ₀)₊ against the modes summed
+    one by one: the error is below (ρ − 1)²/(2 e²) T2_G (module docstring of the kernels)."""
+    k = HeatKernel(Bi, omega_tilde, n_modes)
+    mu = characteristic_roots(Bi, n_modes * TAIL_FACTOR)[n_modes:]
+    c = 2.0 * mu**2 / (Bi**2 + mu**2)
+    t2_groups = float(np.sum(c / (mu**4 * omega_tilde)))
+    kappa_bar = k.rates[n_modes:]
+    weight = k.surface_weights[n_modes:] * omega_tilde / kappa_bar**2
+    t = np.concatenate([[0.0], np.logspace(-3, 3, 400) / (mu[0] ** 2 * omega_tilde)])
+    # the ramp response ω̃ c (t/κ − 1/κ² + e^{−κt}/κ²) of each: only e^{−κt} can differ
+    exact = np.exp(-np.outer(t, mu**2 * omega_tilde)) @ (c / (mu**4 * omega_tilde))
+    grouped = np.exp(-np.outer(t, kappa_bar)) @ weight
+    rho = TAIL_FACTOR ** (2.0 / TAIL_GROUPS)
+    assert abs(grouped[0] - exact[0]) < 1e-9 * t2_groups  # the lag moment Σ c/μ⁴ is kept
+    assert np.max(np.abs(grouped - exact)) <= (rho - 1) ** 2 / (2 * np.e**2) * t2_groups
