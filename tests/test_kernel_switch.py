@@ -24,6 +24,9 @@ FINE_CELLS = 640
 #: kernel − fine FV in θ_s (θ_s ≈ 91 at the seizure): about twice the measured 1.5e-3 of the
 #: kernel at the switch row (its grouped tail) plus 1.2e-3 of the 640-cell FV elsewhere
 THETA_TOL = 5e-3
+#: the same for θ(r) inside: measured 5.6e-3 at τ = 224, r = 0.93, where the groups keep
+#: only the static moment of c_m(r) (M = 200 gives 2e-4)
+THETA_R_TOL = 1e-2
 
 
 @pytest.fixture(scope="module")
@@ -54,6 +57,20 @@ def test_surface_temperature_at_every_row_matches_fine_fv(seizure):
     at_switch = np.argmin(np.abs(tau - kernel.events[0][0]))
     assert err[at_switch] < THETA_TOL, (tau[at_switch], theta[at_switch], ref[at_switch])
     assert np.max(err) < THETA_TOL, (tau[np.argmax(err)], np.max(err))
+
+
+def test_temperature_profile_at_every_row_matches_fine_fv(seizure):
+    pr, fv, kernel, _ = seizure
+    r = RadialMesh.graded(pr.n_cells).centres
+    r_fv = np.append(fv.r.values, 1.0)
+    theta_fv = np.hstack([fv.theta.values, fv.theta_surface.values[:, None]])
+    worst = 0.0
+    for tau, theta in zip(kernel.time, kernel.fields["theta"], strict=True):
+        # the same output time, or the same switch (the event rows lie 2e-4 apart)
+        j = int(np.argmin(np.abs(fv.tau.values - tau)))
+        assert abs(fv.tau.values[j] - tau) < 1e-3
+        worst = max(worst, float(np.max(np.abs(theta - np.interp(r, r_fv, theta_fv[j])))))
+    assert worst < THETA_R_TOL, worst
 
 
 def test_surface_temperature_is_continuous_across_the_switch(seizure):
