@@ -29,10 +29,10 @@ THETA_TOL = 5e-3
 THETA_R_TOL = 1e-2
 
 
-@pytest.fixture(scope="module")
-def seizure():
-    pr = load_case(CASE, t_end=240.0)
-    fv = simulate(pr, "fv", n_cells=FINE_CELLS, rtol=1e-9, atol=1e-11)
+def _both(t_end: float, fine_cells: int):
+    """(parameters, the fine FV Dataset, the kernel RunResult, every kernel state seen)."""
+    pr = load_case(CASE, t_end=t_end)
+    fv = simulate(pr, "fv", n_cells=fine_cells, rtol=1e-9, atol=1e-11)
     seen: list[tuple[float, float, Mode, float]] = []
     stepper = KernelStepper(pr)
     tail = stepper.kernel.radial_tails(np.array([1.0]))[0][0]
@@ -41,6 +41,22 @@ def seizure():
         (y.t, stepper.surface_temperature(y), mode, tail * pr.gamma * abs(y.lam * y.w)))
     kernel = stepper.run(RadialMesh.graded(pr.n_cells).centres)
     return pr, fv, kernel, seen
+
+
+def _switch_jumps(kernel, seen) -> list[tuple[float, float]]:
+    """(|θ_s after − θ_s before|, the remainder's share T1 γ |λ w| before) at each switch."""
+    t = np.array([s[0] for s in seen])
+    out = []
+    for t_switch, *_ in kernel.events:
+        at = np.flatnonzero(np.abs(t - t_switch) < 1e-12)
+        assert at.size >= 2
+        out.append((abs(seen[at[-1]][1] - seen[at[0]][1]), seen[at[0]][3]))
+    return out
+
+
+@pytest.fixture(scope="module")
+def seizure():
+    return _both(240.0, FINE_CELLS)
 
 
 def test_seizure_is_in_the_run(seizure):
@@ -82,11 +98,9 @@ def test_surface_temperature_is_continuous_across_the_switch(seizure):
     # the states just before (slip) and just after (stick) at the switch time: the
     # accumulators are carried over, so θ_s moves only by the quasi-static remainder's
     # response to the reset of g by γ λ w (w at the root is of the order of atol)
-    at = np.abs(t - t_switch) < 1e-12
-    before, after = np.flatnonzero(at & ~stick), np.flatnonzero(at & stick)
-    assert before.size and after.size
-    jump = abs(theta[after[0]] - theta[before[-1]])
-    assert jump <= seen[before[-1]][3] * (1 + 1e-6) + 1e-12, (jump, seen[before[-1]][3])
+    for jump, share in _switch_jumps(kernel, seen):
+        assert jump <= share * (1 + 1e-6) + 1e-12, (jump, share)
+    after = np.flatnonzero((np.abs(t - t_switch) < 1e-12) & stick)
     # and the limit: after the switch θ_s falls no faster than it did just before it. In the
     # half-space picture dθ_s/dτ ∝ ∫ ġ(ξ) (τ − ξ)^(−1/2) dξ, continuous at the switch and
     # shrinking after it, since ġ ≈ 0 in stick; a quasi-static lag term jumps instead.
@@ -117,3 +131,15 @@ def test_grouped_tail_error_after_a_ramp_within_the_stated_bound(Bi, omega_tilde
     rho = TAIL_FACTOR ** (2.0 / TAIL_GROUPS)
     assert abs(grouped[0] - exact[0]) < 1e-9 * t2_groups  # the lag moment Σ c/μ⁴ is kept
     assert np.max(np.abs(grouped - exact)) <= (rho - 1) ** 2 / (2 * np.e**2) * t2_groups
+
+
+@pytest.mark.slow(reason="the kernel to τ = 4600 (~5 s) and 1280-cell FV (~3 s)")
+def test_breakaway_and_reseizure_match_fine_fv():
+    """Stick → slip at τ ≈ 4479 (g rises at once by γ λ w) and the next seizure at 4546."""
+    _, fv, kernel, seen = _both(4600.0, 2 * FINE_CELLS)
+    assert len(kernel.events) == 3
+    ref = np.interp(kernel.time, fv.tau.values, fv.theta_surface.values)
+    # measured 0.013 (at τ = 4480), 0.064 with 640 cells: the FV's own error, order 2
+    assert np.max(np.abs(kernel.fields["theta_surface"] - ref)) < 0.03
+    for jump, share in _switch_jumps(kernel, seen):
+        assert jump <= share * (1 + 1e-6) + 1e-12, (jump, share)
