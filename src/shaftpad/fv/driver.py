@@ -71,6 +71,10 @@ def segment_step_limit(size: int) -> int:
     return int(min(10_000, max(500, SEGMENT_BYTES // (16 * size))))
 
 
+#: bytes of one block of interpolated rows: its work array stays in the cache
+HERMITE_BLOCK_BYTES = 2**17
+
+
 def hermite_rows(t: np.ndarray, y: np.ndarray, yp: np.ndarray,
                  times: np.ndarray) -> np.ndarray:
     """The cubic Hermite interpolant of the states (t, y, ẏ) at ``times`` (all in [t₀, t_end]).
@@ -79,16 +83,34 @@ def hermite_rows(t: np.ndarray, y: np.ndarray, yp: np.ndarray,
     ends' y and ẏ (error O(h⁴) in the step h, below IDA's local error). Linear
     constraints of the DAE (p = Σ V_i θ_i − u_z; p = λ = 0 when separated) hold exactly,
     as they hold at both ends.
+
+    The four basis weights are formed per time, then the rows are gathered and summed in
+    place, a block of rows at a time: one output array and one work block, no temporaries
+    of the output's size.
     """
     i = np.clip(np.searchsorted(t, times, side="left"), 1, t.size - 1)
     ta, tb = t[i - 1], t[i]
     h = tb - ta
     x = np.divide(times - ta, h, out=np.zeros_like(h), where=h > 0.0)[:, None]
     h = h[:, None]
-    ya, yb, pa, pb = y[i - 1], y[i], yp[i - 1], yp[i]
     x2, x1 = x * x, 1.0 - x
-    return ((1.0 + 2.0 * x) * x1 * x1 * ya + x * x1 * x1 * h * pa
-            + x2 * (3.0 - 2.0 * x) * yb + x2 * (x - 1.0) * h * pb)
+    # the weights of y_a, ẏ_a, y_b, ẏ_b, multiplied in the order of the textbook formula
+    weights = ((1.0 + 2.0 * x) * x1 * x1, x * x1 * x1 * h, x2 * (3.0 - 2.0 * x),
+               x2 * (x - 1.0) * h)
+    out = np.empty((times.size, y.shape[1]))
+    step = max(1, HERMITE_BLOCK_BYTES // (8 * max(y.shape[1], 1)))
+    work = np.empty((min(step, times.size), y.shape[1]))
+    for lo in range(0, times.size, step):
+        hi = min(lo + step, times.size)
+        rows, tmp, ia = out[lo:hi], work[:hi - lo], i[lo:hi]
+        np.take(y, ia - 1, axis=0, out=rows)
+        rows *= weights[0][lo:hi]
+        for source, index, weight in ((yp, ia - 1, weights[1]), (y, ia, weights[2]),
+                                      (yp, ia, weights[3])):
+            np.take(source, index, axis=0, out=tmp)
+            tmp *= weight[lo:hi]
+            rows += tmp
+    return out
 
 
 class FVIntegrator:
@@ -215,7 +237,9 @@ class _Run:
     def result(self) -> RunResult:
         """The rows so far as a :class:`RunResult` (``final``: the last row's state)."""
         lay, rec = self.dae.layout, self.record
-        Y = np.vstack(rec.rows) if rec.rows else np.zeros((0, lay.size))
+        # one flat copy of the equal-length rows: no per-row wrapping, as vstack has
+        Y = (np.concatenate(rec.rows).reshape(len(rec.rows), lay.size) if rec.rows
+             else np.zeros((0, lay.size)))
         fields = {
             "phi1": Y[:, PHI1],
             "omega1": Y[:, W] + Y[:, OMEGA2],

@@ -282,8 +282,8 @@ def stress_fields(fields: Mapping[str, np.ndarray], params: Parameters,
                   r_faces: np.ndarray) -> dict[str, np.ndarray]:
     """The :data:`STRESS_VARIABLES` of result ``fields`` on the cells bounded by ``r_faces``,
     for the Poisson ratio ``nu`` and the ``axial`` condition of ``params``."""
-    # one contiguous copy: θ is read by a dozen passes, and the solver's rows are strided
-    theta, p = np.ascontiguousarray(fields["theta"], dtype=float), fields["pressure"]
+    # no copy: the stresses are computed a block of rows at a time, each row contiguous
+    theta, p = np.asarray(fields["theta"], dtype=float), fields["pressure"]
     st = shaft_stresses(theta, p, r_faces, params.nu, params.axial)
     vm_max, vm_r = peak_von_mises(theta, fields["theta_surface"], p, r_faces, params.nu,
                                   params.axial, inner=st)

@@ -61,9 +61,16 @@ def von_mises(s_r: ArrayLike, s_phi: ArrayLike, s_z: ArrayLike) -> np.ndarray:
                                             for s in (s_r, s_phi, s_z)))
     shape = s_r.shape
     s_r, s_phi, s_z = (np.atleast_1d(s) for s in (s_r, s_phi, s_z))  # in-place needs arrays
+    vm = np.empty(s_r.shape)
+    _von_mises_into(s_r, s_phi, s_z, vm, np.empty(s_r.shape))
+    return vm.reshape(shape)
+
+
+def _von_mises_into(s_r: np.ndarray, s_phi: np.ndarray, s_z: np.ndarray, vm: np.ndarray,
+                    d: np.ndarray) -> None:
+    """:func:`von_mises` written into ``vm``, with ``d`` (same shape) as the work array."""
     with np.errstate(over="ignore", invalid="ignore"):
-        d = np.subtract(s_r, s_phi)
-        vm = np.square(d)
+        np.square(np.subtract(s_r, s_phi, out=d), out=vm)
         vm += np.square(np.subtract(s_phi, s_z, out=d), out=d)
         vm += np.square(np.subtract(s_z, s_r, out=d), out=d)
         vm *= 0.5
@@ -71,7 +78,6 @@ def von_mises(s_r: ArrayLike, s_phi: ArrayLike, s_z: ArrayLike) -> np.ndarray:
     if vm.size and not (vm.min() >= _TINY and vm.max() < _HUGE):  # NaN fails too
         redo = ~(vm < _HUGE) | (vm < _TINY)
         vm[redo] = _scaled_von_mises(s_r[redo], s_phi[redo], s_z[redo])
-    return vm.reshape(shape)
 
 
 def _scaled_von_mises(s_r: np.ndarray, s_phi: np.ndarray, s_z: np.ndarray) -> np.ndarray:
@@ -96,30 +102,55 @@ def _axial(C: np.ndarray, a: float, theta: np.ndarray, I1: np.ndarray, nu: float
     raise ValueError(f"axial = {axial!r} is not allowed: must be one of {AXIAL_CONDITIONS}")
 
 
+#: bytes of one block of θ rows: the block's work arrays stay in the cache, where the passes
+#: of :func:`shaft_stresses` cost a fraction of what they cost over all rows at once
+BLOCK_BYTES = 2**17
+
+
 def shaft_stresses(theta: ArrayLike, p: ArrayLike, r_faces: ArrayLike, nu: float,
-                   axial: str = "plane_strain") -> Stresses:
+                   axial: str = "plane_strain", block_rows: int | None = None) -> Stresses:
     """The stresses at the cell centres of the mesh with faces ``r_faces`` (module docstring).
 
     ``theta`` has shape (time, n_cells) (or (n_cells,)), ``p`` shape (time,) (or scalar).
-    Vectorised over time with in-place operations: about twenty passes over θ in all.
+    Vectorised over blocks of ``block_rows`` times (default: :data:`BLOCK_BYTES` of θ), each
+    with in-place operations on three work arrays; every entry is the same floating-point
+    expression whatever the block size.
     """
+    if axial not in AXIAL_CONDITIONS:
+        raise ValueError(f"axial = {axial!r} is not allowed: must be one of {AXIAL_CONDITIONS}")
     faces = np.asarray(r_faces, dtype=float)
     theta = np.atleast_2d(np.asarray(theta, dtype=float))
     p = np.atleast_1d(np.asarray(p, dtype=float))[:, None]
     centres = 0.5 * (faces[1:] + faces[:-1])
-    volumes = 0.5 * (faces[1:] ** 2 - faces[:-1] ** 2)
     a = _poisson_factor(nu)
-    I_faces = np.cumsum(theta * volumes, axis=1)
-    I1 = I_faces[:, -1:].copy()
-    C = a * I1 - p
-    # a I(r_i)/r_i², with I(r_i) = I(r_{i+1/2}) − θ_i (r²_{i+1/2} − r_i²)/2
-    mean = np.subtract(I_faces, theta * (0.5 * (faces[1:] ** 2 - centres**2)), out=I_faces)
-    mean *= a / centres**2
-    s_r = C - mean
-    s_phi = np.subtract(mean, a * theta, out=mean)
-    s_phi += C
-    s_z = _axial(C, a, theta, I1, nu, axial)
-    return Stresses(s_r, s_phi, s_z, von_mises(s_r, s_phi, s_z))
+    # the factors of I(r_i) = I(r_{i+1/2}) − θ_i (r²_{i+1/2} − r_i²)/2 and of a I(r_i)/r_i²
+    volumes = 0.5 * (faces[1:] ** 2 - faces[:-1] ** 2)
+    inner = 0.5 * (faces[1:] ** 2 - centres**2)
+    scale = a / centres**2
+    out = Stresses(*(np.empty(theta.shape) for _ in range(4)))
+    n_t, n_r = theta.shape
+    step = block_rows or max(1, BLOCK_BYTES // (8 * max(n_r, 1)))
+    work = [np.empty((min(step, n_t), n_r)) for _ in range(3)]
+    for lo in range(0, n_t, step):
+        hi = min(lo + step, n_t)
+        th, m = theta[lo:hi], hi - lo
+        w_i, w_t, w_d = (w[:m] for w in work)
+        I_faces = np.cumsum(np.multiply(th, volumes, out=w_i), axis=1, out=w_i)
+        I1 = I_faces[:, -1:].copy()
+        C = a * I1 - p[lo:hi]
+        mean = np.subtract(I_faces, np.multiply(th, inner, out=w_t), out=I_faces)
+        mean *= scale
+        s_r = np.subtract(C, mean, out=out.sigma_r[lo:hi])
+        a_theta = np.multiply(a, th, out=w_t)
+        s_phi = np.subtract(mean, a_theta, out=out.sigma_phi[lo:hi])
+        s_phi += C
+        s_z = out.sigma_z[lo:hi]
+        if axial == "plane_strain":
+            np.subtract(2.0 * nu * C, a_theta, out=s_z)
+        else:
+            np.multiply(a, np.subtract(2.0 * I1, th, out=s_z), out=s_z)
+        _von_mises_into(s_r, s_phi, s_z, out.von_mises[lo:hi], w_d)
+    return out
 
 
 def surface_stresses(theta: ArrayLike, theta_s: ArrayLike, p: ArrayLike, r_faces: ArrayLike,
