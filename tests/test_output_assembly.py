@@ -105,3 +105,46 @@ def test_simulate_stores_the_values_of_the_whole_array_formulas(monkeypatch):
         for key in ("wall_time", "date_created", "history"):
             ds.attrs.pop(key)
     xr.testing.assert_identical(fast, plain)
+
+
+def test_without_stresses_the_result_lacks_only_the_stress_variables(cases_dir):
+    params = shaftpad.load_case(cases_dir / "braking.toml", t_end=4.0, n_cells=24)
+    full = shaftpad.simulate(params)
+    bare = shaftpad.simulate(params, stresses=False)
+    assert set(full.variables) - set(bare.variables) == set(dataset.STRESS_VARIABLES)
+    assert set(bare.variables) <= set(full.variables)
+    for name in bare.variables:
+        xr.testing.assert_identical(bare[name], full[name])
+    assert set(bare.attrs) == set(full.attrs)
+
+
+def test_stress_figure_says_in_one_line_that_stresses_were_left_out(cases_dir):
+    from shaftpad.model.parameters import ParameterError
+    from shaftpad.plots.stresses import peak_row, stress_figure
+
+    params = shaftpad.load_case(cases_dir / "braking.toml", t_end=1.0, n_cells=12)
+    bare = shaftpad.simulate(params, stresses=False)
+    for draw in (stress_figure, peak_row):
+        with pytest.raises(ParameterError, match="run without stresses") as info:
+            draw(bare)
+        assert "\n" not in str(info.value)
+
+
+def test_stresses_option_must_be_a_bool():
+    from shaftpad.model.parameters import ParameterError
+
+    with pytest.raises(ParameterError, match="stresses = 'no'.*True or False"):
+        shaftpad.simulate(stresses="no")
+
+
+def test_run_no_stresses_writes_the_schema_without_stresses(tmp_path, cases_dir, capsys):
+    from shaftpad.cli import main
+
+    out = tmp_path / "b.nc"
+    assert main(["run", str(cases_dir / "braking.toml"), "--set", "t_end=2", "--set",
+                 "n_cells=12", "--no-stresses", "-o", str(out)]) == 0
+    assert "max pressure" in capsys.readouterr().out
+    with xr.open_dataset(out) as ds:
+        assert set(dataset.VARIABLES) <= set(ds.data_vars)
+        assert not set(dataset.STRESS_VARIABLES) & set(ds.variables)
+        assert "--no-stresses" in ds.attrs["history"]

@@ -30,6 +30,7 @@ def simulate(
     *,
     start: HybridState | None = None,
     max_output: float = DEFAULT_MAX_OUTPUT,
+    stresses: bool = True,
     **overrides,
 ) -> xr.Dataset:
     """Simulate the shaft–pad model from rest over [0, ``t_end``] (or from ``start`` to
@@ -50,6 +51,11 @@ def simulate(
     max_output
         The largest estimated output in bytes (rows × columns × 8); a larger run is refused
         with :class:`ParameterError` before any work.
+    stresses
+        Whether the Dataset holds the shaft's thermal stresses (``sigma_r``, ``sigma_phi``,
+        ``sigma_z``, ``von_mises``, ``von_mises_max``, ``von_mises_max_r``; from θ and p by
+        (8), (10), (14)); ``False`` leaves out those six variables, the rest of the schema
+        unchanged, and saves their cost (about a third of a run at 1280 cells).
     **overrides
         Parameter values replacing those of ``params``.
 
@@ -60,6 +66,8 @@ def simulate(
         with the ``status`` attribute saying when and why.
     """
     params = Parameters() if params is None else params
+    if not isinstance(stresses, bool):
+        raise ParameterError(f"stresses = {stresses!r} is not allowed: must be True or False")
     if overrides:
         params = params.replace(**overrides)
     mesh = RadialMesh.graded(params.n_cells)
@@ -67,9 +75,10 @@ def simulate(
         result = run_result(params, method, start=start, max_output=max_output)
     except SimulationError as exc:
         if isinstance(exc.partial, RunResult):
-            exc.dataset = result_dataset(exc.partial, params, mesh.centres, mesh.faces)
+            exc.dataset = result_dataset(exc.partial, params, mesh.centres, mesh.faces,
+                                          stresses)
         raise
-    return result_dataset(result, params, mesh.centres, mesh.faces)
+    return result_dataset(result, params, mesh.centres, mesh.faces, stresses)
 
 
 def run_result(

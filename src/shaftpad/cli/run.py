@@ -1,4 +1,5 @@
-"""``shaftpad run CASE.toml [--set NAME=VALUE]... [--method fv|kernel] [-o PATH] [--force]``.
+"""``shaftpad run CASE.toml [--set NAME=VALUE]... [--method fv|kernel] [-o PATH] [--force]
+[--no-stresses]``.
 
 A complete result replaces the output file. A run that stops early writes what it computed
 to the output path if nothing is there, else to ``NAME.partial.SUFFIX`` beside it, so that
@@ -58,6 +59,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--force", action="store_true",
                    help="a run that stops early replaces an existing output file (by "
                         "default its partial result goes to NAME.partial.SUFFIX)")
+    p.add_argument("--no-stresses", action="store_true",
+                   help="leave the thermal stresses (sigma_r, sigma_phi, sigma_z, von_mises, "
+                        "von_mises_max, von_mises_max_r) out of the result: a faster run "
+                        "and a smaller file; the stress figure then cannot be drawn")
     add_float32_argument(p)
     add_max_output_argument(p)
     p.set_defaults(func=run)
@@ -158,7 +163,8 @@ def run(args: argparse.Namespace) -> int:
         return ds
 
     try:
-        ds = simulate(params, method=args.method, start=start)
+        ds = simulate(params, method=args.method, start=start,
+                      stresses=not args.no_stresses)
     except SimulationError as exc:
         if exc.dataset is not None:
             target = partial_path(path) if keep else path

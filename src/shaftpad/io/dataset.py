@@ -263,16 +263,17 @@ def build_dataset(
 
 
 def result_dataset(result: RunResult, params: Parameters, r: np.ndarray,
-                   r_faces: np.ndarray | None = None) -> xr.Dataset:
+                   r_faces: np.ndarray | None = None, stresses: bool = True) -> xr.Dataset:
     """The Dataset of a run of either method: its rows, switch table, status, the counters
     the method has and its description, on the radii ``r`` (cell centres, bounded by the
-    faces ``r_faces``); with the faces, also the stresses of :data:`STRESS_VARIABLES`."""
+    faces ``r_faces``); with the faces and ``stresses``, also the stresses of
+    :data:`STRESS_VARIABLES` (``stresses=False`` leaves those six variables out)."""
     extra: dict[str, Any] = {"status": result.status, "n_events": len(result.events)}
     extra.update(result.counters)
     extra["wall_time"] = result.wall_time
     extra.update(result.info)
     fields = dict(result.fields)
-    if r_faces is not None:
+    if r_faces is not None and stresses:
         fields.update(stress_fields(fields, params, r_faces))
     return build_dataset(result.time, r, fields, result.events, params,
                          method=result.method, extra_attrs=extra, r_faces=r_faces)

@@ -12,6 +12,7 @@ import xarray as xr
 from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 
+from shaftpad.model.parameters import ParameterError
 from shaftpad.plots.runs import (
     DOUBLE_WIDTH,
     FONT_SIZE,
@@ -37,15 +38,25 @@ _COLOURS = {"sigma_r": OKABE_ITO["blue"], "sigma_phi": OKABE_ITO["vermillion"],
             "sigma_z": OKABE_ITO["bluish_green"], "von_mises": OKABE_ITO["black"]}
 
 
+def _require_stresses(ds: xr.Dataset, names: list[str]) -> None:
+    """One line when a run result was made without its stresses, else :func:`_require`."""
+    missing = [n for n in names if n not in ds.variables]
+    if missing and "theta" in ds.variables:
+        raise ParameterError(
+            f"the result has no stress variable(s) {missing}: it was run without stresses "
+            "(run --no-stresses, simulate(stresses=False)); run it again without that option")
+    _require(ds, names)
+
+
 def peak_row(ds: xr.Dataset) -> int:
     """The output row where the von Mises stress is largest over r and τ."""
-    _require(ds, ["von_mises_max"])
+    _require_stresses(ds, ["von_mises_max"])
     return int(np.nanargmax(ds["von_mises_max"].values))
 
 
 def stress_figure(ds: xr.Dataset) -> Figure:
     """σ_vM(r, τ), the stress profiles at its peak and the peak over time, for one run."""
-    _require(ds, [*STRESS_LABELS, "von_mises_max", "von_mises_max_r"])
+    _require_stresses(ds, [*STRESS_LABELS, "von_mises_max", "von_mises_max_r"])
     fig = _new_figure(DOUBLE_WIDTH, 2.4)
     ax_map, ax_prof, ax_peak = fig.subplots(1, 3, width_ratios=[1.3, 1.0, 1.0])
     vm = ds["von_mises"].transpose("tau", "r").values
