@@ -36,7 +36,9 @@ After the route tables: every route's time per step from 20 to 1280 cells at rto
 then shaftpad's own FV–IDA table (linear solver chosen, unknowns IDA integrates, calls per
 step of the residual, the root functions and the Jacobian) beside the scikit-sundae floor
 of the same size and linear solver; the issue's targets on those figures; and cProfile's
-top entries of ``simulate()`` at 40 and 160 cells.
+top entries of ``simulate()`` at 40 and 160 cells; and where ``simulate()`` spends its time
+outside IDA at 40, 160 and 1280 cells (the share outside scikit-sundae's ``solve``, with and
+without the stresses).
 """
 
 from __future__ import annotations
@@ -391,6 +393,7 @@ def main(argv=None) -> int:
     for n in (40, 160):
         print(f"\n== profile of simulate() at {n} cells (ida-hybrid, rtol 1e-5), by own time")
         profile(base.replace(n_cells=n, rtol=1e-5, atol=1e-7))
+    summary["output_share"] = output_share(base, (40, 160) if args.quick else (40, 160, 1280))
     if args.json:
         print(json.dumps(summary, default=float, indent=1))
     return 0
@@ -539,6 +542,74 @@ def profile(params: shaftpad.Parameters, top: int = 12) -> None:
     print("   " + total.strip())
     for line in lines[start:start + top + 1]:
         print("   " + line.replace(str(Path(shaftpad.__file__).parent.parent), ""))
+
+
+def output_share(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
+    """Where ``simulate()`` spends its time outside IDA, on the benchmark case (default
+    rtol): the time inside scikit-sundae's ``solve`` calls (IDA with all our callbacks),
+    the Hermite output rows, the rest of the integrator's bookkeeping (restarts, row
+    assembly), the stresses and the Dataset; each the fastest of ``repeats`` runs."""
+    from shaftpad.fv import driver
+    from shaftpad.io import dataset
+
+    spent: dict[str, float] = {}
+
+    def timing(owner, name: str, key: str):
+        original = getattr(owner, name)
+
+        def timed_call(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                spent[key] = spent.get(key, 0.0) + time.perf_counter() - start
+
+        setattr(owner, name, timed_call)
+        return original
+
+    keys = {"solve": (driver.SegmentSolver, "solve"), "hermite": (driver, "hermite_rows"),
+            "integrate": (driver.FVIntegrator, "run"), "stresses": (dataset, "stress_fields")}
+    originals = {key: timing(owner, name, key) for key, (owner, name) in keys.items()}
+    print("\n== simulate() outside the integrator (benchmark case, default rtol; fastest of "
+          f"{repeats}): IDA = scikit-sundae's solve with our callbacks")
+    print(f"{'n_cells':>8} {'steps':>6} {'total ms':>9} {'IDA ms':>7} {'hermite':>8} "
+          f"{'driver':>7} {'stresses':>9} {'dataset':>8} {'outside':>8} {'us/step':>8} "
+          f"{'IDA us/step':>12} {'no-stress ms':>13}")
+    out: dict = {}
+    try:
+        for n in grids:
+            params = base.replace(n_cells=n)
+            shaftpad.simulate(params)  # imports and caches out of the timing
+            best: dict[str, float] = {}
+            bare = float("inf")
+            for _ in range(repeats):
+                spent.clear()
+                start = time.perf_counter()
+                ds = shaftpad.simulate(params)
+                spent["total"] = time.perf_counter() - start
+                if spent["total"] < best.get("total", float("inf")):
+                    best = dict(spent)
+                start = time.perf_counter()
+                shaftpad.simulate(params, stresses=False)
+                bare = min(bare, time.perf_counter() - start)
+            steps = int(ds.attrs["n_steps"])
+            row = {"steps": steps, "total": best["total"], "ida": best["solve"],
+                   "hermite": best["hermite"],
+                   "driver": best["integrate"] - best["solve"] - best["hermite"],
+                   "stresses": best["stresses"],
+                   "dataset": best["total"] - best["integrate"] - best["stresses"],
+                   "no_stresses": bare}
+            row["outside_share"] = 1.0 - row["ida"] / row["total"]
+            out[n] = row
+            print(f"{n:8d} {steps:6d} {row['total'] * 1e3:9.1f} {row['ida'] * 1e3:7.1f} "
+                  f"{row['hermite'] * 1e3:8.1f} {row['driver'] * 1e3:7.1f} "
+                  f"{row['stresses'] * 1e3:9.1f} {row['dataset'] * 1e3:8.1f} "
+                  f"{row['outside_share']:8.0%} {row['total'] / steps * 1e6:8.1f} "
+                  f"{row['ida'] / steps * 1e6:12.1f} {bare * 1e3:13.1f}", flush=True)
+    finally:
+        for key, (owner, name) in keys.items():
+            setattr(owner, name, originals[key])
+    return out
 
 
 def _has_kernel() -> bool:
