@@ -55,7 +55,7 @@ def simulate(
         Whether the Dataset holds the shaft's thermal stresses (``sigma_r``, ``sigma_phi``,
         ``sigma_z``, ``von_mises``, ``von_mises_max``, ``von_mises_max_r``; from θ and p by
         (8), (10), (14)); ``False`` leaves out those six variables, the rest of the schema
-        unchanged, and saves their cost (about a third of a run at 1280 cells).
+        unchanged, and saves their cost (nearly half of a run at 1280 cells).
     **overrides
         Parameter values replacing those of ``params``.
 
