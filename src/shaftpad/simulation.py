@@ -70,6 +70,7 @@ def simulate(
         raise ParameterError(f"stresses = {stresses!r} is not allowed: must be True or False")
     if overrides:
         params = params.replace(**overrides)
+    check_output_size(params, max_output, option="max_output", stresses=stresses)
     mesh = RadialMesh.graded(params.n_cells)
     try:
         result = run_result(params, method, start=start, max_output=max_output)
@@ -99,7 +100,7 @@ def run_result(
         raise ParameterError(f"method = {method!r} is not allowed: must be one of {METHODS}")
     if start is not None and method != "fv":
         raise ParameterError(f"method = {method!r} cannot start from a given state: use 'fv'")
-    check_output_size(params, max_output, option="max_output")
+    check_output_size(params, max_output, option="max_output", stresses=False)  # θ alone
     mesh = RadialMesh.graded(params.n_cells)
     if method == "kernel":
         return integrate_kernel(params, mesh.centres, DEFAULT_MODES, DEFAULT_STEP)

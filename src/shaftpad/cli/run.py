@@ -148,7 +148,8 @@ def run(args: argparse.Namespace) -> int:
     if args.restart_from and args.method != "fv":
         raise ParameterError(f"--restart-from needs --method fv, got --method {args.method}")
     # a [physical] table adds a dimensional copy of the variables, θ(r) included
-    check_output_size(params, max_output(args), copies=1 if physical is None else 2)
+    check_output_size(params, max_output(args), copies=1 if physical is None else 2,
+                      stresses=not args.no_stresses)
     path = default_output(args, ".nc", "" if args.method == "fv" else f"_{args.method}")
     inputs = case_inputs(args) + ([Path(args.restart_from)] if args.restart_from else [])
     check_output_path(path, inputs)  # fail before the run, not after it

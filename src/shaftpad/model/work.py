@@ -32,8 +32,10 @@ __all__ = [
 DEFAULT_MAX_OUTPUT = 2_000_000_000
 #: scalar time series of a result besides θ(r): the variables and a margin for events
 EXTRA_COLUMNS = 15
-#: fields on (time, r) of a result: θ and the stresses σ_r, σ_φ, σ_z, von Mises
+#: fields on (tau, r) of a result: θ and the stresses σ_r, σ_φ, σ_z, von Mises
 FIELDS_ON_R = 5
+#: of those, the stresses (left out by ``simulate(..., stresses=False)``)
+STRESS_FIELDS = 4
 #: bytes of one stored number
 BYTES_PER_VALUE = 8
 #: bytes per sweep point for its metrics: ten numbers and two text entries (status, message)
@@ -81,16 +83,18 @@ def output_rows(t_end: float, output_step: float) -> float:
     return math.floor(with_overflow) + 1.0 if math.isfinite(with_overflow) else math.inf
 
 
-def output_size(params: Parameters) -> float:
+def output_size(params: Parameters, stresses: bool = True) -> float:
     """Estimated bytes of one run's result: rows × columns × 8 with
     :func:`output_columns` columns."""
     rows = output_rows(params.t_end, params.output_step)
-    return rows * output_columns(params) * BYTES_PER_VALUE
+    return rows * output_columns(params, stresses) * BYTES_PER_VALUE
 
 
-def output_columns(params: Parameters) -> int:
-    """Numbers per output row: :data:`FIELDS_ON_R` × ``n_cells`` + :data:`EXTRA_COLUMNS`."""
-    return FIELDS_ON_R * params.n_cells + EXTRA_COLUMNS
+def output_columns(params: Parameters, stresses: bool = True) -> int:
+    """Numbers per output row: :data:`FIELDS_ON_R` × ``n_cells`` + :data:`EXTRA_COLUMNS`
+    (θ alone on r without the ``stresses``)."""
+    fields = FIELDS_ON_R if stresses else FIELDS_ON_R - STRESS_FIELDS
+    return fields * params.n_cells + EXTRA_COLUMNS
 
 
 def sweep_size(n_points: float, n_times: float = 0.0) -> float:
@@ -110,7 +114,7 @@ def check_size(estimate: float, what: str, reduce: str,
 
 
 def check_output_size(params: Parameters, limit: float = DEFAULT_MAX_OUTPUT, copies: int = 1,
-                      option: str = "--max-output") -> float:
+                      option: str = "--max-output", stresses: bool = True) -> float:
     """The estimated output of a run with ``params`` (:func:`output_size` × ``copies``, for a
     command that holds several results at once); :class:`ParameterError` over ``limit``.
 
@@ -118,7 +122,8 @@ def check_output_size(params: Parameters, limit: float = DEFAULT_MAX_OUTPUT, cop
     """
     rows = output_rows(params.t_end, params.output_step)
     what = (f"output of t_end = {params.t_end!r}, output_step = {params.output_step!r}, "
-            f"n_cells = {params.n_cells} ({rows:.3g} rows x {output_columns(params)} "
+            f"n_cells = {params.n_cells} ({rows:.3g} rows x "
+            f"{output_columns(params, stresses)} "
             f"columns{f' x {copies} results' if copies > 1 else ''})")
-    return check_size(output_size(params) * copies, what,
+    return check_size(output_size(params, stresses) * copies, what,
                       "raise output_step or lower t_end or n_cells", limit, option)
