@@ -28,6 +28,11 @@ Special points, tagged on the first point past them (the multipliers μ of both 
   such a point: the finite differences of DP cross the boundary and the multipliers are
   meaningless, so no other tag is given while the orbit is in the band, and the corrector
   fails just past it, where the branch then ends.
+
+Branch switching at a period doubling (:func:`switch_period_doubling`): where DP has the
+multiplier −1 with eigenvector v, DP² has +1, and the fixed points of P² (the old orbit and
+the doubled one) form a pitchfork; the doubled orbit is found from x* + h v with a
+condition that excludes the old one, and followed with ``returns`` doubled.
 """
 
 from __future__ import annotations
@@ -57,7 +62,9 @@ from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import STOP_AT_STICK, HybridState, Hyperplane
 
 __all__ = ["CONTINUATION_PARAMETERS", "SPECIAL", "Branch", "BranchPoint", "branch_dataset",
-           "continue_orbit", "solve_constrained"]
+           "arclength_weights", "continue_orbit", "follow", "period_doubling_point",
+           "solve_constrained",
+           "switch_period_doubling", "tangent"]
 
 #: the parameters a branch may follow
 CONTINUATION_PARAMETERS = ("m0", "gamma", "Bi", "h", "F0", "alpha", "beta", "epsilon", "a_M",
@@ -77,6 +84,11 @@ GRAZING_MARGIN = 1e-3
 #: branch in Bi, the stick flow's trivial multiplier grows from 0.002 at a fraction of 4 %
 #: to 0.07 at 2 % and 1 at 0.7 %, where the stick ends and the return map is no longer smooth
 GRAZING_FRACTION = 0.02
+#: secant steps locating a period doubling between two branch points: one, the linear
+#: interpolation inside the bracket, since μ + 1 there is as small as the FD noise of μ (1e-4)
+PD_SECANT_STEPS = 1
+#: the first doubled orbit's distance from the period-doubling orbit along v (max-norm 1)
+PD_SWITCH_STEP = 1e-2
 
 
 @dataclass(frozen=True)
@@ -121,7 +133,7 @@ class Branch:
                           self.returns, runs, J, residuals)
 
 
-def _weights(size: int) -> np.ndarray:
+def arclength_weights(size: int) -> np.ndarray:
     """The arclength metric: the state by its mean square, so that the parameter, one
     coordinate, is not swamped by the N + 2 coordinates of the section state."""
     w = np.full(size, 1.0 / (size - 1))
@@ -129,10 +141,10 @@ def _weights(size: int) -> np.ndarray:
     return w
 
 
-def _tangent(J: np.ndarray, g_lam: np.ndarray, previous: np.ndarray) -> np.ndarray:
-    """The null vector of [DP − I | G_λ], of unit length in the metric :func:`_weights`, on
+def tangent(J: np.ndarray, g_lam: np.ndarray, previous: np.ndarray) -> np.ndarray:
+    """The null vector of [DP − I | G_λ], of unit length in the metric :func:`arclength_weights`, on
     the side of ``previous``."""
-    w = _weights(previous.size)
+    w = arclength_weights(previous.size)
     A = np.vstack([np.hstack([J - np.eye(J.shape[0]), g_lam[:, None]]),
                    (w * previous)[None, :]])
     b = np.zeros(A.shape[0])
@@ -173,34 +185,49 @@ def _special(a: PeriodicOrbit, b: PeriodicOrbit) -> str:
 
 def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None = None,
                    max_points: int = 50, section: str | Hyperplane = STOP_AT_STICK,
-                   returns: int | None = None, guess: HybridState | None = None
-                   ) -> list[BranchPoint]:
+                   returns: int | None = None, guess: HybridState | None = None,
+                   until_special: str | None = None) -> list[BranchPoint]:
     """Follow the periodic orbit of ``params`` (found by
     :func:`~shaftpad.analysis.orbits.find_orbit`) in parameter ``name`` from its value
     toward ``stop``, by pseudo-arclength steps (first step ``ds``, default 1/20 of the
     range), until the parameter passes ``stop`` or leaves the range back past its start,
-    ``max_points`` points, or the step falls below :data:`DS_MIN` of the range. ``guess``
-    (a state on the section) selects the orbit when several coexist.
+    ``max_points`` points, the step falls below :data:`DS_MIN` of the range, or (when
+    given) the first point tagged ``until_special``. ``guess`` (a state on the section)
+    selects the orbit when several coexist.
     """
-    if name not in CONTINUATION_PARAMETERS:
-        raise ParameterError(f"continuation parameter '{name}' is not allowed: must be one of "
-                             f"{CONTINUATION_PARAMETERS}")
-    start = float(getattr(params, name))
-    span = abs(stop - start)
-    if not span > 0.0:
-        raise ParameterError(f"the continuation end {name} = {stop!r} is out of range: must "
-                             f"differ from the start value {start!r}")
-    Parameters.check_value(name, stop, source="continuation end")
+    start = _check_range(params, name, stop)
     orbit = find_orbit(params, section, guess=guess, returns=returns)
     branch = Branch(params, name, orbit.section, orbit.state, orbit.returns)
-    points = [BranchPoint(start, orbit)]
-    ds = span / 20.0 if ds is None else float(ds)
     X = np.append(branch.section.coords(orbit.state), start)
     previous = np.zeros(X.size)
     previous[-1] = np.sign(stop - start)
     _, J, g_lam, _ = branch.evaluate(X)
-    t = _tangent(J, g_lam, previous)
-    lo, hi = min(start, stop), max(start, stop)
+    return follow(branch, [BranchPoint(start, orbit)], X, tangent(J, g_lam, previous),
+                  (min(start, stop), max(start, stop)), ds, max_points, until_special)
+
+
+def _check_range(params: Parameters, name: str, stop: float) -> float:
+    """The start value of ``name``; ParameterError for a parameter that may not be followed
+    or an end equal to the start or out of the parameter's range."""
+    if name not in CONTINUATION_PARAMETERS:
+        raise ParameterError(f"continuation parameter '{name}' is not allowed: must be one of "
+                             f"{CONTINUATION_PARAMETERS}")
+    start = float(getattr(params, name))
+    if not abs(stop - start) > 0.0:
+        raise ParameterError(f"the continuation end {name} = {stop!r} is out of range: must "
+                             f"differ from the start value {start!r}")
+    Parameters.check_value(name, stop, source="continuation end")
+    return start
+
+
+def follow(branch: Branch, points: list[BranchPoint], X: np.ndarray, t: np.ndarray,
+           bounds: tuple[float, float], ds: float | None = None, max_points: int = 50,
+           until_special: str | None = None) -> list[BranchPoint]:
+    """The pseudo-arclength loop (module docstring) from the last of ``points`` (at X, unit
+    tangent t) while the parameter stays in ``bounds``; ``points`` extended and returned."""
+    lo, hi = bounds
+    span = hi - lo
+    ds = span / 20.0 if ds is None else float(ds)
     while len(points) < max_points and ds >= DS_MIN * span:
         point = _correct(branch, X, t, ds)
         if point is None:
@@ -209,18 +236,95 @@ def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None 
         X_new, J, g_lam, runs, residuals = point
         new = branch.orbit(X_new, J, runs, residuals)
         points.append(BranchPoint(float(X_new[-1]), new, _special(points[-1].orbit, new)))
-        t = _tangent(J, g_lam, t)
+        t = tangent(J, g_lam, t)
         X = X_new
         if len(residuals) <= 2:
             ds = min(ds * GROW, DS_MAX * span)
-        if not lo <= X[-1] <= hi:
+        if not lo <= X[-1] <= hi or points[-1].special == until_special:
             break
     return points
 
 
+def _lowest_real(orbit: PeriodicOrbit) -> float:
+    """The real multiplier nearest −1 (the one that passes it at a period doubling)."""
+    mu = orbit.multipliers
+    real = mu[np.abs(mu.imag) <= 1e-12 * np.maximum(1.0, np.abs(mu))].real
+    return float(real[np.argmin(np.abs(real + 1.0))]) if real.size else float("nan")
+
+
+def period_doubling_point(branch: Branch, a: BranchPoint, b: BranchPoint
+                          ) -> tuple[BranchPoint, np.ndarray, np.ndarray]:
+    """The orbit where a real multiplier is −1 between the consecutive points ``a`` and
+    ``b`` (two secant steps on μ + 1 in the parameter, each point a Newton solve at fixed
+    parameter), the unit tangent of its branch and the eigenvector v of μ = −1 (max-norm 1);
+    OrbitError when a solve fails."""
+    sec = branch.section
+    known = [(a.value, _lowest_real(a.orbit), sec.coords(a.orbit.state)),
+             (b.value, _lowest_real(b.orbit), sec.coords(b.orbit.state))]
+    fixed = np.zeros(known[0][2].size + 1)
+    fixed[-1] = 1.0
+    for _ in range(PD_SECANT_STEPS):
+        (l0, m0, x0), (l1, m1, x1) = known[-2:]
+        value = l1 + (l1 - l0) * (-1.0 - m1) / (m1 - m0)
+        guess = x1 + (x1 - x0) * (value - l1) / (l1 - l0)
+        solved = solve_constrained(branch, np.append(guess, value), fixed, value)
+        if solved is None:
+            raise OrbitError(f"no periodic orbit at the period doubling {branch.name} = "
+                             f"{value:.6g}")
+        Y, J, g_lam, runs, residuals = solved
+        orbit = branch.orbit(Y, J, runs, residuals)
+        known.append((value, _lowest_real(orbit), Y[:-1]))
+    mu, vectors = np.linalg.eig(J)
+    k = int(np.argmin(np.abs(mu + 1.0)))
+    v = vectors[:, k].real
+    direction = np.zeros(Y.size)
+    direction[-1] = np.sign(b.value - a.value)
+    return (BranchPoint(float(Y[-1]), orbit, "period_doubling"), tangent(J, g_lam, direction),
+            v / v[np.argmax(np.abs(v))])
+
+
+def switch_period_doubling(params: Parameters, name: str, points: list[BranchPoint],
+                           stop: float, ds: float | None = None, max_points: int = 50,
+                           h: float = PD_SWITCH_STEP) -> list[BranchPoint]:
+    """The branch of the doubled orbit born at the first period doubling of ``points`` (a
+    branch of :func:`continue_orbit`), followed toward ``stop``: ``points`` up to the
+    period doubling, the located period-doubling orbit, and the doubled orbits.
+
+    At the period doubling x* (λ_PD) DP has μ = −1 with eigenvector v; DP² then has μ = +1
+    and the fixed points of P², the old orbit and the doubled one, form a pitchfork. The
+    first doubled orbit solves P²(x; λ) = x with n · (X − X*) = ``h``, n = (v, n_λ) taken
+    normal to the old branch's tangent so that the old orbit, which also solves it, is
+    excluded; the new branch is then continued by :func:`follow` (amplitude growing, the
+    parameter anywhere between ``points``' start and ``stop``). ParameterError when
+    ``points`` has no period doubling, OrbitError when the doubled orbit is not found.
+    """
+    tags = [p.special for p in points]
+    if "period_doubling" not in tags or tags.index("period_doubling") == 0:
+        raise ParameterError(f"no period doubling on the branch in {name} from "
+                             f"{points[0].value:g} to {points[-1].value:g}: nothing to switch at")
+    k = tags.index("period_doubling")
+    first = points[0].orbit
+    single = Branch(params, name, first.section, first.state, first.returns)
+    pd, along, v = period_doubling_point(single, points[k - 1], points[k])
+    X_pd = np.append(single.section.coords(pd.orbit.state), pd.value)
+    # the normal n: n · (v, 0) = 1 and n · along = 0
+    normal = np.append(v / (v @ v), -(v @ along[:-1]) / (v @ v) / along[-1])
+    double = Branch(params, name, first.section, pd.orbit.state, 2 * first.returns)
+    solved = solve_constrained(double, X_pd + h * np.append(v, 0.0), normal,
+                               float(normal @ X_pd) + h)
+    if solved is None:
+        raise OrbitError(f"no doubled orbit near the period doubling {name} = {pd.value:.6g}")
+    Y, J, g_lam, runs, residuals = solved
+    out = points[:k] + [pd, BranchPoint(float(Y[-1]), double.orbit(Y, J, runs, residuals))]
+    t = tangent(J, g_lam, normal / arclength_weights(normal.size))
+    # the whole range: a subcritical doubled branch turns back past the period doubling
+    lo, hi = sorted((points[0].value, float(stop)))
+    return follow(double, out, Y, t, (lo, hi), ds, len(out) + max_points)
+
+
 def _correct(branch: Branch, X: np.ndarray, t: np.ndarray, ds: float):
     """The pseudo-arclength corrector from the predictor X + ds t; None when it fails."""
-    wt = _weights(t.size) * t
+    wt = arclength_weights(t.size) * t
     return solve_constrained(branch, X + ds * t, wt, float(wt @ X) + ds)
 
 
@@ -246,13 +350,16 @@ def solve_constrained(branch: Branch, Y: np.ndarray, row: np.ndarray, target: fl
     return None
 
 
-def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
+def branch_dataset(points: list[BranchPoint], name: str,
+                   extra: dict[str, object] | None = None) -> xr.Dataset:
     """The branch table: dimension ``point``; the parameter under its own name, ``period``,
     ``n_stick``, ``stick_fraction``, the amplitude measures, ``stick_margin``,
     ``slip_margin``, ``multiplier_real`` and
     ``multiplier_imag`` (point, multiplier), ``stable``, ``section_state`` (point,
-    section_coordinate) and ``special`` (CF flags of :data:`SPECIAL`); the global attribute
-    ``section`` says which section."""
+    section_coordinate), ``returns`` (crossings of the section per period), ``return_time``
+    (point, crossing; NaN past a point's ``returns``) and ``special`` (CF flags of
+    :data:`SPECIAL`); the global attribute ``section`` says which section, ``extra`` adds
+    more."""
     reports = [p.orbit.report() for p in points]
     mus = np.array([p.orbit.multipliers for p in points])
     amp = ("omega1_min", "omega1_max", "omega2_min", "omega2_max", "p_min", "p_max",
@@ -283,6 +390,15 @@ def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
                      "flag_values": np.arange(len(SPECIAL), dtype=np.int8),
                      "flag_meanings": " ".join(SPECIAL)}),
     }
+    crossings = max(p.orbit.returns for p in points)
+    times = np.full((len(points), crossings), np.nan)
+    for k, p in enumerate(points):
+        times[k, :len(p.orbit.return_times)] = p.orbit.return_times
+    data["returns"] = ("point", np.array([p.orbit.returns for p in points], dtype=np.int32),
+                       {"long_name": "crossings of the section per period"})
+    data["return_time"] = (("point", "crossing"), times,
+                           {"long_name": "time between consecutive crossings of the section",
+                            "units": "1"})
     for key in amp:
         data[key] = ("point", np.array([r[key] for r in reports]), {"long_name": key})
     data["stick_margin"] = ("point", np.array([p.orbit.stick_margin for p in points]), {
@@ -294,5 +410,5 @@ def branch_dataset(points: list[BranchPoint], name: str) -> xr.Dataset:
                          python_history(f"shaftpad.analysis.continuation.continue_orbit("
                                         f"name={name!r})"))
     attrs.update(kind="branch", parameter=name,
-                 section=describe_section(points[0].orbit.section))
+                 section=describe_section(points[0].orbit.section), **(extra or {}))
     return xr.Dataset(data, attrs=attrs)

@@ -36,7 +36,10 @@ from shaftpad.analysis.continuation import (
     CONTINUATION_PARAMETERS,
     Branch,
     BranchPoint,
+    arclength_weights,
+    follow,
     solve_constrained,
+    tangent,
 )
 from shaftpad.analysis.linearised import dae_eigenvalues
 from shaftpad.analysis.orbits import T_AUTONOMOUS, OrbitError, Section, autonomous_parameters
@@ -46,8 +49,9 @@ from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import HybridState, Hyperplane
 
-__all__ = ["DEFAULT_AMPLITUDES", "HOPF_SECTION", "HopfPoint", "amplitude", "extrapolate",
-           "hopf_branch", "hopf_guess", "leading_eigenvalue", "sliding_hopf"]
+__all__ = ["DEFAULT_AMPLITUDES", "HOPF_SECTION", "START_AMPLITUDES", "HopfPoint", "amplitude",
+           "continue_from_hopf", "extrapolate", "hopf_branch", "hopf_guess",
+           "leading_eigenvalue", "sliding_hopf"]
 
 #: the section of the small orbits: ω2 through its sliding value 0, rising
 HOPF_SECTION = Hyperplane({"omega2": 1.0}, 0.0, direction=1)
@@ -56,6 +60,10 @@ HOPF_SECTION = Hyperplane({"omega2": 1.0}, 0.0, direction=1)
 #: 2e-5 in the period of the Hopf point in γ, 3e-7 and 1e-7 in Bi; through the last three
 #: within 3e-5 and 2e-4 in γ
 DEFAULT_AMPLITUDES = (0.002, 0.004, 0.008, 0.012)
+#: the small orbits a continuation from the Hopf point starts with: enough for
+#: :func:`extrapolate` to give the Hopf point's parameter and period back (three of
+#: DEFAULT_AMPLITUDES, measured within 3e-5 and 2e-4 in γ)
+START_AMPLITUDES = DEFAULT_AMPLITUDES[:3]
 #: Brent's tolerance on the Hopf parameter (absolute): far below the 1e-3 of the check
 HOPF_XTOL = 1e-12
 
@@ -182,3 +190,27 @@ def extrapolate(points: Sequence[BranchPoint]) -> tuple[float, float]:
     value = np.linalg.solve(V, [p.value for p in points])[0]
     period = np.linalg.solve(V, [p.orbit.period for p in points])[0]
     return float(value), float(period)
+
+
+def continue_from_hopf(params: Parameters, name: str, lo: float, hi: float,
+                       ds: float | None = None, max_points: int = 50,
+                       amplitudes: Sequence[float] = START_AMPLITUDES
+                       ) -> tuple[HopfPoint, list[BranchPoint]]:
+    """The Hopf point of the sliding state in ``name`` ∈ [``lo``, ``hi``]
+    (:func:`sliding_hopf`) and the orbit branch born there: the small orbits of
+    ``amplitudes`` (:func:`hopf_branch`, on :data:`HOPF_SECTION`), then pseudo-arclength
+    continuation (:func:`~shaftpad.analysis.continuation.follow`) away from the Hopf point,
+    the amplitude growing, while the parameter stays in [lo, hi], up to ``max_points``
+    points in all. ParameterError when the bracket holds no Hopf point."""
+    lo, hi = sorted((float(lo), float(hi)))
+    for value in (lo, hi):
+        Parameters.check_value(name, value, source="Hopf bracket")
+    hopf = sliding_hopf(params, name, lo, hi)
+    points = hopf_branch(params, hopf, amplitudes)
+    branch = Branch(params, name, HOPF_SECTION, points[0].orbit.state, 1)
+    last, before = (np.append(branch.section.coords(p.orbit.state), p.value)
+                    for p in (points[-1], points[-2]))
+    _, J, g_lam, _ = branch.evaluate(last)
+    # oriented along the last secant of the small orbits: away from the Hopf point
+    t = tangent(J, g_lam, (last - before) / arclength_weights(last.size))
+    return hopf, follow(branch, points, last, t, (lo, hi), ds, max_points)

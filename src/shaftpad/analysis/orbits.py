@@ -201,6 +201,9 @@ class PeriodicOrbit:
     jacobian: np.ndarray
     multipliers: np.ndarray
     residuals: list[float] = field(default_factory=list)
+    #: the times between consecutive crossings of Σ (``returns`` of them, summing to the
+    #: period): they differ on an orbit born at a period doubling
+    return_times: tuple[float, ...] = ()
 
     @property
     def stable(self) -> bool:
@@ -345,5 +348,7 @@ def make_orbit(pr: Parameters, section: Section, x: np.ndarray, template: Hybrid
     DP = ``J`` (multipliers sorted by decreasing |μ|)."""
     mu = np.linalg.eigvals(J)
     mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+    crossings = np.array([T_AUTONOMOUS] + [r.final.t for r in runs])
     return PeriodicOrbit(pr, section.until, section.state(x, template), returns,
-                         float(runs[-1].final.t - T_AUTONOMOUS), _join(runs), J, mu, residuals)
+                         float(runs[-1].final.t - T_AUTONOMOUS), _join(runs), J, mu, residuals,
+                         tuple(float(d) for d in np.diff(crossings)))

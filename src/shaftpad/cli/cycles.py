@@ -1,6 +1,6 @@
 """``shaftpad cycles CASE.toml [--set NAME=VALUE]... [--section NAME=VALUE[:up|down]]
 [--json] [-o PATH]`` and ``shaftpad continue CASE.toml --param NAME=START:STOP
-[--section ...] [--max-points N] [-o BRANCH.nc]``
+[--section ... | --from-hopf] [--max-points N] [-o BRANCH.nc]``
 and ``shaftpad bifurcation CASE.toml --param NAME=START:STOP:N [--workers N | --scheduler
 ADDR] [--lyapunov] [-o DIAGRAM.nc]``.
 
@@ -11,7 +11,8 @@ report,
 and one period of rows written as a result netCDF file (default ``output/<case>_orbit.nc``).
 ``continue``: the orbit at NAME = START continued to STOP
 (:mod:`shaftpad.analysis.continuation`), the branch table written (default
-``output/<case>_branch.nc``; ``shaftpad plot`` draws it).
+``output/<case>_branch.nc``; ``shaftpad plot`` draws it); ``--from-hopf`` starts it at the
+sliding state's Hopf point in [START, STOP] (:mod:`shaftpad.analysis.hopf`).
 ``bifurcation``: the brute-force diagram of :mod:`shaftpad.analysis.bifurcation` (default
 ``output/<case>_bifurcation.nc``), refused when its estimated work is too large.
 """
@@ -74,6 +75,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         + ", ".join(CONTINUATION_PARAMETERS)
                         + ") from START to STOP")
     c.add_argument("--section", metavar="NAME=VALUE[:up|down]", help=SECTION_HELP)
+    c.add_argument("--from-hopf", action="store_true",
+                   help="start at the Hopf point of the sliding state in [START, STOP] "
+                        "(refused when there is none) on the section omega2 = 0 rising, "
+                        "and follow the small slip cycles born there away from it")
     c.add_argument("--max-points", type=int, default=40, metavar="N",
                    help="the most points of a branch (default 40)")
     c.add_argument("-o", "--output", metavar="PATH",
@@ -250,8 +255,20 @@ def run_branch(args: argparse.Namespace, params: Parameters) -> int:
     inputs = case_inputs(args)
     check_output_path(path, inputs)
     section = parse_section(args.section)
-    ds = branch_dataset(continue_orbit(params, name, stop, max_points=args.max_points,
-                                       section=section), name)
+    attrs: dict[str, object] = {}
+    if getattr(args, "from_hopf", False):
+        from shaftpad.analysis.hopf import continue_from_hopf
+
+        if args.section is not None:
+            raise ParameterError(f"--section {args.section!r} is not allowed with --from-hopf: "
+                                 "the small cycles are shot on omega2 = 0 rising")
+        hopf, points = continue_from_hopf(params, name, start, stop,
+                                          max_points=args.max_points)
+        attrs = {"hopf_value": hopf.value, "hopf_period": hopf.period}
+    else:
+        points = continue_orbit(params, name, stop, max_points=args.max_points,
+                                section=section)
+    ds = branch_dataset(points, name, attrs)
     write_netcdf(ds, path, inputs)
     print(branch_table(ds))
     print(f"written {path}")
