@@ -23,6 +23,7 @@ from shaftpad.io import provenance
 from shaftpad.io.dataset import netcdf_encoding, write_netcdf
 from shaftpad.model.parameters import Parameters
 from shaftpad.model.units import PhysicalParameters, temperature
+from si_cases import short_si_case
 
 #: a braking run short and coarse enough for a test (all of it in contact: stick and slip)
 SMALL = "m0 = 0.0\nomega1_0 = 4.0\nk_z = 0.01\nt_end = 2.0\nn_cells = 10\n"
@@ -34,13 +35,6 @@ def _case(tmp_path: Path, text: str = SMALL, name: str = "small.toml") -> Path:
     path = tmp_path / name
     path.write_text(text, encoding="utf-8")
     return path
-
-
-def _short_si_case(tmp_path: Path, cases_dir: Path) -> Path:
-    """The steel shaft case cut to 0.2 s (its first seizure is at 0.130 s)."""
-    text = (cases_dir / "steel_shaft_bronze_bush.toml").read_text(encoding="utf-8")
-    assert "\nt_end = 10.0 " in text
-    return _case(tmp_path, text.replace("\nt_end = 10.0 ", "\nt_end = 0.2 "), "si.toml")
 
 
 def _checker_errors(paths: list[Path], report: Path) -> dict[str, list[str]]:
@@ -91,7 +85,7 @@ def written(tmp_path_factory, cases_dir) -> dict[str, Path]:
     case = _case(tmp)
     out = {kind: tmp / f"{kind}.nc" for kind in ("run", "si", "map")}
     assert main(["run", str(case), "--set", "k_z=0.02", "-o", str(out["run"]), "-q"]) == 0
-    si = _short_si_case(tmp, cases_dir)
+    si = short_si_case(tmp, cases_dir, 0.2)
     assert main(["run", str(si), "-o", str(out["si"]), "-q"]) == 0
     assert main(["stability", "--map", str(out["map"]), "--map-size", "2,2"]) == 0
     return out
@@ -113,7 +107,7 @@ def test_checker_finds_no_errors_kernel_compare_sweep_float32(tmp_path, cases_di
     assert main(["compare", str(case), "-o", str(out["compare"]), "--no-figure"]) in (0, 1)
     assert main(["sweep", str(case), "--grid", "k_z=0,0.1", "--trajectories", "--workers",
                  "1", "-q", "-o", str(out["sweep"])]) == 0
-    si = _short_si_case(tmp_path, cases_dir)
+    si = short_si_case(tmp_path, cases_dir, 0.2)
     assert main(["run", str(si), "-o", str(tmp_path / "si.nc"), "-q"]) == 0
     write_netcdf(xr.load_dataset(tmp_path / "si.nc"), out["si_float32"], float32=True)
     _assert_cf_clean(list(out.values()), tmp_path / "report.json")

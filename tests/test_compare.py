@@ -9,6 +9,7 @@ import xarray as xr
 from shaftpad.analysis.compare import COMPARED, compare
 from shaftpad.cli import main
 from shaftpad.model.casefile import load_case
+from si_cases import short_si_case
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
 
@@ -79,10 +80,7 @@ def test_cli_run_kernel_method(tmp_path):
 def test_cli_compare_of_an_si_case_reports_seconds(tmp_path, cases_dir, capsys):
     """A [physical] case: the event times are printed in τ and in s (t = t* τ), the file
     carries ``time_s`` on ``tau`` and the SI scales, and the figure is drawn."""
-    text = (cases_dir / "steel_shaft_bronze_bush.toml").read_text(encoding="utf-8")
-    case = tmp_path / "si.toml"  # cut to 0.2 s: the shaft seizes once, at 0.130 s
-    case.write_text(text.replace("\nt_end = 10.0 ", "\nt_end = 0.2 ")
-                    .replace("\nn_cells = 40\n", "\nn_cells = 20\n"), encoding="utf-8")
+    case = short_si_case(tmp_path, cases_dir, 0.2, n_cells=20)  # seizes once, at 0.130 s
     out = tmp_path / "cmp.nc"
     assert main(["compare", str(case), "-o", str(out)]) in (0, 1)
     lines = capsys.readouterr().out.splitlines()

@@ -29,6 +29,7 @@ from shaftpad.model.casefile import load_physical
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.plots.sweep import plot_sweep
+from si_cases import short_si_case
 from sweep_runners import killing_runner
 
 #: a short braking run (stick phases from τ ≈ 0.73 on, three switches by τ = 12)
@@ -406,20 +407,10 @@ def test_axis_refuses_unknown_names():
         Axis("nope", (1,))
 
 
-def _short_si_case(tmp_path, cases_dir):
-    """The steel shaft case cut to 0.02 s on 8 cells: a few hundredths of a second of τ."""
-    text = (cases_dir / "steel_shaft_bronze_bush.toml").read_text(encoding="utf-8")
-    assert "\nt_end = 10.0 " in text and "\nn_cells = 40\n" in text
-    path = tmp_path / "si.toml"
-    path.write_text(text.replace("\nt_end = 10.0 ", "\nt_end = 0.02 ")
-                    .replace("\nn_cells = 40\n", "\nn_cells = 8\n"), encoding="utf-8")
-    return path
-
-
 def test_an_si_case_sweeps_with_si_inputs_set(tmp_path, cases_dir):
     """``--set R1=0.025`` in a [physical] case changes the SI input and derives the groups
     again, as ``run`` does; each swept run is then the single run of those groups."""
-    case = _short_si_case(tmp_path, cases_dir)
+    case = short_si_case(tmp_path, cases_dir, 0.02, n_cells=8)
     out = tmp_path / "sweep.nc"
     assert main(["sweep", str(case), "--set", "R1=0.025", "--grid", "k_z=0,0.001",
                  "--workers", "1", "-q", "-o", str(out)]) == 0
@@ -438,7 +429,7 @@ def test_an_si_case_sweeps_with_si_inputs_set(tmp_path, cases_dir):
 
 @pytest.mark.parametrize("grid", ["t_end=0.01,0.02", "R1=0.02,0.025"])
 def test_an_si_case_refuses_a_grid_of_an_si_input(tmp_path, cases_dir, grid, capsys):
-    case = _short_si_case(tmp_path, cases_dir)
+    case = short_si_case(tmp_path, cases_dir, 0.02, n_cells=8)
     out = tmp_path / "sweep.nc"
     assert main(["sweep", str(case), "--grid", grid, "--workers", "1", "-q",
                  "-o", str(out)]) == 2

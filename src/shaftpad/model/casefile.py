@@ -24,6 +24,7 @@ __all__ = [
     "load_case",
     "load_case_and_physical",
     "load_physical",
+    "physical_from_table",
     "read_case",
     "read_case_toml",
 ]
@@ -90,7 +91,10 @@ def read_case(path: str | Path) -> tuple[dict[str, Any], dict[str, Any] | None]:
     return values, table
 
 
-def _physical(table: dict[str, Any] | None, path: Path) -> PhysicalParameters | None:
+def physical_from_table(table: dict[str, Any] | None, path: str | Path
+                        ) -> PhysicalParameters | None:
+    """The :class:`PhysicalParameters` of the ``[physical]`` table of :func:`read_case`
+    (None without one); errors name the table and the file ``path``."""
     if table is None:
         return None
     return PhysicalParameters.from_mapping(table, source=f"[{TABLE}] of case file '{path}'")
@@ -111,7 +115,7 @@ def load_case_and_physical(path: str | Path, **overrides: Any
     """
     path = Path(path)
     values, table = read_case(path)
-    physical = _physical(table, path)
+    physical = physical_from_table(table, path)
     if physical is not None:  # SI values → groups
         values = merge_physical(values, physical, path)
     tables = [k for k, v in values.items() if isinstance(v, dict)]
@@ -136,4 +140,4 @@ def load_case(path: str | Path, **overrides: Any) -> Parameters:
 def load_physical(path: str | Path) -> PhysicalParameters | None:
     """The :class:`PhysicalParameters` of a case file, or None if it has no [physical] table."""
     path = Path(path)
-    return _physical(read_case(path)[1], path)
+    return physical_from_table(read_case(path)[1], path)

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from shaftpad.model.casefile import load_physical, read_case
+from shaftpad.model.casefile import physical_from_table, read_case
 from shaftpad.model.parameters import (
     CaseFileError,
     ParameterError,
@@ -156,8 +156,7 @@ def read_sweep_case(path: str | Path, physical: PhysicalParameters | None = None
     except ParameterError as exc:
         raise CaseFileError(f"{path}: {exc}") from None
     if table is not None:
-        physical = physical or load_physical(path)
-        assert physical is not None
+        physical = physical or physical_from_table(table, path)  # the table already read
         check_dimensionless_axes(axes, physical, f"case file '{path}' [sweep]")
         values = merge_physical(values, physical, path)
     return values, axes
