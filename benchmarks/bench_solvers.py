@@ -502,21 +502,36 @@ def fv_per_step(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
 
 
 def _print_targets(summary: dict) -> None:
-    """The issue's targets on the figures printed above."""
+    """The issue's targets on the figures printed above, each beside its bound if every
+    shaftpad callback were free: the scikit-sundae floor, which is IDA's own work plus the
+    wrapping of each Python callback, and which only compiled callbacks (called by IDA
+    without Python) could lower."""
     per, tables = summary["per_step"], summary["tables"]
-    print("\n== targets")
+    print("\n== targets (and the bound with free callbacks: the floor's time per step)")
     if 40 in per:
         print(f"   time per step at 40 cells / floor = {per[40]['per_step'] / per[40]['floor']:.2f}"
               " (target <= 1.5)")
         for n, target in ((320, 1.3), (1280, 3.0)):
             if n in per:
                 print(f"   time per step at {n} cells / at 40 cells = "
-                      f"{per[n]['per_step'] / per[40]['per_step']:.2f} (target <= {target:g})")
+                      f"{per[n]['per_step'] / per[40]['per_step']:.2f} (target <= {target:g}; "
+                      f"with free callbacks at both sizes: floor {n} / floor 40 = "
+                      f"{per[n]['floor'] / per[40]['floor']:.2f})")
     for n, target in ((40, 7.0), (160, 15.0)):
-        if f"speedup_{n}" in tables:
-            print(f"   fastest solve_ivp route / ida-hybrid at {n} cells = "
-                  f"{tables[f'speedup_{n}']:.1f}x ({tables[f'fastest_{n}']}; target >= "
-                  f"{target:g}x)")
+        if f"speedup_{n}" not in tables:
+            continue
+        line = (f"   fastest solve_ivp route / ida-hybrid at {n} cells = "
+                f"{tables[f'speedup_{n}']:.1f}x ({tables[f'fastest_{n}']}; target >= "
+                f"{target:g}x)")
+        hybrid = next(r for r in tables[n] if r["route"] == "ida-hybrid")
+        fastest = next(r for r in tables[n] if r["route"] == tables[f"fastest_{n}"])
+        if n in per and hybrid["steps"] > 0:
+            # ida-hybrid's own steps at its rtol, each at the floor, nothing else
+            free = per[n]["floor"] * hybrid["steps"]
+            line += (f"; with free callbacks and output: {hybrid['steps']} steps x "
+                     f"{per[n]['floor'] * 1e6:.1f} us = {free * 1e3:.1f} ms, at most "
+                     f"{fastest['wall_time'] / free:.1f}x")
+        print(line)
 
 
 def profile(params: shaftpad.Parameters, top: int = 12) -> None:

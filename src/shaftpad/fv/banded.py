@@ -35,6 +35,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from shaftpad.fv.dae import OMEGA2, PHI1, PHI2, UZ, ShaftPadDAE, W
+from shaftpad.fv.matvec import CSRProduct
 from shaftpad.model.modes import Mode
 
 __all__ = ["BandedSystem"]
@@ -73,6 +74,7 @@ class BandedSystem:
         in_theta = (cols >= lay.theta.start) & (cols < lay.theta.stop)
         self._keep = ~((rows == lay.p) & in_theta)
         self._n_dae = int(self._keep.sum())
+        self._kept = np.flatnonzero(self._keep)
         s = self.pos_s
         cell_block = np.repeat(np.arange(k), np.diff(np.append(starts, n)))
         jac_rows = np.concatenate([self.pos_y[rows[self._keep]], s, s[1:], s[cell_block],
@@ -101,7 +103,7 @@ class BandedSystem:
         self._source_rows = tuple(int(self.pos_y[i]) for i in dae._source_rows)
         self._z_ts, self._z_lam = int(self.pos_y[lay.theta_s]), int(self.pos_y[lay.lam])
         self._z_w = int(self.pos_y[W])
-        self._linear: dict[Mode, sp.csr_matrix] = {}
+        self._linear: dict[Mode, CSRProduct] = {}
         self._y = np.empty(m)
 
     # --- conversions -----------------------------------------------------------------
@@ -132,11 +134,10 @@ class BandedSystem:
         S_k − S_(k−1) − Σ V_i θ_i),
         plus the DAE's scalar terms (:meth:`ShaftPadDAE.add_sources`)."""
         dae = self.dae
-        mode = dae.mode
-        A = self._linear.get(mode)
-        if A is None:
-            A = self._linear[mode] = self._linear_part()
-        res[:] = A @ z
+        product = self._linear.get(dae.mode)
+        if product is None:
+            product = self._linear[dae.mode] = CSRProduct(self._linear_part())
+        product(z, res)
         res += np.multiply(self._mass, zp, out=self._mass_zp)
         ts, p, lam = z[self._z_ts:self._z_lam + 1].tolist()
         dae.add_sources(t, res, z.item(self._z_w), p, lam, ts, self._source_rows)
@@ -150,8 +151,8 @@ class BandedSystem:
     def jacobian_values(self, t: float, z: np.ndarray, cj: float) -> np.ndarray:
         """∂F/∂z + cj ∂F/∂ż at the pattern entries in z: the DAE's own, moved."""
         y, values = self._y, self._values
-        np.take(z, self.pos_y, out=y)
-        values[:self._n_dae] = self.dae.jacobian_values(t, y, cj)[self._keep]
+        z.take(self.pos_y, out=y, mode="clip")  # (mode "raise" would buffer ``out``)
+        self.dae.jacobian_values(t, y, cj).take(self._kept, out=values[:self._n_dae], mode="clip")
         values[-1] = 0.0 if self.dae.mode is Mode.SEPARATED else -1.0
         return values
 
@@ -159,15 +160,17 @@ class BandedSystem:
                  JJ: np.ndarray) -> None:
         """IDA ``jacfn`` for the band solver (scikit-sundae hands over a dense 2-D array and
         copies its band into IDA's band matrix)."""
-        JJ.ravel()[self._flat] = self.jacobian_values(t, z, cj)[self._write_order]
+        JJ.ravel()[self._flat] = self.jacobian_values(t, z, cj).take(self._write_order, mode="clip")
 
     def events(self, events: Callable) -> Callable:
-        """The root functions ``events(t, y, yp, ev)`` of y, called on z."""
-        y, yp, pos = np.empty(self.m), np.empty(self.m), self.pos_y
+        """The root functions ``events(t, y, yp, ev)`` of y, called on z.
+
+        The switching functions read the state only, never its rate, so ż is passed on
+        as it is, not converted: ``events`` must not read ``yp``."""
+        y, pos = np.empty(self.m), self.pos_y
 
         def on_z(t, z, zp, ev):
-            np.take(z, pos, out=y)
-            np.take(zp, pos, out=yp)
-            events(t, y, yp, ev)
+            z.take(pos, out=y, mode="clip")
+            events(t, y, zp, ev)
 
         return on_z

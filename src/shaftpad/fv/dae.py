@@ -31,6 +31,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from shaftpad.fv.heat import HeatOperator
+from shaftpad.fv.matvec import CSRProduct
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.model.forcing import h_M, h_T
 from shaftpad.model.hybrid import DIRECTIONS, SLOTS, HybridModel, SwitchState
@@ -111,10 +112,12 @@ class ShaftPadDAE:
         self._gamma, self._delta = params.gamma, params.delta
         self._build_pattern()
         #: A_mode of :meth:`residual` for each mode used so far (built on first use)
-        self._linear: dict[Mode, np.ndarray | sp.csr_matrix] = {}
+        self._linear: dict[Mode, np.ndarray | CSRProduct] = {}
         self._switching = self.model.switching_values
         self._wear = self.model.wear_speed
         self._wear_rate = self.model.wear_rate
+        self._coefficient = self.law.coefficient
+        self._i_p, self._i_lam = self.layout.p, self.layout.lam
         self.mode = Mode.SLIP_FORWARD
 
     # --- mode-dependent pieces ---------------------------------------------------------
@@ -149,16 +152,14 @@ class ShaftPadDAE:
         λ − F(w) p beyond its linear part. The hot path: one matrix product (dense up to
         :data:`DENSE_LINEAR_LIMIT` unknowns, CSR above) and eight scalar updates.
         """
-        A = self._A
         if self._A_dense:
-            A.dot(y, out=res)  # (the method: np.dot's dispatch costs as much as the product)
+            self._A.dot(y, out=res)  # (the method: np.dot's dispatch costs as much as the product)
         else:
-            res[:] = A @ y
+            self._A(y, res)
         k = self._n_differential
         res[:k] += yp[:k]
-        p, lam = y[k + 1:].tolist()
-        self.add_sources(t, res, y.item(W), p, lam, y.item(k) if self._wear_theta else 0.0,
-                         self._source_rows)
+        theta_s, p, lam = y[k:].tolist()
+        self.add_sources(t, res, y.item(W), p, lam, theta_s, self._source_rows)
 
     def add_sources(self, t: float, res: np.ndarray, w: float, p: float, lam: float,
                     theta_s: float, rows: tuple[int, int, int, int, int]) -> None:
@@ -179,9 +180,9 @@ class ShaftPadDAE:
             res[r_lam] -= moment
             return
         res[r_uz] -= self._wear_rate(mode, w, p, theta_s)
-        res[r_lam] -= p * (self.law.coefficient(w, self._sign) - self._offset)
+        res[r_lam] -= p * (self._coefficient(w, self._sign) - self._offset)
 
-    def _linear_part(self, mode: Mode) -> np.ndarray | sp.csr_matrix:
+    def _linear_part(self, mode: Mode) -> np.ndarray | CSRProduct:
         """A_mode of :meth:`residual`: ∂F/∂y at y = 0 and cj = 0 in ``mode``.
 
         At y = 0 every state-dependent Jacobian entry vanishes (they carry a factor w, p
@@ -192,7 +193,7 @@ class ShaftPadDAE:
         self._mode, self._sign = mode, slip_sign(mode)  # (not the setter: it calls this)
         A = self.jacobian_matrix(0.0, np.zeros(self.layout.size), 0.0)
         self._mode, self._sign = saved
-        return A.toarray() if self._A_dense else A.tocsr()
+        return A.toarray() if self._A_dense else CSRProduct(A)
 
     # --- Jacobian ----------------------------------------------------------------------
     def _build_pattern(self) -> None:
@@ -309,9 +310,11 @@ class ShaftPadDAE:
 
     # --- root functions ------------------------------------------------------------------
     def events(self, t: float, y: np.ndarray, yp: np.ndarray, ev: np.ndarray) -> None:
-        """IDA ``eventsfn``: the switching functions of the mode (:mod:`shaftpad.model.hybrid`)."""
-        mode, n = self._mode, self._n
-        p, lam = y[THETA0 + n + 1:].tolist()
+        """IDA ``eventsfn``: the switching functions of the mode (:mod:`shaftpad.model.hybrid`).
+
+        They read the state y only (``yp`` is not used)."""
+        mode = self._mode
+        p, lam = y.item(self._i_p), y.item(self._i_lam)
         gap = p if mode is not Mode.SEPARATED else self.gap(y)  # p is the gap in contact
         ev[:N_EVENTS] = self._switching(mode, y.item(W), p, lam, gap)
 

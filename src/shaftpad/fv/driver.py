@@ -103,11 +103,11 @@ def hermite_rows(t: np.ndarray, y: np.ndarray, yp: np.ndarray,
     for lo in range(0, times.size, step):
         hi = min(lo + step, times.size)
         rows, tmp, ia = out[lo:hi], work[:hi - lo], i[lo:hi]
-        np.take(y, ia - 1, axis=0, out=rows)
+        np.take(y, ia - 1, axis=0, out=rows, mode="clip")  # (mode "raise" buffers ``out``)
         rows *= weights[0][lo:hi]
         for source, index, weight in ((yp, ia - 1, weights[1]), (y, ia, weights[2]),
                                       (yp, ia, weights[3])):
-            np.take(source, index, axis=0, out=tmp)
+            np.take(source, index, axis=0, out=tmp, mode="clip")
             tmp *= weight[lo:hi]
             rows += tmp
     return out
@@ -291,7 +291,7 @@ class _Run:
                 i >= N_EVENTS or TERMINAL[i] for i in np.flatnonzero(seg.roots[-1][3])):
             terminal = seg.roots[-1]
         chunk_end = seg.status == 2 and terminal is None
-        finite = np.isfinite(seg.y).all(axis=1)
+        finite = np.isfinite(seg.z).all(axis=1)
         if not finite.all():
             last = int(np.argmin(finite)) - 1
             terminal, chunk_end = None, False
@@ -313,7 +313,7 @@ class _Run:
                 f"{seg.message}")
         self.n_steps += last
         if self.integ.observer is not None:
-            self.integ.observer(seg.t[:last + 1], seg.y[:last + 1])
+            self.integ.observer(seg.t[:last + 1], seg.to_y(seg.z[:last + 1]))
         t_end = float(seg.t[last])
         # outputs and relabels (non-terminal roots) up to the end of the usable rows
         for t_root, y_root, _, info in seg.roots:
@@ -323,10 +323,10 @@ class _Run:
             self.relabel(t_root, y_root, info)
         self.fill_outputs(seg, last, t_end, before_root=terminal is not None)
         if error is not None:
-            self.record.append(t_end, seg.y[last], self.label)
+            self.record.append(t_end, seg.to_y(seg.z[last]), self.label)
             raise error
         if chunk_end:  # the step budget of the segment is spent: go on in the same mode
-            self.restart(t_end, seg.y[last], self.dae.mode)
+            self.restart(t_end, seg.to_y(seg.z[last]), self.dae.mode)
             return
         if terminal is None:
             self.start = (t_end, None, None)  # the end time reached
@@ -341,7 +341,8 @@ class _Run:
         j = int(np.searchsorted(grid, t, side="left" if before_root else "right"))
         if j > k:
             times = grid[k:j]
-            rows = hermite_rows(seg.t[:last + 1], seg.y[:last + 1], seg.yp[:last + 1], times)
+            rows = seg.to_y(hermite_rows(seg.t[:last + 1], seg.z[:last + 1], seg.zp[:last + 1],
+                                         times))
             self.dae.close_friction(times, rows)
             self.record.extend(times, rows, self.label)
             self.k = j

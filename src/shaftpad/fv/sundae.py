@@ -47,13 +47,24 @@ _ROOT_LISTS = ("_i", "_t", "_y", "_yp")
 _ROOT_COUNT = "_i_cnt"
 
 
+def _same(rows: np.ndarray) -> np.ndarray:
+    return rows
+
+
 @dataclass
 class Segment:
-    """The states of one solver call: every IDA step (the last row: a root, if ``roots``)."""
+    """The states of one solver call: every IDA step (the last row: a root, if ``roots``).
+
+    ``z`` and ``zp`` are the unknowns IDA integrates, at every step: y itself, or those of
+    the solver's :class:`~shaftpad.fv.banded.BandedSystem`; :attr:`to_y` gives y rows of z
+    rows. They stay in IDA's form because most steps are only interpolated from: only the
+    rows a caller keeps need converting (interpolation commutes with the conversion, which
+    only selects entries).
+    """
 
     t: np.ndarray
-    y: np.ndarray
-    yp: np.ndarray
+    z: np.ndarray
+    zp: np.ndarray
     #: IDA's status: 0 end time reached, 2 a terminal root, < 0 a failure
     status: int
     message: str
@@ -65,6 +76,18 @@ class Segment:
     stalled: bool
     nfev: int
     njev: int
+    #: y rows of z rows (the last axis)
+    to_y: Callable[[np.ndarray], np.ndarray] = _same
+
+    @property
+    def y(self) -> np.ndarray:
+        """y at every step."""
+        return self.to_y(self.z)
+
+    @property
+    def yp(self) -> np.ndarray:
+        """ẏ at every step."""
+        return self.to_y(self.zp)
 
 
 class SegmentSolver:
@@ -139,12 +162,10 @@ class SegmentSolver:
             for name in _ROOT_LISTS:
                 getattr(fn, name).clear()
             getattr(fn, _ROOT_COUNT)[:] = 0
-        y, yp = np.asarray(res.y), np.asarray(res.yp)
-        if system is not None:
-            y, yp = system.to_y(y), system.to_y(yp)
-        return Segment(np.asarray(res.t), y, yp,
+        return Segment(np.asarray(res.t), np.asarray(res.y), np.asarray(res.yp),
                        int(res.status), str(res.message), roots, spent,
-                       self._stalled > MAX_STALLED_STEPS, int(res.nfev), int(res.njev))
+                       self._stalled > MAX_STALLED_STEPS, int(res.nfev), int(res.njev),
+                       _same if system is None else system.to_y)
 
 
 def solve_plain(residual: Callable, times: np.ndarray, y0: np.ndarray, yp0: np.ndarray, *,

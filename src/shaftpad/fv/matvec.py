@@ -1,0 +1,42 @@
+"""The residuals' sparse matrix–vector product, written into IDA's own output array.
+
+``A @ x`` on a SciPy CSR matrix spends about 3.5 µs per call in Python-level checks and a
+new result array, against about 1 µs for the product itself at a few hundred unknowns; the
+residual runs it more than once per IDA step. SciPy's compiled kernel ``csr_matvec``
+(accumulating y += A x) skips both, but it lives in a private module, so it is used only
+where it imports, and the public product is the fallback with the same result.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+try:  # a private SciPy module, present since SciPy 0.14
+    from scipy.sparse._sparsetools import csr_matvec as _csr_matvec
+except ImportError:  # pragma: no cover - depends on the SciPy release
+    _csr_matvec = None
+
+__all__ = ["CSRProduct", "COMPILED_KERNEL"]
+
+#: whether SciPy's compiled CSR kernel is used (else the public ``A @ x``)
+COMPILED_KERNEL = _csr_matvec is not None
+
+
+class CSRProduct:
+    """out = A x for one fixed CSR matrix A, writing into ``out`` (no new array)."""
+
+    def __init__(self, matrix: sp.spmatrix, compiled: bool = COMPILED_KERNEL) -> None:
+        A = sp.csr_matrix(matrix)
+        A.sum_duplicates()
+        self.matrix = A
+        self.shape = A.shape
+        self._args = (A.shape[0], A.shape[1], A.indptr, A.indices, A.data)
+        self._compiled = compiled and _csr_matvec is not None
+
+    def __call__(self, x: np.ndarray, out: np.ndarray) -> None:
+        if self._compiled:
+            out.fill(0.0)
+            _csr_matvec(*self._args, x, out)
+        else:
+            out[:] = self.matrix @ x
