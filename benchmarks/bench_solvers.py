@@ -8,6 +8,8 @@ Routes
 ------
 * ``ida-hybrid``      shaftpad, finite-volume DAE with the hybrid (stick/slip) law, IDA:
   ``simulate()`` timed whole (Dataset included), the figure every ratio is taken against;
+* ``ida-no-stresses`` the same, ``simulate(stresses=False)``: the outputs a solve_ivp user
+  gets (no thermal stress fields);
 * ``ida-regularized`` shaftpad, the same DAE with the regularised law (23);
 * ``kernel``          shaftpad's Green's-function solver, if present;
 * the same finite-volume method of lines written here as an ODE for
@@ -204,10 +206,12 @@ class MethodOfLines:
 # --------------------------------------------------------------------------------------
 # the shaftpad routes
 # --------------------------------------------------------------------------------------
-def shaftpad_route(friction: str) -> Callable[[shaftpad.Parameters, float], dict]:
+def shaftpad_route(friction: str, stresses: bool = True
+                   ) -> Callable[[shaftpad.Parameters, float], dict]:
     def run(params: shaftpad.Parameters, rtol: float) -> dict:
         ds = shaftpad.simulate(params.replace(friction=friction, rtol=rtol, atol=rtol * 1e-2,
-                                              output_step=params.t_end / 600))
+                                              output_step=params.t_end / 600),
+                               stresses=stresses)
         t = ds.event_time.values
         return dict(events=t[t > 0.1][:N_EVENTS], steps=int(ds.attrs.get("n_steps", -1)),
                     calls=int(ds.attrs["n_residual_evals"]),
@@ -230,6 +234,8 @@ def ivp_route(method: str, analytic: bool = False):
 
 ROUTES: dict[str, tuple[str, Callable]] = {
     "ida-hybrid": ("hybrid", shaftpad_route("hybrid")),
+    # the outputs a solve_ivp user gets (θ, ω, p, w, λ on the grid), without the stresses
+    "ida-no-stresses": ("hybrid", shaftpad_route("hybrid", stresses=False)),
     "ida-regularized": ("regularized", shaftpad_route("regularized")),
     "lsoda": ("regularized", ivp_route("LSODA")),
     "bdf": ("regularized", ivp_route("BDF")),
@@ -348,6 +354,8 @@ def main(argv=None) -> int:
             speedup = fastest.wall_time / base_wall
             summary["tables"][f"speedup_{n}"] = speedup
             summary["tables"][f"fastest_{n}"] = fastest.route
+            bare = next(r for r in table if r.route == "ida-no-stresses")
+            summary["tables"][f"speedup_bare_{n}"] = fastest.wall_time / bare.wall_time
             print(f"   fastest solve_ivp route ({fastest.route}, rtol {fastest.rtol:g}) / "
                   f"ida-hybrid (simulate() timed whole) = {speedup:.1f}x")
     grids = (20, 40, 80, 160) if args.quick else (20, 40, 80, 160, 320, 640, 1280)
@@ -522,7 +530,8 @@ def _print_targets(summary: dict) -> None:
             continue
         line = (f"   fastest solve_ivp route / ida-hybrid at {n} cells = "
                 f"{tables[f'speedup_{n}']:.1f}x ({tables[f'fastest_{n}']}; target >= "
-                f"{target:g}x)")
+                f"{target:g}x; {tables[f'speedup_bare_{n}']:.1f}x against simulate(stresses="
+                f"False))")
         hybrid = next(r for r in tables[n] if r["route"] == "ida-hybrid")
         fastest = next(r for r in tables[n] if r["route"] == tables[f"fastest_{n}"])
         if n in per and hybrid["steps"] > 0:

@@ -203,8 +203,9 @@ class _Run:
         if until is not None and not self.stop_at_stick and not isinstance(until, Hyperplane):
             raise ValueError(f"until = {until!r}: must be None, {STOP_AT_STICK!r} or a Hyperplane")
         self.solver = integ._solver_for(until if isinstance(until, Hyperplane) else None)
-        self.record = RunRecord(self.params)
         self.grid = output_times(self.params, start.t, t_end)
+        # the grid and a few switch rows: the record's array seldom grows
+        self.record = RunRecord(self.params, self.dae.layout.size, self.grid.size + 32)
         self.k = 1  # the next output time to fill
         self.start_state = start
         self.label = start.mode
@@ -237,9 +238,7 @@ class _Run:
     def result(self) -> RunResult:
         """The rows so far as a :class:`RunResult` (``final``: the last row's state)."""
         lay, rec = self.dae.layout, self.record
-        # one flat copy of the equal-length rows: no per-row wrapping, as vstack has
-        Y = (np.concatenate(rec.rows).reshape(len(rec.rows), lay.size) if rec.rows
-             else np.zeros((0, lay.size)))
+        Y = rec.row_array()
         fields = {
             "phi1": Y[:, PHI1],
             "omega1": Y[:, W] + Y[:, OMEGA2],
@@ -261,7 +260,7 @@ class _Run:
             "stop": self.stop,
         }
         final = (self.dae.hybrid_state(rec.times[-1], Y[-1], self.dae.mode)
-                 if rec.rows else None)
+                 if rec.times else None)
         return rec.finish("fv", fields, counters, info, self.model.set_valued, final)
 
     def restart(self, t: float, y: np.ndarray, mode: Mode) -> np.ndarray:

@@ -207,9 +207,15 @@ class RunRecord:
 
     A row at the time of the last one replaces it; one before it is skipped, so the rows are
     strictly increasing in time whatever order the integrator reports them in.
+
+    With ``row_size``, rows are float arrays of that length, kept in one growing 2-D array
+    (:meth:`row_array`) of ``expected_rows`` rows to start with: a block of rows is one copy,
+    and the result needs no gathering of row objects. Without it, :attr:`rows` is a list of
+    whatever the integrator keeps.
     """
 
-    def __init__(self, params: Parameters) -> None:
+    def __init__(self, params: Parameters, row_size: int | None = None,
+                 expected_rows: int = 64) -> None:
         self.params = params
         self.times: list[float] = []
         self.rows: list[Any] = []
@@ -218,25 +224,53 @@ class RunRecord:
         self.book = SwitchBook(params, self.events)
         self.status = "completed"
         self.wall_time = 0.0
+        self._buffer = (None if row_size is None
+                        else np.empty((max(int(expected_rows), 1), int(row_size))))
+
+    def row_array(self) -> np.ndarray:
+        """The rows so far as one (rows, row_size) array (a view; needs ``row_size``)."""
+        if self._buffer is None:
+            raise TypeError("this record keeps row objects: it was made without row_size")
+        return self._buffer[:len(self.times)]
+
+    def _reserve(self, extra: int) -> np.ndarray:
+        """The buffer, grown (doubling) to hold ``extra`` more rows."""
+        buffer, n = self._buffer, len(self.times)
+        if n + extra > buffer.shape[0]:
+            grown = np.empty((max(2 * buffer.shape[0], n + extra), buffer.shape[1]))
+            grown[:n] = buffer[:n]
+            self._buffer = buffer = grown
+        return buffer
 
     def append(self, t: float, row: Any, mode: Mode | int) -> None:
         """Add one output row."""
         if self.times and t <= self.times[-1]:
             if t == self.times[-1]:
-                self.rows[-1] = row
+                if self._buffer is None:
+                    self.rows[-1] = row
+                else:
+                    self._buffer[len(self.times) - 1] = row
                 self.modes[-1] = int(mode)
             return
+        if self._buffer is None:
+            self.rows.append(row)
+        else:
+            self._reserve(1)[len(self.times)] = row
         self.times.append(float(t))
-        self.rows.append(row)
         self.modes.append(int(mode))
 
     def extend(self, times: np.ndarray, rows: Any, mode: Mode | int) -> None:
-        """Add rows at increasing ``times`` (``rows``: a sequence of rows, not copied)."""
+        """Add rows at increasing ``times`` (``rows``: a sequence of rows; with ``row_size``
+        a 2-D array, copied)."""
         if times.size and self.times and times[0] <= self.times[-1]:
             self.append(float(times[0]), rows[0], mode)
             times, rows = times[1:], rows[1:]
+        if self._buffer is None:
+            self.rows.extend(rows)
+        else:
+            n = len(self.times)
+            self._reserve(times.size)[n:n + times.size] = rows
         self.times.extend(times.tolist())
-        self.rows.extend(rows)
         self.modes.extend([int(mode)] * times.size)
 
     def switch(self, t: float, before: Mode, after: Mode) -> None:
