@@ -139,7 +139,7 @@ def test_steep_stribeck_steel_case_completes(tmp_path, cases_dir):
               "f_beta = 160.0" if ln.startswith("f_beta") else ln) for ln in text.splitlines()]
     case = tmp_path / "steep.toml"
     case.write_text("\n".join(lines) + "\n")
-    ds = shaftpad.simulate(shaftpad.load_case(case))
+    ds = shaftpad.simulate(shaftpad.load_case(case, n_cells=40))  # the grid it failed on
     assert ds.attrs["status"] == "completed"
     assert np.all(np.diff(ds.event_time.values) > 0) and np.all(np.diff(ds.tau.values) > 0)
     check_invariants(ds)

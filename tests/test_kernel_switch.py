@@ -31,7 +31,8 @@ THETA_R_TOL = 1e-2
 
 def _both(t_end: float, fine_cells: int):
     """(parameters, the fine FV Dataset, the kernel RunResult, every kernel state seen)."""
-    pr = load_case(CASE, t_end=t_end)
+    # the kernel's radii: the centres of 40 cells, on which THETA_R_TOL was measured
+    pr = load_case(CASE, t_end=t_end, n_cells=40)
     fv = simulate(pr, "fv", n_cells=fine_cells, rtol=1e-9, atol=1e-11)
     seen: list[tuple[float, float, Mode, float]] = []
     stepper = KernelStepper(pr)
