@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-try:  # a private SciPy module, present since SciPy 0.14
+try:  # a private SciPy module: the fallback below keeps working without it
     from scipy.sparse._sparsetools import csr_matvec as _csr_matvec
 except ImportError:  # pragma: no cover - depends on the SciPy release
     _csr_matvec = None
