@@ -33,6 +33,21 @@ def test_product_equals_scipy_and_overwrites_out(compiled):
     np.testing.assert_allclose(out, A.tocsr() @ x, rtol=1e-14, atol=1e-14)
 
 
+def test_product_into_a_strided_array():
+    """A strided ``out`` (which the compiled kernel would fill through a hidden copy) and
+    an integer x still give A x."""
+    rng = np.random.default_rng(4)
+    A = sp.random(40, 40, density=0.1, random_state=rng, format="csr")
+    x = rng.normal(size=80)[::2]
+    out = np.zeros(80)[::2]
+    CSRProduct(A)(x, out)
+    np.testing.assert_allclose(out, A @ x, rtol=1e-14, atol=1e-14)
+    ints = np.arange(40)
+    out = np.empty(40)
+    CSRProduct(A)(ints, out)
+    np.testing.assert_allclose(out, A @ ints, rtol=1e-14, atol=1e-14)
+
+
 @pytest.mark.parametrize("mode", [Mode.SLIP_FORWARD, Mode.STICK, Mode.SEPARATED])
 def test_sparse_residual_equals_dense_residual(mode, monkeypatch):
     """Above the dense limit the DAE's residual takes the CSR product: it equals the dense

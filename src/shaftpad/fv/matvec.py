@@ -35,7 +35,8 @@ class CSRProduct:
         self._compiled = compiled and _csr_matvec is not None
 
     def __call__(self, x: np.ndarray, out: np.ndarray) -> None:
-        if self._compiled:
+        # the kernel would write a strided or non-float ``out`` into a copy, silently
+        if self._compiled and out.flags.c_contiguous and out.dtype == np.float64:
             out.fill(0.0)
             _csr_matvec(*self._args, x, out)
         else:
