@@ -79,16 +79,6 @@ class Segment:
     #: y rows of z rows (the last axis)
     to_y: Callable[[np.ndarray], np.ndarray] = _same
 
-    @property
-    def y(self) -> np.ndarray:
-        """y at every step."""
-        return self.to_y(self.z)
-
-    @property
-    def yp(self) -> np.ndarray:
-        """ẏ at every step."""
-        return self.to_y(self.zp)
-
 
 class SegmentSolver:
     """One IDA object for a whole run, called once per segment.
