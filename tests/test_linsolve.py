@@ -15,14 +15,17 @@ def run(params: shaftpad.Parameters, linear_solver: str):
     return integ.run(integ.model.rest_state(params.n_cells))
 
 
+@pytest.mark.parametrize("output_step", [0.05, 0.002])
 @pytest.mark.parametrize("kind", ["gmres", "band"])
 @pytest.mark.parametrize("friction", ["hybrid", "regularized"])
-def test_each_linear_solver_matches_dense(friction, kind):
+def test_each_linear_solver_matches_dense(friction, kind, output_step):
     """GMRES preconditioned by the exact sparse LU of the analytic Jacobian, and the band LU
     of the cumulative-sum form, solve the same Newton systems as the dense LU, so the runs
-    agree to the integrator's tolerance (rtol 1e-8 here; 1e-6 of the range allowed)."""
+    agree to the integrator's tolerance (rtol 1e-8 here; 1e-6 of the range allowed); with
+    fewer output rows than steps and with more (the band rows are then converted from the
+    band unknowns before the interpolation, not after)."""
     params = shaftpad.Parameters(n_cells=60, t_end=20.0, rtol=1e-8, atol=1e-10,
-                                 output_step=0.05, friction=friction)
+                                 output_step=output_step, friction=friction)
     dense, other = run(params, "dense"), run(params, kind)
     assert other.info["linear_solver"] == linsolve.LINEAR_SOLVERS[kind]
     assert dense.info["linear_solver"] == linsolve.LINEAR_SOLVERS["dense"]

@@ -148,3 +148,20 @@ def test_run_no_stresses_writes_the_schema_without_stresses(tmp_path, cases_dir,
         assert set(dataset.VARIABLES) <= set(ds.data_vars)
         assert not set(dataset.STRESS_VARIABLES) & set(ds.variables)
         assert "--no-stresses" in ds.attrs["history"]
+
+
+def test_rows_converted_before_or_after_interpolation_are_equal():
+    """The driver interpolates the band solver's unknowns z and then selects y's entries,
+    or selects first when there are more output rows than steps: bit for bit the same."""
+    from shaftpad.fv.banded import BandedSystem
+    from shaftpad.fv.dae import ShaftPadDAE
+
+    dae = ShaftPadDAE(shaftpad.Parameters(n_cells=150))
+    band = BandedSystem(dae)
+    rng = np.random.default_rng(8)
+    t = np.cumsum(rng.uniform(0.01, 0.2, size=30))
+    z, zp = rng.normal(size=(30, band.size)), rng.normal(size=(30, band.size))
+    times = np.sort(rng.uniform(t[0], t[-1], size=200))
+    after = band.to_y(driver.hermite_rows(t, z, zp, times))
+    before = driver.hermite_rows(t, band.to_y(z), band.to_y(zp), times)
+    np.testing.assert_array_equal(after, before)
