@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import time
@@ -317,6 +318,8 @@ def main(argv=None) -> int:
     base = shaftpad.Parameters(**CASE)
     rows: list[Row] = []
     summary: dict = {"case": CASE, "target": TARGET, "tables": {}, "scaling": {}}
+    # other processes on the cores slow both routes, but not equally: say how loaded it was
+    print(f"load average {os.getloadavg()[0]:.2f} at the start")
     for n in (40, 160):
         params = base.replace(n_cells=n)
         print(f"\n== n_cells = {n}: each route at the loosest rtol from which every tighter "
@@ -402,6 +405,7 @@ def main(argv=None) -> int:
         print(f"\n== profile of simulate() at {n} cells (ida-hybrid, rtol 1e-5), by own time")
         profile(base.replace(n_cells=n, rtol=1e-5, atol=1e-7))
     summary["output_share"] = output_share(base, (40, 160) if args.quick else (40, 160, 1280))
+    print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
     if args.json:
         print(json.dumps(summary, default=float, indent=1))
     return 0
