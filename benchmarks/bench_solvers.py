@@ -32,6 +32,9 @@ relative of that converged solution. The converged event times of all routes are
 with their difference from IDA's of the same friction law (the hybrid and the regularised
 models differ by up to 2e-4 in these times).
 
+Each route at its chosen rtol is timed as the fastest of five runs (one with ``--quick``):
+on a shared machine the slowest runs measure the other processes.
+
 Per step
 --------
 After the route tables: every route's time per step from 20 to 1280 cells at rtol 1e-6;
@@ -48,7 +51,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import statistics
 import sys
 import time
 from collections.abc import Callable
@@ -271,7 +273,8 @@ def timed(fn, *args, repeats: int):
         t0 = time.perf_counter()
         out = fn(*args)
         walls.append(time.perf_counter() - t0)
-    return statistics.median(walls), out
+    # the fastest of the repeats: what the route costs when nothing else runs (as timeit)
+    return min(walls), out
 
 
 def event_error(events: np.ndarray, ref: np.ndarray) -> float:
@@ -286,7 +289,7 @@ def calibrated(name: str, params, repeats: int, budget: float) -> tuple[Row, np.
     The route's own converged solution is its run at the tightest rtol; the rtols are then
     tried from tight to loose, and the chosen one is the loosest from which every tighter
     rtol keeps the first four event times within ``TARGET`` (relative) of that solution.
-    Returns the row (timed: median of ``repeats``) and the converged event times.
+    Returns the row (timed: fastest of ``repeats``) and the converged event times.
     """
     _, fn = ROUTES[name]
     start, note = time.perf_counter(), ""
@@ -314,7 +317,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="fewer repeats and grids")
     ap.add_argument("--json", action="store_true", help="print a JSON summary at the end")
     args = ap.parse_args(argv)
-    repeats = 1 if args.quick else 3
+    repeats = 1 if args.quick else 5
     base = shaftpad.Parameters(**CASE)
     rows: list[Row] = []
     summary: dict = {"case": CASE, "target": TARGET, "tables": {}, "scaling": {}}
