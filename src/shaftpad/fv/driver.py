@@ -340,11 +340,11 @@ class _Run:
         j = int(np.searchsorted(grid, t, side="left" if before_root else "right"))
         if j > k:
             times = grid[k:j]
-            t, z, zp = seg.t[:last + 1], seg.z[:last + 1], seg.zp[:last + 1]
-            if times.size > 2 * t.size:  # fewer rows to convert before interpolating
-                rows = hermite_rows(t, seg.to_y(z), seg.to_y(zp), times)
+            steps, z, zp = seg.t[:last + 1], seg.z[:last + 1], seg.zp[:last + 1]
+            if times.size > 2 * steps.size:  # fewer rows to convert before interpolating
+                rows = hermite_rows(steps, seg.to_y(z), seg.to_y(zp), times)
             else:
-                rows = seg.to_y(hermite_rows(t, z, zp, times))
+                rows = seg.to_y(hermite_rows(steps, z, zp, times))
             self.dae.close_friction(times, rows)
             self.record.extend(times, rows, self.label)
             self.k = j

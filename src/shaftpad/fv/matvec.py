@@ -30,7 +30,6 @@ class CSRProduct:
         A = sp.csr_matrix(matrix)
         A.sum_duplicates()
         self.matrix = A
-        self.shape = A.shape
         self._args = (A.shape[0], A.shape[1], A.indptr, A.indices, A.data)
         self._compiled = compiled and _csr_matvec is not None
 
