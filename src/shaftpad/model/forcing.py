@@ -6,10 +6,10 @@ h_T(τ) = 2 (1 − exp(−δ τ²)) (→ 2) is the pad temperature in the Robin 
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numpy.typing import ArrayLike
+
+from shaftpad.model.formulas import moment_history
 
 __all__ = ["h_M", "h_T", "h_T_rate"]
 
@@ -17,7 +17,7 @@ __all__ = ["h_M", "h_T", "h_T_rate"]
 def h_M(tau: ArrayLike, delta: float) -> np.ndarray | float:
     """Moment history h_M(τ) = 1 − exp(−δ τ²)."""
     if isinstance(tau, float):  # the residual's hot path: no array round trip
-        return -math.expm1(-delta * tau * tau)
+        return moment_history(tau, delta)
     tau = np.asarray(tau, dtype=float)
     return -np.expm1(-delta * tau * tau)
 

@@ -14,11 +14,16 @@ function of the slip velocity y = φ̇1 − φ̇2. Two laws are available:
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numpy.typing import ArrayLike
 
+from shaftpad.model.formulas import (
+    coefficient_regularized,
+    coefficient_set_valued,
+    slope_regularized,
+    slope_set_valued,
+    smooth_friction,
+)
 from shaftpad.model.parameters import Parameters
 
 __all__ = [
@@ -59,7 +64,7 @@ class FrictionLaw:
         raise NotImplementedError
 
     def _smooth(self, w):
-        return -self.alpha * w + self.beta * w**3
+        return smooth_friction(w, self.alpha, self.beta)
 
 
 class SetValuedFriction(FrictionLaw):
@@ -70,11 +75,11 @@ class SetValuedFriction(FrictionLaw):
     def coefficient(self, w, sign):
         if not isinstance(w, float):  # (a Python float is the residual's hot path)
             w = np.asarray(w, dtype=float)
-        return self.F0 * sign + self._smooth(w)
+        return coefficient_set_valued(w, sign, self.F0, self.alpha, self.beta)
 
     def slope(self, w):
         w = w if isinstance(w, float) else np.asarray(w, dtype=float)
-        return -self.alpha + 3.0 * self.beta * w**2
+        return slope_set_valued(w, self.alpha, self.beta)
 
     def offset(self, sign):
         return self.F0 * sign
@@ -87,13 +92,13 @@ class RegularizedFriction(FrictionLaw):
 
     def coefficient(self, w, sign=0):
         if isinstance(w, float):
-            a = abs(w)
-            sgn = math.copysign(1.0, w) if a > self.eps0 else (2.0 - a / self.eps0) * w / self.eps0
-            return self.F0 * sgn + self._smooth(w)
+            return coefficient_regularized(w, self.F0, self.alpha, self.beta, self.eps0)
         w = np.asarray(w, dtype=float)
         return self.F0 * sgn_regularized(w, self.eps0) + self._smooth(w)
 
     def slope(self, w):
+        if isinstance(w, float):
+            return slope_regularized(w, self.F0, self.alpha, self.beta, self.eps0)
         w = np.asarray(w, dtype=float)
         eps0 = self.eps0
         dsgn = np.where(np.abs(w) > eps0, 0.0, 2.0 / eps0 - 2.0 * np.abs(w) / eps0**2)

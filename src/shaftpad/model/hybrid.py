@@ -51,13 +51,13 @@ simultaneous friction root:
 
 from __future__ import annotations
 
-import math
 from collections.abc import Collection
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from shaftpad.model import formulas
 from shaftpad.model.forcing import h_M
 from shaftpad.model.friction import FrictionLaw, friction_law
 from shaftpad.model.modes import Mode, slip_mode, slip_sign
@@ -86,9 +86,6 @@ TERMINAL = (True, True, True, True, False, False)
 SLIP_END_ATOLS = 10.0
 #: at contact entry, |w| below this counts as w = 0 (the stick test decides)
 CONTACT_W_ROUNDOFF = 1e3 * np.finfo(float).eps
-
-#: the value of a slot that the current mode does not use (never fires)
-_IDLE = 1.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -139,9 +136,8 @@ class HybridModel:
         #: the set-valued law has stick and slip modes; the regularised one a single contact mode
         self.set_valued = self.law.set_valued
         self.slip_end_margin = SLIP_END_ATOLS * params.atol
-        self._stick_den = params.a_M + params.epsilon
         #: Archard's law (18), m = n = 1 and κ = 0: the cheap branch of :meth:`wear_speed`
-        self._archard = params.wear_m == params.wear_n == 1.0 and params.wear_kappa == 0.0
+        self._archard = formulas.is_archard(params.wear_m, params.wear_n, params.wear_kappa)
 
     @property
     def modes(self) -> tuple[Mode, ...]:
@@ -155,13 +151,14 @@ class HybridModel:
         """λ that keeps ẇ = 0 in stick, from (15)–(16): (a_M m0 h_M + 2hω2 + φ2) / (a_M + ε)
         (floats, or arrays of output rows)."""
         pr = self.params
-        return (pr.a_M * pr.m0 * h_M(t, pr.delta) + 2.0 * pr.h * omega2 + phi2) / self._stick_den
+        return formulas.stick_force(h_M(t, pr.delta), phi2, omega2, pr.a_M, pr.m0, pr.h,
+                                    pr.epsilon)
 
     def slip_acceleration(self, t: float, phi2: float, omega2: float, lam: float) -> float:
         """ẇ = a_M (m0 h_M − λ) − (ελ − 2hω2 − φ2): shaft (16) minus pad (15)."""
         pr = self.params
-        return (pr.a_M * (pr.m0 * h_M(t, pr.delta) - lam)
-                - (pr.epsilon * lam - 2.0 * pr.h * omega2 - phi2))
+        return formulas.slip_acceleration(h_M(t, pr.delta), phi2, omega2, lam, pr.a_M, pr.m0,
+                                          pr.h, pr.epsilon)
 
     def wear_speed(self, mode: Mode, w: float, p: float,
                    theta_s: float = 0.0) -> tuple[float, float, float, float]:
@@ -177,25 +174,17 @@ class HybridModel:
         """
         if mode is Mode.STICK or mode is Mode.SEPARATED:
             return 0.0, 0.0, 0.0, 0.0
-        k_z = self.params.k_z
-        if self._archard:
-            return self.wear_rate(mode, w, p), k_z * math.copysign(1.0, w) * p, k_z * abs(w), 0.0
         pr = self.params
-        c = k_z * math.exp(pr.wear_kappa * theta_s) if pr.wear_kappa else k_z
-        m, n, aw, pp = pr.wear_m, pr.wear_n, abs(w), max(p, 0.0)
-        speed = aw**m
-        dspeed = math.copysign(m * aw ** (m - 1.0), w)
-        load, dload = (p, 1.0) if n == 1.0 else (pp**n, n * pp ** (n - 1.0))
-        rate = c * speed * load
-        return rate, c * dspeed * load, c * speed * dload, pr.wear_kappa * rate
+        return formulas.wear_speed(self._archard, w, p, theta_s, pr.k_z, pr.wear_m, pr.wear_n,
+                                   pr.wear_kappa)
 
     def wear_rate(self, mode: Mode, w: float, p: float, theta_s: float = 0.0) -> float:
         """u̇_z of :meth:`wear_speed` alone, without derivatives: the residual's hot path."""
-        if self._archard:
-            if mode is Mode.STICK or mode is Mode.SEPARATED:
-                return 0.0
-            return self.params.k_z * abs(w) * p
-        return self.wear_speed(mode, w, p, theta_s)[0]
+        if mode is Mode.STICK or mode is Mode.SEPARATED:
+            return 0.0
+        pr = self.params
+        return formulas.wear_rate(self._archard, w, p, theta_s, pr.k_z, pr.wear_m, pr.wear_n,
+                                  pr.wear_kappa)
 
     def friction_force(self, mode: Mode, t: ArrayLike, w: ArrayLike, p: ArrayLike,
                        phi2: ArrayLike, omega2: ArrayLike) -> float | np.ndarray:
@@ -270,15 +259,9 @@ class HybridModel:
     def switching_values(self, mode: Mode, w: float, p: float, lam: float,
                          gap: float) -> tuple[float, ...]:
         """The values of the six :data:`SLOTS` in ``mode`` (positive while armed)."""
-        if mode is Mode.SEPARATED:
-            return (_IDLE, _IDLE, _IDLE, -gap, _IDLE, _IDLE)
-        if not self.set_valued:
-            eps0 = self.params.eps0
-            return (_IDLE, _IDLE, _IDLE, p, w - eps0, w + eps0)
-        if mode is Mode.STICK:
-            f0p = self.params.F0 * p
-            return (_IDLE, f0p - lam, f0p + lam, p, _IDLE, _IDLE)
-        return (slip_sign(mode) * w + self.slip_end_margin, _IDLE, _IDLE, p, _IDLE, _IDLE)
+        pr = self.params
+        return formulas.switching_values(mode, self.set_valued, w, p, lam, gap, pr.F0, pr.eps0,
+                                         self.slip_end_margin)
 
     # --- the transition table ----------------------------------------------------------
     def transition(self, mode: Mode, fired: Collection[str], s: SwitchState) -> Transition:
