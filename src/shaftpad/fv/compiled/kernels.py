@@ -122,8 +122,7 @@ def _gap(y, data):
 def residual(t, y, yp, res, data):
     """F(τ, y, ẏ) of the mode in ``data`` into ``res`` (IDA's residual function)."""
     mode = int(data[MODE])
-    n, b, nblocks, stride = (int(data[N_CELLS]), int(data[BLOCK]), int(data[N_BLOCKS]),
-                             int(data[STRIDE]))
+    n, b, stride = int(data[N_CELLS]), int(data[BLOCK]), int(data[STRIDE])
     i_phi1, i_phi2, i_om, i_w = (int(data[I_PHI1]), int(data[I_PHI2]), int(data[I_OMEGA2]),
                                  int(data[I_W]))
     i_uz, i_ts, i_p, i_lam = int(data[I_UZ]), int(data[I_TS]), int(data[I_P]), int(data[I_LAM])
@@ -140,31 +139,36 @@ def residual(t, y, yp, res, data):
     res[i_uz] = yp[i_uz] - (_wear_rate(data, w, p, ts) if slipping else 0.0)
     # the heat equation (9) cell by cell, the flux of (11) into the last; the block sums
     flux = data[GAMMA] * lam * w - bi * (ts - 2.0 * hm)  # θ_r(1) = q_f − Bi (θ_s − h_T)
-    vol, low, diag, up = HEADER, HEADER + n, HEADER + 2 * n, HEADER + 3 * n
-    pos = int(data[THETA0])
-    th_prev, th_cur = 0.0, y[pos]
-    th_last = th_cur
-    total = 0.0
-    s_prev = 0.0
-    for k in range(nblocks):
-        lo = k * b
-        hi = min(lo + b, n)
-        block_sum = 0.0
-        for i in range(lo, hi):
-            nxt = pos + 1 if i < hi - 1 else pos + 1 + stride
-            th_next = y[nxt] if i < n - 1 else 0.0
-            rate = data[low + i] * th_prev + data[diag + i] * th_cur + data[up + i] * th_next
-            res[pos] = yp[pos] - rate
-            block_sum += data[vol + i] * th_cur
-            th_last, th_prev, th_cur = th_prev, th_cur, th_next
-            pos = nxt
-        total += block_sum
-        if stride:  # S_k − S_(k−1) − Σ_(block k) V_i θ_i, at the place after the block
-            s_pos = pos - 1
-            res[s_pos] = y[s_pos] - s_prev - block_sum
-            s_prev = y[s_pos]
-    # (after the loop th_prev is θ_N and th_last θ_(N−1); pos − 1 − stride is θ_N's place)
-    res[pos - 1 - stride] -= data[RF_N] * flux
+    # (views from the first cell on, indices counted from 0: numba then drops its
+    # negative-index wraparound, the largest cost of the loop)
+    vol, low = data[HEADER:HEADER + n], data[HEADER + n:HEADER + 2 * n]
+    diag, up = data[HEADER + 2 * n:HEADER + 3 * n], data[HEADER + 3 * n:HEADER + 4 * n]
+    th0 = int(data[THETA0])
+    th, th_rate, th_res = y[th0:], yp[th0:], res[th0:]
+    one = 1 if stride else 0
+    th_prev, th_cur = 0.0, th[0]
+    th_last = 0.0  # θ_(i−2) after the loop: θ_(N−1)
+    total = block_sum = s_prev = 0.0
+    left = b  # cells of the block not yet done
+    q = 0  # the place of cell i in the views
+    for i in range(n):
+        left -= 1
+        # the next cell is the next place, or the one after S_k at the block's end
+        nxt = q + 1 if left > 0 and i < n - 1 else q + 1 + one
+        th_next = th[nxt] if i < n - 1 else 0.0
+        th_res[q] = th_rate[q] - (low[i] * th_prev + diag[i] * th_cur + up[i] * th_next)
+        block_sum += vol[i] * th_cur
+        th_last, th_prev, th_cur = th_prev, th_cur, th_next
+        if left == 0 or i == n - 1:
+            total += block_sum
+            if one:  # S_k − S_(k−1) − Σ_(block k) V_i θ_i, at the place after the block
+                th_res[nxt - 1] = th[nxt - 1] - s_prev - block_sum
+                s_prev = th[nxt - 1]
+            block_sum = 0.0
+            left = b
+        q = nxt
+    # (q is now one place past θ_N and S_K; th_prev is θ_N, th_last θ_(N−1))
+    th_res[q - 1 - one] -= data[RF_N] * flux
     res[i_ts] = data[C_NM1] * th_last + data[C_N] * th_prev + data[C_S] * ts - flux
     # the pressure (8), (10), (14) and the friction law (22)–(23) or the stick constraint
     if mode == _formulas.SEPARATED:
