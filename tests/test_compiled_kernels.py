@@ -83,14 +83,20 @@ def assert_same_rows(got: np.ndarray, expected: np.ndarray, terms: np.ndarray) -
     assert np.all(excess <= 0.0), f"rows {np.flatnonzero(excess > 0)} differ"
 
 
-def band_to_full(B: np.ndarray, mu: int, ml: int) -> np.ndarray:
-    """The full matrix of SUNBandMatrix storage B[j, i − j + smu], smu = mu + ml."""
-    n = B.shape[0]
-    full = np.zeros((n, n))
+def band_jacobians(system: BandedSystem, z: np.ndarray, zp: np.ndarray,
+                   data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(jac_band's matrix, BandedSystem.jacobian's), both full: jac_band fills the
+    SUNBandMatrix storage B[j, i − j + smu] of (mu, ml) = (uband, lband), smu = mu + ml."""
+    n, mu, ml = z.size, system.uband, system.lband
+    B = np.zeros((n, mu + 2 * ml + 1))
+    kernels.jac_band(T, CJ, z, zp, B, mu + ml, data)
+    got = np.zeros((n, n))
     for j in range(n):
         for i in range(max(0, j - mu), min(n, j + ml + 1)):
-            full[i, j] = B[j, i - j + mu + ml]
-    return full
+            got[i, j] = B[j, i - j + mu + ml]
+    expected = np.zeros((n, n))
+    system.jacobian(T, z, zp, None, CJ, expected)
+    return got, expected
 
 
 @pytest.mark.parametrize("grid", GRIDS, ids=[f"{n}-{lay}" for n, lay in GRIDS])
@@ -139,13 +145,7 @@ def test_jacobian_is_the_python_routes(case, grid):
             kernels.jac_dense(T, CJ, y, yp, J, data)
             got = J.T
         else:
-            z, zp = system.to_z(y, yp)
-            expected = np.zeros((z.size, z.size))
-            expected[system._jac_rows, system._jac_cols] = system.jacobian_values(T, z, CJ)
-            mu, ml = system.uband, system.lband
-            B = np.zeros((z.size, 2 * ml + mu + 1))
-            kernels.jac_band(T, CJ, z, zp, B, mu + ml, data)
-            got = band_to_full(B, mu, ml)
+            got, expected = band_jacobians(system, *system.to_z(y, yp), data)
         np.testing.assert_allclose(got, expected, rtol=4 * ULP, atol=0.0)
 
 
@@ -240,12 +240,8 @@ def test_band_layout_with_other_blocks(block):
     data = pack(system, Mode.SLIP_FORWARD)
     y, yp = next(random_states(dae, Mode.SLIP_FORWARD, np.random.default_rng(9)))
     z, zp = system.to_z(y, yp)
-    expected = np.zeros((z.size, z.size))
-    expected[system._jac_rows, system._jac_cols] = system.jacobian_values(T, z, CJ)
-    mu, ml = system.uband, system.lband
-    B = np.zeros((z.size, 2 * ml + mu + 1))
-    kernels.jac_band(T, CJ, z, zp, B, mu + ml, data)
-    np.testing.assert_allclose(band_to_full(B, mu, ml), expected, rtol=4 * ULP, atol=0.0)
+    got, expected = band_jacobians(system, z, zp, data)
+    np.testing.assert_allclose(got, expected, rtol=4 * ULP, atol=0.0)
     got, want = np.empty(z.size), np.empty(z.size)
     kernels.residual(T, z, zp, got, data)
     system.residual(T, z, zp, want)
