@@ -279,6 +279,7 @@ FORMULA_ARGS = {
                                    *r.normal(size=4), r.uniform(0, 1), r.uniform(0.1, 1),
                                    r.uniform(0, 1e-6)),
     "runaway_value": lambda r: (r.normal() * 1e3,),
+    "slip_direction": lambda r: (int(r.integers(0, 4)),),
 }
 
 

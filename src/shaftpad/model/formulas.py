@@ -28,6 +28,7 @@ __all__ = [
     "runaway_value",
     "sgn_regularized_scalar",
     "slip_acceleration",
+    "slip_direction",
     "slope_regularized",
     "slope_set_valued",
     "smooth_friction",
@@ -135,6 +136,14 @@ def wear_rate(archard, w, p, theta_s, k_z, m, n, kappa):
 
 
 # --- switching functions ---------------------------------------------------------------
+def slip_direction(mode):
+    """+1 in forward slip (and the regularised law's contact mode), −1 in backward slip,
+    0 otherwise: the sign of w on the slip branch of mode code ``mode``."""
+    if mode == SLIP_FORWARD:
+        return 1
+    return -1 if mode == SLIP_BACKWARD else 0
+
+
 def switching_values(mode, set_valued, w, p, lam, gap, F0, eps0, slip_end_margin):
     """The six switching slots (slip_end, stick_forward, stick_backward, contact, band_up,
     band_down) in the mode of code ``mode``, positive while armed; idle slots hold
@@ -146,8 +155,7 @@ def switching_values(mode, set_valued, w, p, lam, gap, F0, eps0, slip_end_margin
     if mode == STICK:
         f0p = F0 * p
         return (IDLE, f0p - lam, f0p + lam, p, IDLE, IDLE)
-    sign = 1 if mode == SLIP_FORWARD else -1
-    return (sign * w + slip_end_margin, IDLE, IDLE, p, IDLE, IDLE)
+    return (slip_direction(mode) * w + slip_end_margin, IDLE, IDLE, p, IDLE, IDLE)
 
 
 def runaway_value(p):

@@ -38,10 +38,10 @@ __all__ = ["N_ROOTS", "jac_band", "jac_dense", "residual", "roots"]
 N_ROOTS = 8
 #: slots of the header of ``data`` (:mod:`shaftpad.fv.compiled.pack` fills them)
 (MODE, SET_VALUED, ARCHARD, N_CELLS, BLOCK, N_BLOCKS, STRIDE, THETA0,
- I_PHI1, I_PHI2, I_OMEGA2, I_W, I_UZ, I_TS, I_P, I_LAM, I_SK,
+ I_PHI1, I_PHI2, I_OMEGA2, I_W, I_UZ, I_TS, I_P, I_LAM,
  EPSILON, A_M, BI, GAMMA, H, DELTA, M0, K_Z, WEAR_M, WEAR_N, KAPPA, F0, ALPHA, BETA, EPS0,
  MARGIN, C_S, C_N, C_NM1, RF_N,
- SEC_ACTIVE, SEC_OFFSET, SEC_COUNT, SIZE) = range(41)
+ SEC_ACTIVE, SEC_OFFSET, SEC_COUNT, SIZE) = range(40)
 #: the header's length; then the arrays volumes, low, diag, up (N each; the heat
 #: operator's bands, low[0] = up[N − 1] = 0), section positions and weights (SIZE each)
 HEADER = 48
@@ -96,12 +96,6 @@ def _wear(data, w, p, theta_s):
 def _wear_rate(data, w, p, theta_s):
     return _f.wear_rate(data[ARCHARD] != 0.0, w, p, theta_s, data[K_Z], data[WEAR_M],
                         data[WEAR_N], data[KAPPA])
-
-
-@_jit
-def _slip_sign(mode):
-    """+1 forward, −1 backward (the regularised contact mode is forward slip)."""
-    return 1.0 if mode == _formulas.SLIP_FORWARD else -1.0
 
 
 @_jit
@@ -180,7 +174,7 @@ def residual(t, y, yp, res, data):
     if mode == _formulas.STICK:
         res[i_lam] = (a_m + eps) * lam - _f.stick_moment(hm, phi2, om, a_m, m0, h)
     else:
-        res[i_lam] = lam - p * _friction(data, w, _slip_sign(mode))[0]
+        res[i_lam] = lam - p * _friction(data, w, _f.slip_direction(mode))[0]
 
 
 @_jit
@@ -293,7 +287,7 @@ def _jacobian(t, cj, y, J, band, smu, data):
         _put(J, band, smu, i_p, s_prev, -1.0 if contact else 0.0)
     f, df = 0.0, 0.0
     if slipping:
-        f, df = _friction(data, w, _slip_sign(mode))
+        f, df = _friction(data, w, _f.slip_direction(mode))
     _put(J, band, smu, i_lam, i_lam, a_m + eps if stick else 1.0)
     _put(J, band, smu, i_lam, i_p, -f)
     _put(J, band, smu, i_lam, i_w, -p * df)

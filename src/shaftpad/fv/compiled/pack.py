@@ -62,7 +62,6 @@ def pack(system: ShaftPadDAE | BandedSystem, mode: Mode | int,
                                                                  float(band), size)
     data[[k.THETA0, k.I_PHI1, k.I_PHI2, k.I_OMEGA2, k.I_W, k.I_UZ, k.I_TS, k.I_P, k.I_LAM]] = (
         pos[[THETA0, PHI1, PHI2, OMEGA2, W, UZ, lay.theta_s, lay.p, lay.lam]])
-    data[k.I_SK] = int(system.pos_s[-1]) if band else -1
     data[k.SET_VALUED] = float(dae.model.set_valued)
     data[k.ARCHARD] = float(is_archard(pr.wear_m, pr.wear_n, pr.wear_kappa))
     data[[k.EPSILON, k.A_M, k.BI, k.GAMMA, k.H, k.DELTA, k.M0, k.K_Z, k.WEAR_M, k.WEAR_N,
