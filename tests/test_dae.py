@@ -7,9 +7,16 @@ import pytest
 
 import shaftpad
 from shaftpad.fv.dae import ShaftPadDAE, W
-from shaftpad.model.hybrid import CONTACT, SLIP_END, SLIP_END_ATOLS, STICK_FORWARD
+from shaftpad.model.hybrid import (
+    CONTACT,
+    RUNAWAY,
+    SLIP_END,
+    SLIP_END_ATOLS,
+    SLOTS,
+    STICK_FORWARD,
+)
 from shaftpad.model.modes import Mode
-from shaftpad.model.run import HybridState
+from shaftpad.model.run import RUNAWAY_PRESSURE, HybridState
 
 
 def random_state(dae: ShaftPadDAE, rng) -> np.ndarray:
@@ -75,7 +82,7 @@ def test_root_functions_per_mode():
     y = dae.state_vector(HybridState.at_rest(pr, Mode.SLIP_FORWARD))
     y[dae.layout.theta] = 1.0
     y[W] = 0.3
-    ev = np.empty(6)
+    ev = np.empty(len(SLOTS))
     dae.mode = Mode.SLIP_FORWARD
     y, yp = dae.consistent(2.0, y, Mode.SLIP_FORWARD)
     dae.events(2.0, y, yp, ev)
@@ -85,6 +92,7 @@ def test_root_functions_per_mode():
     dae.events(2.0, y, yp, ev)
     lam, p = y[dae.layout.lam], y[dae.layout.p]
     assert ev[STICK_FORWARD] == pytest.approx(0.3 * p - lam)
+    assert ev[RUNAWAY] == pytest.approx(RUNAWAY_PRESSURE - p)
 
 
 def reference_residual(pr: shaftpad.Parameters, dae: ShaftPadDAE, mode: Mode, t: float,

@@ -6,14 +6,14 @@ import pytest
 
 import shaftpad
 from shaftpad.model.hybrid import (
-    DIRECTIONS,
     SLIP_END_ATOLS,
+    SLOT_NAMES,
     SLOTS,
-    TERMINAL,
     HybridModel,
     SwitchState,
 )
 from shaftpad.model.modes import Mode
+from shaftpad.model.run import RUNAWAY_PRESSURE
 
 #: the saturated forcing (h_M = 1): exp(−δ τ²) underflows to 0 at this time
 T = 100.0
@@ -58,7 +58,9 @@ def test_wear_rate_is_zero_without_slip():
 def test_switching_function_slots():
     m = model()
     eps = SLIP_END_ATOLS * PAPER.atol
-    assert len(SLOTS) == len(DIRECTIONS) == len(TERMINAL) == 6
+    assert SLOT_NAMES == ("slip_end", "stick_forward", "stick_backward", "contact", "band_up",
+                          "band_down", "runaway")
+    assert SLOTS[0].margin_atols == SLIP_END_ATOLS
     # slip: s·w plus the arming margin, and the pressure
     assert m.switching_values(Mode.SLIP_FORWARD, 0.2, 0.7, 0.1, 0.7)[:4] == pytest.approx(
         (0.2 + eps, 1.0, 1.0, 0.7))
@@ -66,16 +68,23 @@ def test_switching_function_slots():
         0.2 + eps)
     # stick: F0 p ∓ λ; separated: minus the gap; idle slots positive (never fire)
     v = m.switching_values(Mode.STICK, 0.0, 1.0, 0.1, 1.0)
-    assert v == pytest.approx((1.0, 0.3 - 0.1, 0.3 + 0.1, 1.0, 1.0, 1.0))
+    assert v == pytest.approx((1.0, 0.3 - 0.1, 0.3 + 0.1, 1.0, 1.0, 1.0,
+                               RUNAWAY_PRESSURE - 1.0))
     v = m.switching_values(Mode.SEPARATED, 0.3, 0.0, 0.0, -0.2)
-    assert v == pytest.approx((1.0, 1.0, 1.0, 0.2, 1.0, 1.0))
+    assert v == pytest.approx((1.0, 1.0, 1.0, 0.2, 1.0, 1.0, RUNAWAY_PRESSURE))
     # regularised: the band crossings w ∓ ε0, both ways, relabel only
     r = model(friction="regularized")
     v = r.switching_values(Mode.SLIP_FORWARD, 0.3, 0.5, 0.1, 0.5)
-    assert v[3:] == pytest.approx((0.5, 0.3 - PAPER.eps0, 0.3 + PAPER.eps0))
+    assert v[3:6] == pytest.approx((0.5, 0.3 - PAPER.eps0, 0.3 + PAPER.eps0))
     assert v[:3] == (1.0, 1.0, 1.0)
-    assert [DIRECTIONS[SLOTS.index(n)] for n in ("band_up", "band_down")] == [0, 0]
-    assert not TERMINAL[SLOTS.index("band_up")] and TERMINAL[SLOTS.index("contact")]
+    slot = dict(zip(SLOT_NAMES, SLOTS, strict=True))
+    assert [slot[n].direction for n in ("band_up", "band_down")] == [0, 0]
+    assert not slot["band_up"].terminal and slot["contact"].terminal
+    # the runaway bound: one slot in every mode, falling through 0 as p reaches the bound
+    assert slot["runaway"].terminal and slot["runaway"].direction == -1
+    for mode in Mode:
+        assert m.switching_values(mode, 0.0, 2e6, 0.0, 2e6)[-1] == -1e6 or mode is \
+            Mode.SEPARATED
 
 
 def test_a_slip_from_rest_is_armed():

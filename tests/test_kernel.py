@@ -157,7 +157,7 @@ def _fixed_steps(pr: Parameters, n: int, extrapolate: bool) -> float:
                     np.zeros(run.kernel.n_accumulators))
     y = run.consistent(y, run.model.initial_mode(pr.omega1_0))
     for _ in range(n):
-        y = run.advance(y, pr.t_end / n)[0] if extrapolate else run.take_step(y, pr.t_end / n)
+        y = run.double_step(y, pr.t_end / n)[0] if extrapolate else run.take_step(y, pr.t_end / n)
     return y.p
 
 

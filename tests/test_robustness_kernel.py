@@ -252,7 +252,9 @@ def test_kernel_max_events_keeps_the_breaking_switch():
 def test_kernel_thermal_runaway_is_reported_as_such():
     exc = stopped(Parameters(**RUNAWAY), ThermalRunawayError)
     ds = exc.dataset
-    assert float(ds.pressure[-1]) > RUNAWAY_PRESSURE  # the first state past the bound
+    # the stop is a root of the model's runaway slot, located as the FV path locates it: to
+    # EVENT_XTOL = 1e-12 in τ, where p grows by ~3e9 per unit τ (relative error ~3e-9)
+    assert float(ds.pressure[-1]) == pytest.approx(RUNAWAY_PRESSURE, rel=1e-8)
     assert "thermal runaway" in str(exc)
     assert float(ds.slip_velocity[-1]) > 4.9  # still sliding at full speed
     # finer output (the FV path crosses the bound at τ = 0.0041): monotone growth up to it

@@ -34,12 +34,12 @@ from shaftpad.fv.heat import HeatOperator
 from shaftpad.fv.matvec import CSRProduct
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.model.forcing import h_M, h_T
-from shaftpad.model.hybrid import DIRECTIONS, SLOTS, HybridModel, SwitchState
+from shaftpad.model.hybrid import SLOTS, HybridModel, SwitchState
 from shaftpad.model.modes import Mode, slip_sign
 from shaftpad.model.parameters import Parameters
 from shaftpad.model.run import HybridState
 
-__all__ = ["Layout", "ShaftPadDAE", "N_EVENTS", "EVENT_DIRECTIONS"]
+__all__ = ["Layout", "ShaftPadDAE", "N_EVENTS"]
 
 PHI1, PHI2, OMEGA2, W, UZ, THETA0 = 0, 1, 2, 3, 4, 5
 
@@ -50,7 +50,6 @@ DENSE_LINEAR_LIMIT = 104
 #: the root functions are the switching functions of :mod:`shaftpad.model.hybrid`, fixed in
 #: number and direction so that one IDA object serves all modes
 N_EVENTS = len(SLOTS)
-EVENT_DIRECTIONS = list(DIRECTIONS)
 
 
 @dataclass(frozen=True)

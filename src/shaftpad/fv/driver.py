@@ -9,59 +9,44 @@ segment. At a root of the mode's switching functions the driver asks the
 :class:`~shaftpad.model.hybrid.HybridModel` what comes next, builds consistent y and ẏ in
 closed form and re-initialises the *same* solver object (a call with an unchanged size runs
 ``IDAReInit`` and keeps the linear solver), so that a restart costs microseconds and no
-correction step. The rules themselves are the model's; this module only integrates.
+correction step. The rules themselves are the model's, and what happens at a root is the
+one hybrid loop's (:mod:`shaftpad.model.loop`): this module only integrates, as that loop's
+:class:`~shaftpad.model.loop.Integrator`.
 
-Besides the model's switching functions the driver has two root functions of its own: the
-pressure reaching :data:`~shaftpad.model.run.RUNAWAY_PRESSURE` (thermal runaway), and,
-when asked, the crossing of a :class:`~shaftpad.model.run.Hyperplane` where the run stops.
+Besides the model's switching functions the driver has one root function of its own: when
+asked, the crossing of a :class:`~shaftpad.model.run.Hyperplane` where the run stops.
 
-Bounded work and failures (every stop raises a :class:`SimulationError` subclass whose
-``partial`` result holds every row computed so far, with ``status = "failed: <message>"``):
+Failures of its own (every stop raises a :class:`SimulationError` subclass whose
+``partial`` result holds every row computed so far, with ``status = "failed: <message>"``;
+the bounded-work rules are the loop's):
 
-* at most ``max_events`` switches and the dense-switching rule (:class:`SwitchBook`);
-* at most ``max_steps`` IDA steps over the whole run (:class:`TooManyStepsError`); the
-  steps are counted exactly from the states a segment returns, and a segment takes at most
-  ``min(max_steps left, chunk)`` steps (:func:`segment_step_limit` bounds the memory of one
-  call's states); a segment ended by the chunk restarts in the same mode;
-* thermal runaway → :class:`ThermalRunawayError`, not an IDA failure;
+* the IDA steps are counted exactly from the states a segment returns, and a segment takes
+  at most ``min(max_steps left, chunk)`` steps (:func:`segment_step_limit` bounds the memory
+  of one call's states); a segment ended by the chunk restarts in the same mode;
 * a non-finite state, a stalled solver, or IDA's own failure → :class:`SimulationError`.
 """
 
 from __future__ import annotations
 
-import time as _time
 from collections.abc import Callable
 
 import numpy as np
 
-from shaftpad.fv.dae import N_EVENTS, OMEGA2, PHI1, PHI2, UZ, ShaftPadDAE, W
+from shaftpad.fv.dae import OMEGA2, PHI1, PHI2, UZ, ShaftPadDAE, W
 from shaftpad.fv.linsolve import LINEAR_SOLVERS, linear_solver_kind, linear_solver_setup
 from shaftpad.fv.mesh import RadialMesh
-from shaftpad.fv.sundae import Segment, SegmentSolver
-from shaftpad.model.errors import (
-    NumericalOverflowError,
-    SimulationError,
-    ThermalRunawayError,
-    TooManyStepsError,
-    overflow_error,
-)
-from shaftpad.model.hybrid import DIRECTIONS, SLOTS, TERMINAL, HybridModel
+from shaftpad.fv.sundae import IDA_ROOT_RETURN, Segment, SegmentSolver
+from shaftpad.model.errors import SimulationError
+from shaftpad.model.hybrid import SLOTS, HybridModel, SwitchState
+from shaftpad.model.loop import END, ROOT, STEP, STEP_LIMIT, Advance, HybridLoop, OutputGrid
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import Parameters
-from shaftpad.model.run import (
-    RUNAWAY_PRESSURE,
-    STOP_AT_STICK,
-    HybridState,
-    Hyperplane,
-    RunRecord,
-    RunResult,
-    output_times,
-)
+from shaftpad.model.run import HybridState, Hyperplane, RunRecord, RunResult, run_fields
 
 __all__ = ["FVIntegrator", "hermite_rows", "integrate_fv", "segment_step_limit"]
 
-#: the driver's root functions after the model's: the runaway bound, the stopping section
-EV_RUNAWAY, EV_SECTION = N_EVENTS, N_EVENTS + 1
+#: the driver's root function after the model's: the stopping section
+SECTION = len(SLOTS)
 #: the step states one solver call may hold (y and ẏ, 8 bytes each): the chunk limit
 SEGMENT_BYTES = 32 * 2**20
 
@@ -139,13 +124,12 @@ class FVIntegrator:
         self._section_offset = 0.0
         self._section_active = False
         self._section_slot_direction = 0
-        dae_events, i_p, row = self.dae.events, self.dae.layout.p, self._section_row
+        dae_events, row = self.dae.events, self._section_row
 
         def events(t, y, yp, ev):
             dae_events(t, y, yp, ev)
-            ev[EV_RUNAWAY] = y[i_p] - RUNAWAY_PRESSURE
             # no section asked for: a constant that never fires, and no product per step
-            ev[EV_SECTION] = row @ y - self._section_offset if self._section_active else -1.0
+            ev[SECTION] = row @ y - self._section_offset if self._section_active else -1.0
 
         self._events = events
         self._solver: SegmentSolver | None = None
@@ -170,7 +154,8 @@ class FVIntegrator:
             options, system = linear_solver_setup(self.dae, self.linear_solver)
             self._solver = SegmentSolver(
                 self.dae.residual, lay.size, self._events,
-                [*DIRECTIONS, 1, direction], [*TERMINAL, True, True],
+                [*(slot.direction for slot in SLOTS), direction],
+                [*(slot.terminal for slot in SLOTS), True],
                 rtol=self.params.rtol, atol=self.params.atol, algebraic=lay.algebraic,
                 linear_solver=options, system=system)
         return self._solver
@@ -184,124 +169,98 @@ class FVIntegrator:
         at every switch, and ``final`` the state where it stopped; ``info["stop"]`` says why
         (``"t_end"``, ``"stick"``, ``"section"``). Raises :class:`SimulationError` (its
         ``partial`` the result so far) when IDA fails, and its subclasses for the bounded-work
-        rules.
+        rules (:mod:`shaftpad.model.loop`).
         """
-        t_end = self.params.t_end if t_end is None else float(t_end)
-        run = _Run(self, start, t_end, until)
-        return run.execute()
+        loop = HybridLoop(_Segments(self, until), self.model, "fv", t_end, until,
+                          row_size=self.dae.layout.size)
+        return loop.run(start)
 
 
-class _Run:
-    """The bookkeeping of one call of :meth:`FVIntegrator.run`."""
+class _Segments:
+    """The :class:`~shaftpad.model.loop.Integrator` of one FV run: IDA segments, each
+    handed to the loop one root at a time."""
 
-    def __init__(self, integ: FVIntegrator, start: HybridState, t_end: float,
-                 until: str | Hyperplane | None) -> None:
-        self.integ, self.params, self.dae, self.model = (integ, integ.params, integ.dae,
-                                                         integ.model)
-        self.t_end = t_end
-        self.stop_at_stick = until == STOP_AT_STICK
-        if until is not None and not self.stop_at_stick and not isinstance(until, Hyperplane):
-            raise ValueError(f"until = {until!r}: must be None, {STOP_AT_STICK!r} or a Hyperplane")
+    step_name = "IDA"
+
+    def __init__(self, integ: FVIntegrator, until: str | Hyperplane | None) -> None:
+        self.integ, self.params, self.dae = integ, integ.params, integ.dae
         self.solver = integ._solver_for(until if isinstance(until, Hyperplane) else None)
-        self.grid = output_times(self.params, start.t, t_end)
-        # the grid and a few switch rows: the record's array seldom grows
-        self.record = RunRecord(self.params, self.dae.layout.size, self.grid.size + 32)
-        self.k = 1  # the next output time to fill
-        self.start_state = start
-        self.label = start.mode
-        self.stop = "t_end"
-        self.n_steps = self.n_restarts = self.nfev = self.njev = 0
-        self.start: tuple[float, np.ndarray | None, np.ndarray | None] = (start.t, None, None)
+        self.n_steps = self.nfev = self.njev = 0
+        #: where the integrator stands: (τ, y) and, if a segment starts there, ẏ
+        self.t, self.y = 0.0, np.zeros(0)
+        self.yp: np.ndarray | None = None
+        #: what is left of the segment being handed over: its roots to come, its end
+        self._seg: Segment | None = None
+        self._pending: list[tuple[float, np.ndarray, np.ndarray]] = []
+        self._end: Callable[[], Advance] | None = None
+        self._last = 0
 
-    # --- the run ---------------------------------------------------------------------
-    def execute(self) -> RunResult:
-        t0 = _time.perf_counter()
-        start = self.start_state
-        try:
-            y = self.restart(start.t, self.dae.state_vector(start), start.mode)
-            self.label = self.model.label(start.mode, float(y[W]))
-            self.record.append(start.t, y, self.label)
-            while self.start[0] < self.t_end and self.stop == "t_end":
-                self.advance(self.solve_segment())
-        except ArithmeticError as exc:
-            raise overflow_error(self.params, self.start[0], exc) from None
-        except NumericalOverflowError:  # bad input: no partial result
-            raise
-        except SimulationError as exc:
-            self.record.status = f"failed: {exc}"
-            self.record.wall_time = _time.perf_counter() - t0
-            exc.partial = self.result()
-            raise
-        self.record.wall_time = _time.perf_counter() - t0
-        return self.result()
+    @property
+    def mode(self) -> Mode:
+        return self.dae.mode
 
-    def result(self) -> RunResult:
-        """The rows so far as a :class:`RunResult` (``final``: the last row's state)."""
-        lay, rec = self.dae.layout, self.record
-        Y = rec.row_array()
-        fields = {
-            "phi1": Y[:, PHI1],
-            "omega1": Y[:, W] + Y[:, OMEGA2],
-            "phi2": Y[:, PHI2],
-            "omega2": Y[:, OMEGA2],
-            "slip_velocity": Y[:, W],
-            "pressure": Y[:, lay.p],
-            "wear": Y[:, UZ],
-            "friction_force": Y[:, lay.lam],
-            "theta": Y[:, lay.theta],
-            "theta_surface": Y[:, lay.theta_s],
-        }
-        counters = {"n_restarts": self.n_restarts, "n_steps": self.n_steps,
-                    "n_residual_evals": self.nfev, "n_jacobian_evals": self.njev}
-        info = {
-            "mesh": "graded (sin-mapped faces, refined toward r = 1)",
-            "integrator": "SUNDIALS IDA (scikit-sundae), analytic Jacobian",
-            "linear_solver": LINEAR_SOLVERS[self.integ.linear_solver],
-            "stop": self.stop,
-        }
-        final = (self.dae.hybrid_state(rec.times[-1], Y[-1], self.dae.mode)
-                 if rec.times else None)
-        return rec.finish("fv", fields, counters, info, self.model.set_valued, final)
+    def begin(self, start: HybridState, output: OutputGrid) -> None:
+        self.output = output
+        self._restart_at(start.t, self.dae.state_vector(start), start.mode)
 
-    def restart(self, t: float, y: np.ndarray, mode: Mode) -> np.ndarray:
-        """Set the mode and the next segment's start: consistent (y, ẏ) at t; returns y."""
-        y, yp = self.dae.consistent(t, y, mode)
-        self.start = (t, y, yp)
+    def current(self) -> tuple[float, np.ndarray, float]:
+        return self.t, self.y, float(self.y[W])
+
+    def switch_state(self) -> SwitchState:
+        return self.dae.switch_state(self.t, self.y)
+
+    def restart(self, mode: Mode, zero_slip: bool) -> None:
+        y = np.array(self.y)
+        if zero_slip:
+            y[W] = 0.0
+        self._restart_at(self.t, y, mode)
+
+    def _restart_at(self, t: float, y: np.ndarray, mode: Mode) -> None:
+        """Set the mode and the next segment's start: consistent (y, ẏ) at t."""
+        self.y, self.yp = self.dae.consistent(t, y, mode)
+        self.t = t
         if self.integ.observer is not None:
-            self.integ.observer(np.array([t]), y[None, :])
-        return y
+            self.integ.observer(np.array([t]), self.y[None, :])
 
-    def solve_segment(self) -> Segment:
-        """One solver call from :attr:`start` to the next terminal root, the end or failure."""
-        t, y, yp = self.start
-        budget = min(self.integ.chunk, self.params.max_steps - self.n_steps + 2)
-        seg = self.solver.solve(t, self.t_end, y, yp, budget, f"mode {self.dae.mode.label}")
+    # --- one advance -------------------------------------------------------------------
+    def advance(self, t_end: float, step_limit: int) -> Advance:
+        if self._end is None:
+            self._solve(t_end, step_limit)
+        seg = self._seg
+        if self._pending:  # a band crossing inside the segment: rows up to it, then it
+            t_root, y_root, info = self._pending.pop(0)
+            self._fill(seg, t_root, before_root=True)
+            self.t, self.y = t_root, np.array(y_root)
+            return Advance(t_root, ROOT, tuple(np.flatnonzero(info[:SECTION]).tolist()))
+        end, self._end, self._seg = self._end, None, None
+        return end()
+
+    def _solve(self, t_end: float, step_limit: int) -> None:
+        """One solver call from the current state to the next terminal root, ``t_end`` or
+        the step limit, read into the roots to hand over and how the segment ends."""
+        t, y, yp = self.t, self.y, self.yp
+        budget = min(self.integ.chunk, step_limit + 2)
+        seg = self.solver.solve(t, t_end, y, yp, budget, f"mode {self.dae.mode.label}")
         self.nfev += seg.nfev
         self.njev += seg.njev
-        return seg
-
-    def advance(self, seg: Segment) -> None:
-        """Take a segment into the record: its outputs, relabels, and how it ended."""
-        pr = self.params
         last = seg.t.size - 1  # the last usable row
         error: SimulationError | None = None
         terminal = None
-        if seg.status == 2 and seg.roots and seg.roots[-1][0] == seg.t[last] and any(
-                i >= N_EVENTS or TERMINAL[i] for i in np.flatnonzero(seg.roots[-1][3])):
+        if seg.status == IDA_ROOT_RETURN and seg.roots and seg.roots[-1][0] == seg.t[last] \
+                and any(i == SECTION or SLOTS[i].terminal
+                        for i in np.flatnonzero(seg.roots[-1][3])):
             terminal = seg.roots[-1]
-        chunk_end = seg.status == 2 and terminal is None
+        chunk_end = seg.status == IDA_ROOT_RETURN and terminal is None
         finite = np.isfinite(seg.z).all(axis=1)
+        over = False
         if not finite.all():
             last = int(np.argmin(finite)) - 1
             terminal, chunk_end = None, False
             error = SimulationError(
                 f"non-finite state at τ = {seg.t[last + 1]:.6g} in mode "
                 f"{self.dae.mode.label}")
-        if self.n_steps + last > pr.max_steps:
-            last, terminal, chunk_end = pr.max_steps - self.n_steps, None, False
-            error = TooManyStepsError(
-                f"more than max_steps = {pr.max_steps} IDA steps by τ = "
-                f"{seg.t[last]:.6g}; raise 'max_steps' or check the parameters")
+        if last > step_limit:
+            last, terminal, chunk_end, error, over = step_limit, None, False, None, True
         elif error is None and chunk_end and seg.stalled:
             error = SimulationError(
                 f"IDA failed at τ = {seg.t[last]:.6g} in mode {self.dae.mode.label}: no "
@@ -313,84 +272,66 @@ class _Run:
         self.n_steps += last
         if self.integ.observer is not None:
             self.integ.observer(seg.t[:last + 1], seg.to_y(seg.z[:last + 1]))
-        t_end = float(seg.t[last])
-        # outputs and relabels (non-terminal roots) up to the end of the usable rows
+        t_stop = float(seg.t[last])
+        self._seg, self._last = seg, last
+        # the roots that only relabel, up to the end of the usable rows
+        self._pending = []
         for t_root, y_root, _, info in seg.roots:
-            if t_root > t_end or (terminal is not None and t_root >= t_end):
+            if t_root > t_stop or (terminal is not None and t_root >= t_stop):
                 break
-            self.fill_outputs(seg, last, t_root, before_root=True)
-            self.relabel(t_root, y_root, info)
-        self.fill_outputs(seg, last, t_end, before_root=terminal is not None)
-        if error is not None:
-            self.record.append(t_end, seg.to_y(seg.z[last]), self.label)
-            raise error
-        if chunk_end:  # the step budget of the segment is spent: go on in the same mode
-            self.restart(t_end, seg.to_y(seg.z[last]), self.dae.mode)
-            return
-        if terminal is None:
-            self.start = (t_end, None, None)  # the end time reached
-            if t_end < self.t_end:  # (cannot happen: IDA stops at the end or at a root)
-                raise SimulationError(f"IDA stopped at τ = {t_end:.6g}")
-            return
-        self.handle_root(terminal[0], terminal[1], terminal[3])
+            self._pending.append((t_root, y_root, info))
 
-    def fill_outputs(self, seg: Segment, last: int, t: float, before_root: bool) -> None:
-        """Append the output rows up to t (before t if a root is there) from the segment."""
-        grid, k = self.grid, self.k
-        j = int(np.searchsorted(grid, t, side="left" if before_root else "right"))
-        if j > k:
-            times = grid[k:j]
+        def end() -> Advance:
+            self._fill(seg, t_stop, before_root=terminal is not None)
+            if error is not None or over:
+                self.t, self.y = t_stop, seg.to_y(seg.z[last])
+                if error is not None:
+                    raise error
+                return Advance(t_stop, STEP_LIMIT)
+            if chunk_end:  # the step budget of the segment is spent: go on in the same mode
+                self._restart_at(t_stop, seg.to_y(seg.z[last]), self.dae.mode)
+                return Advance(t_stop, STEP)
+            if terminal is None:
+                if t_stop < t_end:  # (cannot happen: IDA stops at the end or at a root)
+                    raise SimulationError(f"IDA stopped at τ = {t_stop:.6g}")
+                self.t, self.y, self.yp = t_stop, seg.to_y(seg.z[last]), None
+                return Advance(t_stop, END)
+            t_root, y_root, _, info = terminal
+            self.t, self.y, self.yp = t_root, np.array(y_root), None
+            return Advance(t_root, ROOT, tuple(np.flatnonzero(info[:SECTION]).tolist()),
+                           section=bool(info[SECTION]))
+
+        self._end = end
+
+    def _fill(self, seg: Segment, t: float, before_root: bool) -> None:
+        """Hand the output rows up to t (before t if a root is there) to the output grid."""
+        times = self.output.due(t, before_root)
+        if times.size:
+            last = self._last
             steps, z, zp = seg.t[:last + 1], seg.z[:last + 1], seg.zp[:last + 1]
             if times.size > 2 * steps.size:  # fewer rows to convert before interpolating
                 rows = hermite_rows(steps, seg.to_y(z), seg.to_y(zp), times)
             else:
                 rows = seg.to_y(hermite_rows(steps, z, zp, times))
             self.dae.close_friction(times, rows)
-            self.record.extend(times, rows, self.label)
-            self.k = j
+            self.output.rows(times, rows)
 
-    def relabel(self, t: float, y: np.ndarray, info: np.ndarray) -> None:
-        """A non-terminal root: a crossing of |w| = ε0 that changes the output label."""
-        fired = [SLOTS[i] for i in np.flatnonzero(info[:N_EVENTS])]
-        if self.model.set_valued or self.dae.mode is Mode.SEPARATED or not fired:
-            return
-        before = self.label
-        self.label = self.model.relabel(fired, self.dae.switch_state(t, y))
-        if self.label is not before:
-            self.record.append(t, np.array(y), self.label)
-            self.record.switch(t, before, self.label)
-
-    def handle_root(self, t: float, y: np.ndarray, info: np.ndarray) -> None:
-        """A terminal root at τ = t: runaway, the stopping section, or a switch (restart)."""
-        dae, rec = self.dae, self.record
-        if info[EV_RUNAWAY] != 0:
-            rec.append(t, np.array(y), self.label)
-            raise ThermalRunawayError(
-                f"thermal runaway at τ = {t:.6g}: pressure p = {y[dae.layout.p]:.4g} reaches "
-                f"{RUNAWAY_PRESSURE:g} (frictional thermoelastic instability; "
-                "reduce 'gamma' or the sliding speed)")
-        fired = [SLOTS[i] for i in np.flatnonzero(info[:N_EVENTS]) if TERMINAL[i]]
-        if info[EV_SECTION] != 0 and not fired:
-            rec.append(t, np.array(y), self.label)
-            self.stop = "section"
-            self.start = (t, None, None)
-            return
-        mode = dae.mode
-        step = self.model.transition(mode, fired, dae.switch_state(t, y))
-        if step.zero_slip:
-            y = np.array(y)
-            y[W] = 0.0
-        before = self.label
-        y = self.restart(t, y, step.mode)
-        self.n_restarts += 1
-        if not step.switched:  # a restart in the same mode (a round-off root): same label
-            rec.book.count_dwell(t)
-            return
-        self.label = self.model.label(step.mode, float(y[W]))
-        rec.append(t, y, self.label)
-        rec.switch(t, before, self.label)
-        if self.stop_at_stick and step.mode is Mode.STICK:
-            self.stop = "stick"
+    def outputs(self, record: RunRecord) -> tuple[dict, dict, dict, HybridState | None]:
+        lay = self.dae.layout
+        Y = record.row_array()
+        fields = run_fields(phi1=Y[:, PHI1], phi2=Y[:, PHI2], omega2=Y[:, OMEGA2],
+                            w=Y[:, W], wear=Y[:, UZ], p=Y[:, lay.p], lam=Y[:, lay.lam],
+                            theta=Y[:, lay.theta], theta_s=Y[:, lay.theta_s])
+        counters = {"n_steps": self.n_steps, "n_residual_evals": self.nfev,
+                    "n_jacobian_evals": self.njev}
+        info = {
+            "mesh": "graded (sin-mapped faces, refined toward r = 1)",
+            "integrator": "SUNDIALS IDA (scikit-sundae), analytic Jacobian",
+            "linear_solver": LINEAR_SOLVERS[self.integ.linear_solver],
+        }
+        final = (self.dae.hybrid_state(record.times[-1], Y[-1], self.dae.mode)
+                 if record.times else None)
+        return fields, counters, info, final
 
 
 def integrate_fv(params: Parameters, mesh: RadialMesh | None = None,

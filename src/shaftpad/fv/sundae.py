@@ -31,6 +31,9 @@ if TYPE_CHECKING:
     from shaftpad.fv.banded import BandedSystem
 
 __all__ = [
+    "IDA_ROOT_RETURN",
+    "IDA_SUCCESS",
+    "IDA_TSTOP_RETURN",
     "MAX_STALLED_STEPS",
     "IDAJacTimes",
     "IDAPrecond",
@@ -39,6 +42,9 @@ __all__ = [
     "check_private_api",
     "solve_plain",
 ]
+
+#: IDASolve's return flags that end a call normally (failures are negative)
+IDA_SUCCESS, IDA_TSTOP_RETURN, IDA_ROOT_RETURN = 0, 1, 2
 
 #: steps in a row that do not advance τ before a solver call counts as stalled
 MAX_STALLED_STEPS = 10
@@ -65,13 +71,12 @@ class Segment:
     t: np.ndarray
     z: np.ndarray
     zp: np.ndarray
-    #: IDA's status: 0 end time reached, 2 a terminal root, < 0 a failure
+    #: IDA's status: :data:`IDA_SUCCESS` end time reached, :data:`IDA_ROOT_RETURN` a
+    #: terminal root (the step budget's included), < 0 a failure
     status: int
     message: str
     #: the roots found, in order: (τ, y, ẏ, root info over the caller's functions)
     roots: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]]
-    #: the step budget was spent (a root of the budget function ended the call)
-    budget_spent: bool
     #: the call ended because its steps stopped advancing τ
     stalled: bool
     nfev: int
@@ -139,12 +144,9 @@ class SegmentSolver:
             raise SimulationError(f"IDA failed at τ = {t0:.6g} in {where}: flag {exc}") from None
         fn = self._eventsfn
         roots: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
-        spent = False
         if fn._i:
             for t, y, yp, info in zip(fn._t, fn._y, fn._yp, fn._i, strict=True):
                 info = np.asarray(info)
-                if info[self.n_events] != 0:
-                    spent = True
                 if info[: self.n_events].any():
                     if system is not None:
                         y, yp = system.to_y(y), system.to_y(yp)
@@ -153,7 +155,7 @@ class SegmentSolver:
                 getattr(fn, name).clear()
             getattr(fn, _ROOT_COUNT)[:] = 0
         return Segment(np.asarray(res.t), np.asarray(res.y), np.asarray(res.yp),
-                       int(res.status), str(res.message), roots, spent,
+                       int(res.status), str(res.message), roots,
                        self._stalled > MAX_STALLED_STEPS, int(res.nfev), int(res.njev),
                        _same if system is None else system.to_y)
 

@@ -6,48 +6,35 @@ if |λ_st| ≤ F0 p, else slip in the sign of λ_st); stick ends when |λ_st| re
 separation at p = 0; re-contact when ∫θ r dr − u_z rises through 0. Events are located by
 Brent's method on the step size, to :data:`EVENT_XTOL`.
 
-**Bounded work and failures** follow :mod:`shaftpad.model.switching` and the FV driver. Every stop
-raises a :class:`SimulationError` subclass whose ``partial`` is the run and whose ``dataset``
-holds every row computed so far plus the last state reached, with
-``status = "failed: <message>"``:
-
-* at most ``max_events`` switches (:class:`TooManyEventsError`) and the dense-switching rule
-  (:class:`ChatteringError`), both counted by :class:`SwitchBook`;
-* at most ``max_steps`` accepted steps over the whole run, a step ended at an event included
-  (:class:`TooManyStepsError`); rejected trial steps are bounded too, by :data:`MIN_STEP`;
-* thermal runaway, the frictional thermoelastic instability: the pressure of an accepted
-  state exceeds :data:`RUNAWAY_PRESSURE` → :class:`ThermalRunawayError`; the last row kept
-  is that first state beyond the bound;
-* the step size falling below :data:`MIN_STEP` (the implicit step (17) fails to converge, or
-  the error test cannot be met) → :class:`SimulationError`. A step with a non-finite state
-  or error estimate is rejected, so no NaN reaches the output.
+**Bounded work and failures** are the rules of the one hybrid loop
+(:mod:`shaftpad.model.loop`), of which this stepper is an
+:class:`~shaftpad.model.loop.Integrator`: ``max_events``, dense switching, ``max_steps``
+accepted steps over the whole run (a step ended at an event included), and thermal runaway
+(a root of the model's ``runaway`` slot, located like every other). Failures of its own: the
+step size falling below :data:`MIN_STEP` (the implicit step (17) fails to converge, or the
+error test cannot be met) → :class:`SimulationError`; rejected trial steps are bounded by
+that. A step with a non-finite state or error estimate is rejected, so no NaN reaches the
+output.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import time as _time
-from collections.abc import Callable, Collection
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq
 
 from shaftpad.kernel.kernels import HeatKernel
-from shaftpad.model.errors import (
-    NumericalOverflowError,
-    SimulationError,
-    ThermalRunawayError,
-    TooManyStepsError,
-    large_parameters,
-    overflow_error,
-)
+from shaftpad.model.errors import SimulationError, large_parameters, overflow_error
 from shaftpad.model.forcing import h_M, h_T, h_T_rate
-from shaftpad.model.hybrid import DIRECTIONS, SLOTS, TERMINAL, HybridModel, SwitchState
+from shaftpad.model.hybrid import SLOTS, HybridModel, SwitchState
+from shaftpad.model.loop import ROOT, STEP, STEP_LIMIT, Advance, HybridLoop, OutputGrid
 from shaftpad.model.modes import Mode, slip_sign
 from shaftpad.model.parameters import ParameterError, Parameters
-from shaftpad.model.run import RUNAWAY_PRESSURE, RunRecord, RunResult, output_times
+from shaftpad.model.run import HybridState, RunRecord, RunResult, run_fields
 
 __all__ = [
     "DEFAULT_MODES",
@@ -97,14 +84,17 @@ class _NewtonFailure(ArithmeticError):
 
 
 class KernelStepper:
-    """One run of the kernel solver from rest: the implicit step, root location, output
-    rows; what happens at a root is the :class:`HybridModel`'s."""
+    """The kernel solver of one parameter set: the implicit step, root location and output
+    rows, as an :class:`~shaftpad.model.loop.Integrator` of the one hybrid loop (what
+    happens at a root is the loop's and the :class:`HybridModel`'s)."""
+
+    step_name = "kernel"
 
     def __init__(self, params: Parameters, n_modes: int = DEFAULT_MODES,
                  step: float = DEFAULT_STEP, model: HybridModel | None = None,
                  observer: Callable[[KernelState, Mode], None] | None = None) -> None:
         """``observer(state, mode)``, if given, sees a copy of every accepted state and of
-        every state after a switch, with the mode it belongs to."""
+        every state after a restart, with the mode it belongs to."""
         _check_settings(n_modes, step)
         self.observer = observer
         self.params = params
@@ -113,19 +103,19 @@ class KernelStepper:
         self.kernel = HeatKernel(params.Bi, params.omega_tilde, n_modes)
         self.step_max = step
         self.mode = Mode.SLIP_FORWARD
-        self.label = Mode.SLIP_FORWARD
         self._cache: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray, float, float]] = {}
-        self.record = RunRecord(params)
-        #: the two-way switching functions whose root the next step starts on
-        self.resting: set[str] = set()
-        self.n_restarts = 0
-        self.n_steps = 0
+        #: the two-way switching functions (slot indices) whose root the next step starts on
+        self.resting: set[int] = set()
         #: accepted steps (the ones that ``max_steps`` bounds), a step ended at an event too
-        self.n_accepted = 0
-        #: the latest accepted (or switched) state: kept as the last row if a run stops
-        self.front: KernelState | None = None
+        self.n_steps = 0
+        #: implicit steps evaluated (three per trial step of :meth:`double_step`)
+        self.n_step_evals = 0
         self.n_rejected = 0
         self.n_newton = 0
+        #: where the run stands: the latest accepted (or restarted) state
+        self.y: KernelState | None = None
+        self._s_try = min(step, INITIAL_STEP)
+        self.r = np.zeros(0)
         #: the wear law (4) depends on θ_s only for κ ≠ 0; then θ(1) = ω̃ a·c + T1 g − T2 ġ
         self._wear_theta = params.wear_kappa != 0.0
         surface = np.array([1.0])
@@ -255,11 +245,11 @@ class KernelStepper:
             gap = p
         phi1 = y.phi1 + hs * (y.w + y.omega2 + w + omega2)
         a = a_pred + B * g1
-        self.n_steps += 1
+        self.n_step_evals += 1
         return KernelState(t1, phi1, phi2, omega2, w, uz, p, lam, g1, gap, a,
                       (g1 - y.g) / s if s > 0 else y.g_slope)
 
-    def advance(self, y: KernelState, s: float) -> tuple[KernelState, float]:
+    def double_step(self, y: KernelState, s: float) -> tuple[KernelState, float]:
         """One step by step doubling: (the extrapolated state, its scaled error estimate).
 
         Two trapezoidal half steps y_h and one full step y_f; the local error of y_h is
@@ -306,15 +296,16 @@ class KernelStepper:
         return float(pr.omega_tilde * (k.pressure_weights @ (g_apart - k.rates * y.a))
                      + k.tail_p * pr.Bi * float(h_T_rate(y.t, pr.delta)))
 
-    def switch_state(self, y: KernelState) -> SwitchState:
+    def state_view(self, y: KernelState) -> SwitchState:
         """The state view the hybrid rules read, at y."""
         return SwitchState(y.t, y.w, y.p, y.lam, y.gap, self.separated_gap_rate(y), y.phi2,
                            y.omega2)
 
     def locate(self, y0: KernelState, s: float, e0: tuple[float, ...],
-               e1: tuple[float, ...]) -> tuple[list[str], KernelState] | None:
+               e1: tuple[float, ...]) -> tuple[tuple[int, ...], KernelState] | None:
         """The earliest root in (0, s] of the switching functions, by their directions, with
-        every slot whose root lies within :data:`EVENT_XTOL` of it.
+        every slot (its index in :data:`SLOTS`) whose root lies within :data:`EVENT_XTOL`
+        of it.
 
         A two-way function (a band crossing) whose root the step starts on is not looked at
         again in that step, as IDA does after a root.
@@ -324,194 +315,152 @@ class KernelStepper:
         that began unarmed is taken as a root at the start of the step, since the mode held
         there was wrong.
         """
-        found: list[tuple[float, str]] = []
-        for i, name in enumerate(SLOTS):
+        found: list[tuple[float, int]] = []
+        for i, slot in enumerate(SLOTS):
             v0, v1 = e0[i], e1[i]
-            if DIRECTIONS[i] == 0:
-                if name in self.resting:  # the step starts on this root, just handled
+            if slot.direction == 0:
+                if i in self.resting:  # the step starts on this root, just handled
                     continue
                 crossed = (v0 < 0.0 < v1) or (v0 > 0.0 > v1) or (v0 != 0.0 and v1 == 0.0)
                 if not crossed:
                     continue
             elif v0 <= 0.0 and v1 < -self.params.atol:
-                found.append((0.0, name))
+                found.append((0.0, i))
                 continue
             elif not (v0 > 0.0 and v1 <= 0.0):
                 continue
 
             def fun(x: float, i: int = i) -> float:
-                return self.event_values(self.advance(y0, x)[0])[i]
+                return self.event_values(self.double_step(y0, x)[0])[i]
 
             root = s if v1 == 0.0 else brentq(fun, 0.0, s, xtol=EVENT_XTOL,
                                                rtol=4 * np.finfo(float).eps)
-            found.append((root, name))
+            found.append((root, i))
         if not found:
             return None
         first = min(root for root, _ in found)
-        fired = [name for root, name in found if root <= first + EVENT_XTOL]
-        return fired, self.advance(y0, first)[0]
+        fired = tuple(i for root, i in found if root <= first + EVENT_XTOL)
+        return fired, self.double_step(y0, first)[0]
 
-    # mode decisions --------------------------------------------------------------------
     def consistent(self, y: KernelState, mode: Mode) -> KernelState:
         """Set the mode and make the state consistent with it at y.t."""
         self.mode = mode
         return self.close(y)
 
-    def switch(self, fired: Collection[str], y: KernelState) -> KernelState:
-        """Apply the roots ``fired`` found at y: the model's transition, or a relabel."""
-        before = self.label
-        self.resting = set(fired)
-        terminal = [name for name in fired if TERMINAL[SLOTS.index(name)]]
-        if not terminal:
-            if self.model.set_valued or self.mode is Mode.SEPARATED:
-                return y
-            self.label = self.model.relabel(fired, self.switch_state(y))
-        else:
-            step = self.model.transition(self.mode, terminal, self.switch_state(y))
-            if step.zero_slip:
-                y.w = 0.0
-            y = self.consistent(y, step.mode)
-            self.n_restarts += 1
-            if not step.switched:
-                self.record.book.count_dwell(y.t)
-            self.label = self.model.label(self.mode, y.w)
-        self.front = y
-        self.observe(y)
-        if self.label is not before:
-            self.record.switch(y.t, before, self.label)
-        self.keep(y)
-        return y
-
     def observe(self, y: KernelState) -> None:
         if self.observer is not None:
             self.observer(dataclasses.replace(y), self.mode)
 
-    def keep(self, y: KernelState) -> None:
-        """Add an output row (a row at the time of the last one replaces it)."""
-        self.record.append(y.t, y, self.label)
-
     def accept(self, y: KernelState) -> KernelState:
-        """Count an accepted step ending at ``y``; the runaway rule of the module docstring."""
-        self.n_accepted += 1
-        self.front = y
+        """Count an accepted step ending at ``y``, which becomes the current state."""
+        self.n_steps += 1
+        self.y = y
         self.observe(y)
-        if y.p > RUNAWAY_PRESSURE:
-            raise ThermalRunawayError(
-                f"thermal runaway at τ = {y.t:.6g}: pressure p = {y.p:.4g} exceeds "
-                f"{RUNAWAY_PRESSURE:g} (frictional thermoelastic instability; "
-                "reduce 'gamma' or the sliding speed)")
         return y
+
+    # --- the loop's Integrator interface ------------------------------------------------
+    def begin(self, start: HybridState, output: OutputGrid) -> None:
+        """Start from rest (the kernels (20) assume θ = 0 and no boundary input before)."""
+        if start.t != 0.0 or np.any(start.theta != 0.0):
+            raise ParameterError("the kernel solver starts from rest only (τ = 0, θ = 0)")
+        self.output = output
+        y = KernelState(0.0, start.phi1, start.phi2, start.omega2, start.w, start.wear, 0.0,
+                        0.0, 0.0, 0.0, np.zeros(self.kernel.n_accumulators))
+        self.y = self.consistent(y, start.mode)
+        self._s_try = min(self.step_max, INITIAL_STEP)
+        self.resting = set()
+
+    def current(self) -> tuple[float, KernelState, float]:
+        return self.y.t, self.y, self.y.w
+
+    def switch_state(self) -> SwitchState:
+        return self.state_view(self.y)
+
+    def restart(self, mode: Mode, zero_slip: bool) -> None:
+        y = self.y
+        if zero_slip:
+            y.w = 0.0
+        self.y = self.consistent(y, mode)
+        self.observe(self.y)
+
+    def advance(self, t_end: float, step_limit: int) -> Advance:
+        """One accepted step towards the next output time (landing on it, and keeping the
+        row there), or to the first root inside it. Adaptive: never longer than
+        ``step_max``; the step size follows the usual rule s · 0.9 err^(−1/3), bounded."""
+        pr, out, y = self.params, self.output, self.y
+        t_out = out.next_time()
+        while t_out is not None and y.t >= t_out:  # a root landed on the output time
+            out.due(y.t)
+            out.row(y.t, y)
+            t_out = out.next_time()
+        if t_out is None:
+            return Advance(y.t, STEP)
+        while True:
+            if step_limit <= 0:
+                return Advance(y.t, STEP_LIMIT)
+            remaining = t_out - y.t
+            s = min(self._s_try, self.step_max)
+            if s >= remaining * (1.0 - 1e-12):
+                s = remaining
+            elif s > 0.5 * remaining:
+                s = 0.5 * remaining
+            y1, err = self.double_step(y, s)
+            if not (math.isfinite(err) and math.isfinite(y1.p) and math.isfinite(y1.lam)):
+                err = math.inf  # a non-finite state: reject, retry smaller
+            if err <= 1.0:
+                break
+            self.n_rejected += 1
+            self._s_try = s * (0.25 if math.isinf(err) else max(0.2, 0.9 * err ** (-1 / 3)))
+            if self._s_try < MIN_STEP and large_parameters(pr):
+                raise overflow_error(pr, y.t, "no step size gives a finite state")
+            if self._s_try < MIN_STEP:
+                raise SimulationError(
+                    f"kernel solver: step size {self._s_try:.3g} below {MIN_STEP:g} at "
+                    f"τ = {y.t:.6g} in mode {self.mode.label}")
+        if s == remaining:
+            y1.t = t_out  # exactly on the output grid
+        self._s_try = s * min(4.0, max(0.2, 0.9 * (err + 1e-12) ** (-1.0 / 3.0)))
+        hit = self.locate(y, y1.t - y.t, self.event_values(y), self.event_values(y1))
+        if hit is not None:
+            fired, y_root = hit
+            self.accept(y_root)
+            self.resting = set(fired)
+            return Advance(y_root.t, ROOT, fired)
+        y = self.accept(y1)
+        self.resting = set()
+        if y.t == t_out:
+            out.due(y.t)
+            out.row(y.t, y)
+        return Advance(y.t, STEP)
 
     # the run ---------------------------------------------------------------------------
     def run(self, r: np.ndarray) -> RunResult:
         """Integrate from rest over the output grid; rows at every output time and switch,
-        θ evaluated at the radii ``r``.
+        θ evaluated at the radii ``r``. A stop (:class:`SimulationError`) keeps the last
+        state reached as the final row, and its ``partial`` is the result so far."""
+        self.r = np.asarray(r, dtype=float)
+        return HybridLoop(self, self.model, "kernel").run(self.model.rest_state())
 
-        Adaptive steps (:meth:`advance`), never longer than ``step_max`` and landing on every
-        output time; the step size follows the usual rule s · 0.9 err^(−1/3), bounded. A
-        stop (:class:`SimulationError`) keeps the last state reached as the final row, and
-        its ``partial`` is the result so far.
-        """
-        start = _time.perf_counter()
-        try:
-            self._integrate()
-        except ArithmeticError as exc:
-            t = self.front.t if self.front is not None else 0.0
-            raise overflow_error(self.params, t, exc) from None
-        except NumericalOverflowError:  # bad input: no partial result
-            raise
-        except SimulationError as exc:
-            if self.front is not None:
-                self.keep(self.front)
-            self.record.status = f"failed: {exc}"
-            self.record.wall_time = _time.perf_counter() - start
-            exc.partial = self.result(r)
-            raise
-        self.record.wall_time = _time.perf_counter() - start
-        return self.result(r)
-
-    def _integrate(self) -> None:
-        pr = self.params
-        y = KernelState(0.0, pr.phi1_0, 0.0, 0.0, pr.omega1_0, 0.0, 0.0, 0.0, 0.0, 0.0,
-                   np.zeros(self.kernel.n_accumulators))
-        y = self.consistent(y, self.model.initial_mode(pr.omega1_0))
-        self.label = self.model.label(self.mode, y.w)
-        self.keep(y)
-        self.front = y
-        s_try = min(self.step_max, INITIAL_STEP)
-        for t_out in output_times(pr)[1:]:
-            while y.t < t_out:
-                if self.n_accepted >= pr.max_steps:
-                    raise TooManyStepsError(
-                        f"more than max_steps = {pr.max_steps} kernel steps by τ = "
-                        f"{y.t:.6g}; raise 'max_steps' or check the parameters")
-                remaining = t_out - y.t
-                s = min(s_try, self.step_max)
-                if s >= remaining * (1.0 - 1e-12):
-                    s = remaining
-                elif s > 0.5 * remaining:
-                    s = 0.5 * remaining
-                y1, err = self.advance(y, s)
-                if not (math.isfinite(err) and math.isfinite(y1.p) and math.isfinite(y1.lam)):
-                    err = math.inf  # a non-finite state: reject, retry smaller
-                if err > 1.0:
-                    self.n_rejected += 1
-                    s_try = s * (0.25 if math.isinf(err) else max(0.2, 0.9 * err ** (-1 / 3)))
-                    if s_try < MIN_STEP and large_parameters(pr):
-                        raise overflow_error(pr, y.t, "no step size gives a finite state")
-                    if s_try < MIN_STEP:
-                        raise SimulationError(
-                            f"kernel solver: step size {s_try:.3g} below {MIN_STEP:g} at "
-                            f"τ = {y.t:.6g} in mode {self.mode.label}")
-                    continue
-                if s == remaining:
-                    y1.t = t_out  # exactly on the output grid
-                s_try = s * min(4.0, max(0.2, 0.9 * (err + 1e-12) ** (-1.0 / 3.0)))
-                hit = self.locate(y, y1.t - y.t, self.event_values(y), self.event_values(y1))
-                if hit is not None:
-                    fired, y_root = hit
-                    self.accept(y_root)
-                    y = self.switch(fired, y_root)
-                    continue
-                y = self.accept(y1)
-                self.resting = set()
-                label = self.model.label(self.mode, y.w)
-                if label is not self.label:
-                    # a crossing of the band missed by the root test: relabel here
-                    self.record.switch(y.t, self.label, label)
-                    self.label = label
-            self.keep(y)
-
-    def result(self, r: np.ndarray) -> RunResult:
-        """The rows so far as a :class:`RunResult`, θ from (19) at the radii ``r``."""
-        pr, kernel, rows = self.params, self.kernel, self.record.rows
+    def outputs(self, record: RunRecord) -> tuple[dict, dict, dict, None]:
+        """The rows so far as the fields of a :class:`RunResult`, θ from (19) at :attr:`r`."""
+        pr, kernel, rows = self.params, self.kernel, record.rows
         n = len(rows)
         col = {name: np.array([getattr(y, name) for y in rows], dtype=float) for name in
                ("phi1", "phi2", "omega2", "w", "uz", "p", "lam", "g", "g_slope")}
         a = np.vstack([y.a for y in rows]) if n else np.zeros((0, kernel.n_accumulators))
-        r_all = np.append(np.asarray(r, dtype=float), 1.0)
+        r_all = np.append(self.r, 1.0)
         t1, t2 = kernel.radial_tails(r_all)
         theta_all = (pr.omega_tilde * a @ kernel.accumulator_coefficients(r_all)
                      + np.outer(col["g"], t1) - np.outer(col["g_slope"], t2))
         if n:
             theta_all[0] = 0.0  # θ(r, 0) = 0 (the tail formula assumes g has acted a while)
-        fields = {
-            "phi1": col["phi1"],
-            "omega1": col["w"] + col["omega2"],
-            "phi2": col["phi2"],
-            "omega2": col["omega2"],
-            "slip_velocity": col["w"],
-            "pressure": col["p"],
-            "wear": col["uz"],
-            "friction_force": col["lam"],
-            "theta": theta_all[:, :-1],
-            "theta_surface": theta_all[:, -1],
-        }
+        fields = run_fields(phi1=col["phi1"], phi2=col["phi2"], omega2=col["omega2"],
+                            w=col["w"], wear=col["uz"], p=col["p"], lam=col["lam"],
+                            theta=theta_all[:, :-1], theta_s=theta_all[:, -1])
         counters = {
-            "n_restarts": self.n_restarts,
-            "kernel_steps": self.n_accepted,
+            "kernel_steps": self.n_steps,
             "kernel_rejected_steps": self.n_rejected,
-            "kernel_step_evals": self.n_steps,
+            "kernel_step_evals": self.n_step_evals,
             "kernel_newton_iterations": self.n_newton,
         }
         info = {
@@ -521,7 +470,7 @@ class KernelStepper:
                           "trapezoidal mechanics, grouped and quasi-static modal tail",
             "mesh": "output r = cell centres of the graded FV mesh (no FV discretisation used)",
         }
-        return self.record.finish("kernel", fields, counters, info, self.model.set_valued)
+        return fields, counters, info, None
 
 
 # --- the public entry point ------------------------------------------------------------------

@@ -54,7 +54,7 @@ class ChatteringError(SimulationError):
 class ThermalRunawayError(SimulationError):
     """The pressure exceeded the runaway bound: frictional thermoelastic instability.
 
-    The last row of ``partial`` is the first state beyond the bound.
+    The last row of ``partial`` is the state where p reaches the bound (a located root).
     """
 
 

@@ -25,6 +25,7 @@ slot               mode                        value
 ``contact``        in contact / separated      p / −(Σ V_i θ_i − u_z) (the *gap*)
 ``band_up``        regularised contact         w − ε0 (either direction)
 ``band_down``      regularised contact         w + ε0 (either direction)
+``runaway``        every mode                  :data:`RUNAWAY_PRESSURE` − p
 =================  ==========================  ===========================================
 
 The slip end is armed a margin past w = 0, below what the integrator resolves of w: a slip
@@ -46,7 +47,9 @@ simultaneous friction root:
   w = 0 to round-off, the stick test; unless the gap would not rise with the bodies apart
   (**tangential touch**), then the bodies stay apart;
 * regularised contact, ``band_up`` / ``band_down``: no restart, only the output label
-  changes (``stick`` inside the band; outside, the direction of slip).
+  changes (``stick`` inside the band; outside, the direction of slip);
+* any mode, ``runaway``: the run stops (thermal runaway, the frictional thermoelastic
+  instability; :mod:`shaftpad.model.loop` raises it, whichever integrator runs).
 """
 
 from __future__ import annotations
@@ -62,28 +65,49 @@ from shaftpad.model.forcing import h_M
 from shaftpad.model.friction import FrictionLaw, friction_law
 from shaftpad.model.modes import Mode, slip_mode, slip_sign
 from shaftpad.model.parameters import Parameters
-from shaftpad.model.run import HybridState
+from shaftpad.model.run import RUNAWAY_PRESSURE, HybridState
 
 __all__ = [
     "CONTACT_W_ROUNDOFF",
-    "DIRECTIONS",
     "SLIP_END_ATOLS",
     "SLOTS",
+    "SLOT_NAMES",
     "HybridModel",
     "MechanicalState",
+    "Slot",
     "SwitchState",
     "Transition",
 ]
 
-#: the switching-function slots, in the order of :meth:`HybridModel.switching_values`
-SLOTS = ("slip_end", "stick_forward", "stick_backward", "contact", "band_up", "band_down")
-SLIP_END, STICK_FORWARD, STICK_BACKWARD, CONTACT, BAND_UP, BAND_DOWN = range(len(SLOTS))
-#: the direction in which each slot fires (−1: falling through 0; 0: either way)
-DIRECTIONS = (-1, -1, -1, -1, 0, 0)
-#: slots that end an integration segment (the band crossings only relabel the output)
-TERMINAL = (True, True, True, True, False, False)
 #: the slip end is armed this many ``atol`` past w = 0 (see the module docstring)
 SLIP_END_ATOLS = 10.0
+
+
+@dataclass(frozen=True, slots=True)
+class Slot:
+    """One switching function: its name, the direction in which it fires (−1 falling
+    through 0, 0 either way), whether its root ends an integration segment (the band
+    crossings only relabel the output), and how many ``atol`` past its geometric zero it
+    is armed."""
+
+    name: str
+    direction: int
+    terminal: bool
+    margin_atols: float = 0.0
+
+
+#: the switching-function slots, in the order of :meth:`HybridModel.switching_values`
+SLOTS = (
+    Slot("slip_end", -1, True, SLIP_END_ATOLS),
+    Slot("stick_forward", -1, True),
+    Slot("stick_backward", -1, True),
+    Slot("contact", -1, True),
+    Slot("band_up", 0, False),
+    Slot("band_down", 0, False),
+    Slot("runaway", -1, True),
+)
+SLOT_NAMES = tuple(slot.name for slot in SLOTS)
+SLIP_END, STICK_FORWARD, STICK_BACKWARD, CONTACT, BAND_UP, BAND_DOWN, RUNAWAY = range(len(SLOTS))
 #: at contact entry, |w| below this counts as w = 0 (the stick test decides)
 CONTACT_W_ROUNDOFF = 1e3 * np.finfo(float).eps
 
@@ -138,7 +162,7 @@ class HybridModel:
         self.law: FrictionLaw = friction_law(params)
         #: the set-valued law has stick and slip modes; the regularised one a single contact mode
         self.set_valued = self.law.set_valued
-        self.slip_end_margin = SLIP_END_ATOLS * params.atol
+        self.slip_end_margin = SLOTS[SLIP_END].margin_atols * params.atol
         self._stick_den = params.a_M + params.epsilon
         #: Archard's law (18), m = n = 1 and κ = 0: the cheap branch of :meth:`wear_speed`
         self._archard = params.wear_m == params.wear_n == 1.0 and params.wear_kappa == 0.0
@@ -269,16 +293,18 @@ class HybridModel:
     # --- switching functions -------------------------------------------------------------
     def switching_values(self, mode: Mode, w: float, p: float, lam: float,
                          gap: float) -> tuple[float, ...]:
-        """The values of the six :data:`SLOTS` in ``mode`` (positive while armed)."""
+        """The values of the :data:`SLOTS` in ``mode`` (positive while armed)."""
+        runaway = RUNAWAY_PRESSURE - p
         if mode is Mode.SEPARATED:
-            return (_IDLE, _IDLE, _IDLE, -gap, _IDLE, _IDLE)
+            return (_IDLE, _IDLE, _IDLE, -gap, _IDLE, _IDLE, runaway)
         if not self.set_valued:
             eps0 = self.params.eps0
-            return (_IDLE, _IDLE, _IDLE, p, w - eps0, w + eps0)
+            return (_IDLE, _IDLE, _IDLE, p, w - eps0, w + eps0, runaway)
         if mode is Mode.STICK:
             f0p = self.params.F0 * p
-            return (_IDLE, f0p - lam, f0p + lam, p, _IDLE, _IDLE)
-        return (slip_sign(mode) * w + self.slip_end_margin, _IDLE, _IDLE, p, _IDLE, _IDLE)
+            return (_IDLE, f0p - lam, f0p + lam, p, _IDLE, _IDLE, runaway)
+        return (slip_sign(mode) * w + self.slip_end_margin, _IDLE, _IDLE, p, _IDLE, _IDLE,
+                runaway)
 
     # --- the transition table ----------------------------------------------------------
     def transition(self, mode: Mode, fired: Collection[str], s: SwitchState) -> Transition:

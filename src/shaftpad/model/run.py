@@ -28,6 +28,7 @@ from shaftpad.model.parameters import ParameterError, Parameters
 
 __all__ = [
     "CHATTER_COUNT",
+    "COUNTERS",
     "CHATTER_DWELL",
     "FIELDS",
     "RUNAWAY_PRESSURE",
@@ -38,6 +39,7 @@ __all__ = [
     "RunResult",
     "SwitchBook",
     "output_times",
+    "run_fields",
 ]
 
 #: number of consecutive short-dwell switches that count as dense (Zeno-like) switching
@@ -50,6 +52,30 @@ RUNAWAY_PRESSURE = 1e6
 #: the time series of every result, in the names of the output schema
 FIELDS = ("phi1", "omega1", "phi2", "omega2", "slip_velocity", "pressure", "wear",
           "friction_force", "theta", "theta_surface", "mode")
+
+
+#: the counters a run may report, with their meaning: one schema for every method; a method
+#: reports those it has and leaves the others out
+COUNTERS = {
+    "n_restarts": "restarts of the integrator at a root (switches and same-mode restarts)",
+    "n_steps": "IDA steps",
+    "n_residual_evals": "residual evaluations by IDA",
+    "n_jacobian_evals": "Jacobian evaluations by IDA",
+    "kernel_steps": "accepted steps of the kernel stepper (a step ended at an event too)",
+    "kernel_rejected_steps": "rejected trial steps of the kernel stepper",
+    "kernel_step_evals": "implicit steps (17)-(19) evaluated by the kernel stepper",
+    "kernel_newton_iterations": "Newton iterations of the kernel's implicit steps",
+}
+
+
+def run_fields(*, phi1: np.ndarray, phi2: np.ndarray, omega2: np.ndarray, w: np.ndarray,
+               wear: np.ndarray, p: np.ndarray, lam: np.ndarray, theta: np.ndarray,
+               theta_s: np.ndarray) -> dict[str, np.ndarray]:
+    """The time series of :data:`FIELDS` (but ``mode``) from an integrator's columns:
+    ω1 = w + ω2, the rest under their output names."""
+    return {"phi1": phi1, "omega1": w + omega2, "phi2": phi2, "omega2": omega2,
+            "slip_velocity": w, "pressure": p, "wear": wear, "friction_force": lam,
+            "theta": theta, "theta_surface": theta_s}
 
 
 #: ``until`` value of the integrators: stop at the next slip → stick switch (stick onset)
@@ -283,6 +309,9 @@ class RunRecord:
         """The :class:`RunResult` of these rows, with the method's ``fields`` (all of
         :data:`FIELDS` but ``mode``, which the record holds); ``stick_is_mode`` as for
         :func:`monotone_wear`."""
+        unknown = sorted(set(counters) - set(COUNTERS))
+        if unknown:
+            raise ValueError(f"counters {unknown} are not in the counter schema COUNTERS")
         modes = np.asarray(self.modes, dtype=np.int8)
         fields = dict(fields)
         fields["mode"] = modes
