@@ -144,20 +144,21 @@ def slip_direction(mode):
     return -1 if mode == SLIP_BACKWARD else 0
 
 
-def switching_values(mode, set_valued, w, p, lam, gap, F0, eps0, slip_end_margin):
-    """The six switching slots (slip_end, stick_forward, stick_backward, contact, band_up,
-    band_down) in the mode of code ``mode``, positive while armed; idle slots hold
-    :data:`IDLE`."""
-    if mode == SEPARATED:
-        return (IDLE, IDLE, IDLE, -gap, IDLE, IDLE)
-    if not set_valued:
-        return (IDLE, IDLE, IDLE, p, w - eps0, w + eps0)
-    if mode == STICK:
-        f0p = F0 * p
-        return (IDLE, f0p - lam, f0p + lam, p, IDLE, IDLE)
-    return (slip_direction(mode) * w + slip_end_margin, IDLE, IDLE, p, IDLE, IDLE)
-
-
 def runaway_value(p):
     """RUNAWAY_PRESSURE − p: falls through 0 when the pressure runs away."""
     return RUNAWAY_PRESSURE - p
+
+
+def switching_values(mode, set_valued, w, p, lam, gap, F0, eps0, slip_end_margin):
+    """The seven switching slots (slip_end, stick_forward, stick_backward, contact,
+    band_up, band_down, runaway) in the mode of code ``mode``, positive while armed; idle
+    slots hold :data:`IDLE`."""
+    runaway = runaway_value(p)
+    if mode == SEPARATED:
+        return (IDLE, IDLE, IDLE, -gap, IDLE, IDLE, runaway)
+    if not set_valued:
+        return (IDLE, IDLE, IDLE, p, w - eps0, w + eps0, runaway)
+    if mode == STICK:
+        f0p = F0 * p
+        return (IDLE, f0p - lam, f0p + lam, p, IDLE, IDLE, runaway)
+    return (slip_direction(mode) * w + slip_end_margin, IDLE, IDLE, p, IDLE, IDLE, runaway)

@@ -31,11 +31,12 @@ import types
 import numba
 
 from shaftpad.model import formulas as _formulas
+from shaftpad.model.hybrid import SLOTS
 
 __all__ = ["N_ROOTS", "jac_band", "jac_dense", "residual", "roots"]
 
-#: root functions: the model's six switching slots, the runaway bound, the section
-N_ROOTS = 8
+#: root functions: the model's switching slots (the runaway bound the last), the section
+N_ROOTS = len(SLOTS) + 1
 #: slots of the header of ``data`` (:mod:`shaftpad.fv.compiled.pack` fills them)
 (MODE, SET_VALUED, ARCHARD, N_CELLS, BLOCK, N_BLOCKS, STRIDE, THETA0,
  I_PHI1, I_PHI2, I_OMEGA2, I_W, I_UZ, I_TS, I_P, I_LAM,
@@ -187,9 +188,8 @@ def roots(t, y, yp, gout, data):
     gap = _gap(y, data) if mode == _formulas.SEPARATED else p  # p is the gap in contact
     values = _f.switching_values(mode, data[SET_VALUED] != 0.0, w, p, lam, gap, data[F0],
                                  data[EPS0], data[MARGIN])
-    for k in range(6):
+    for k in range(len(values)):
         gout[k] = values[k]
-    gout[6] = _f.runaway_value(p)
     if data[SEC_ACTIVE] != 0.0:
         size = int(data[SIZE])
         at = HEADER + 4 * int(data[N_CELLS])
