@@ -300,3 +300,10 @@ def test_compiled_formulas_are_the_python_ones(name):
         terms = 3.0 * (1.0 + max(abs(float(a)) for a in args)) ** 3
         np.testing.assert_allclose(np.array(got, dtype=float), np.array(want, dtype=float),
                                    rtol=4 * ULP, atol=4 * ULP * terms)
+
+
+def test_set_section_refuses_a_row_of_the_wrong_size():
+    """A section row must act on y (both layouts): one of z's size is refused by name."""
+    dae, system, data = build("hybrid", "archard", 20, "band", Mode.STICK)
+    with pytest.raises(ValueError, match=r"section row has shape \(30,\), y has 28"):
+        set_section(data, np.ones(system.size), 0.0, True)
