@@ -2,7 +2,7 @@
 
 Run with ``.venv/bin/python benchmarks/bench_stability_map.py``. It computes the map of
 ``shaftpad stability --map`` (the default parameters over
-:data:`~shaftpad.analysis.stability_map.M0_RANGE` × ``GAMMA_RANGE``) in this process and
+:data:`~shaftpad.analysis.stability.stability_map.M0_RANGE` × ``GAMMA_RANGE``) in this process and
 on 2 local workers (one row of m0 per task: on the pool the map starts, and on the pool kept
 from the map before), checks that the maps are equal, and prints the best wall time of
 :data:`ROUNDS` alternating rounds and the ratios, with the machine's load average (other
@@ -19,8 +19,8 @@ import time
 import numpy as np
 import xarray as xr
 
-from shaftpad.analysis.stability_map import GAMMA_RANGE, M0_RANGE, compute_map
-from shaftpad.analysis.sweep.executors import close_shared_pool
+from shaftpad.analysis.stability.stability_map import GAMMA_RANGE, M0_RANGE, compute_map
+from shaftpad.analysis.studies.sweep.executors import close_shared_pool
 from shaftpad.model.parameters import Parameters
 
 SIZE = 41

@@ -5,12 +5,12 @@ Run with ``.venv/bin/python benchmarks/bench_sweep.py``. The sweep is the brakin
 process:
 
 1. the per-run work outside the solver, serially: the time of
-   :func:`~shaftpad.analysis.sweep.evaluate_point` minus that inside
+   :func:`~shaftpad.analysis.studies.sweep.evaluate_point` minus that inside
    :func:`shaftpad.fv.driver.integrate_fv` (IDA's set-up, the integration and its rows),
    for the sweep's runner (:func:`shaftpad.simulation.run_result`: metrics from the
    RunResult) and, as the baseline, for :func:`shaftpad.simulate` (metrics from the full
    Dataset with its stresses);
-2. :func:`~shaftpad.analysis.sweep.run_sweep` wall times with ``workers=1`` and
+2. :func:`~shaftpad.analysis.studies.sweep.run_sweep` wall times with ``workers=1`` and
    ``workers=2``: the pool started by this sweep (cold) and the pool kept from it (warm);
    and the baseline route (``simulate`` per run, a new ``forkserver`` pool per sweep);
    the best of :data:`ROUNDS` rounds that alternate the routes. The CPU seconds of all
@@ -30,7 +30,7 @@ import time
 from pathlib import Path
 
 import shaftpad.simulation as simulation
-from shaftpad.analysis.sweep import evaluate_point, executors, parse_grid, run_sweep
+from shaftpad.analysis.studies.sweep import evaluate_point, executors, parse_grid, run_sweep
 from shaftpad.model.casefile import load_case
 
 AXES = [parse_grid("k_z=0:0.1:25"), parse_grid("m0=0,0.1,0.2,0.3")]
@@ -74,7 +74,7 @@ def _sweep_time(base, workers: int, runner=None) -> float:
 
 def _forkserver_context():
     ctx = executors.multiprocessing.get_context("forkserver")
-    ctx.set_forkserver_preload(["shaftpad.analysis.sweep"])
+    ctx.set_forkserver_preload(["shaftpad.analysis.studies.sweep"])
     return ctx
 
 

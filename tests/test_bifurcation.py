@@ -10,7 +10,6 @@ import pytest
 import xarray as xr
 
 from shaftpad.analysis.bifurcation import diagram_dataset, diagram_work, sweep_diagram
-from shaftpad.analysis.linearised import dae_eigenvalues
 from shaftpad.analysis.lyapunov import lyapunov_exponent
 from shaftpad.analysis.orbits import (
     NEWTON_TOL,
@@ -19,8 +18,9 @@ from shaftpad.analysis.orbits import (
     autonomous_parameters,
     find_orbit,
 )
-from shaftpad.analysis.stability import analyse
-from shaftpad.analysis.stationary import stationary_states
+from shaftpad.analysis.stability.linearised import dae_eigenvalues
+from shaftpad.analysis.stability.stability import analyse
+from shaftpad.analysis.stability.stationary import stationary_states
 from shaftpad.cli import main
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters

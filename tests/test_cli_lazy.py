@@ -42,7 +42,8 @@ def test_python_api_keeps_every_public_name():
 
 def test_mirrored_constants_match_their_sources():
     """The CLI repeats a few constants so that ``--help`` needs no heavy import."""
-    from shaftpad.analysis import compare, stability
+    from shaftpad.analysis.stability import stability
+    from shaftpad.analysis.studies import compare
     from shaftpad.cli import compare as compare_cmd
     from shaftpad.cli import plot as plot_cmd
     from shaftpad.cli import run as run_cmd

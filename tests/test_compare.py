@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shaftpad.analysis.compare import COMPARED, compare
+from shaftpad.analysis.studies.compare import COMPARED, compare
 from shaftpad.cli import main
 from shaftpad.model.casefile import load_case
 from si_cases import short_si_case

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shaftpad.analysis.hopf import START_AMPLITUDES
+from shaftpad.analysis.stability.hopf import START_AMPLITUDES
 from shaftpad.cli import main
 
 #: m0 = 0.5 without wear, 8 cells, γ = 20: the sliding state's Hopf point in Bi is near 1.59

@@ -16,7 +16,7 @@ import pytest
 import xarray as xr
 
 import shaftpad
-from shaftpad.analysis.fitting import (
+from shaftpad.analysis.studies.fitting import (
     Measurements,
     evaluate_model,
     fit,
@@ -295,7 +295,7 @@ def test_finite_difference_step_keeps_the_switch_sequence():
     """Starting the acceleration case at ω1(0) = −5e-7 (backward slip), a first step of
     +1e-6 would start it in forward slip; the step actually used keeps the base run's
     switch table, and the Jacobian column is the difference over that step."""
-    from shaftpad.analysis.fitting import _Objective
+    from shaftpad.analysis.studies.fitting import _Objective
 
     params = shaftpad.load_case(CASES / "acceleration.toml", t_end=2.0, n_cells=10,
                                 omega1_0=-5e-7)
@@ -320,8 +320,8 @@ def test_finite_difference_step_keeps_the_switch_sequence():
 def test_parallel_jacobians_equal_the_serial_one(clean, monkeypatch):
     """The finite-difference runs on a process pool and on a dask cluster give the serial
     Jacobian exactly: the same runs, only elsewhere. Two Jacobians share one pool."""
-    from shaftpad.analysis.fitting import _Objective
-    from shaftpad.analysis.sweep import executors
+    from shaftpad.analysis.studies.fitting import _Objective
+    from shaftpad.analysis.studies.sweep import executors
 
     distributed = pytest.importorskip("distributed")
     t, values = clean
@@ -351,7 +351,7 @@ def test_step_that_always_straddles_is_reported(monkeypatch):
     """A stub model, linear in F0, whose switch sequence differs from the base one at
     every other F0: the rule tries h, h/2, h/4, h/8 and then −h … −h/8 (eight runs beside
     the base), reports the straddle, and still returns the slope of the last step."""
-    import shaftpad.analysis.fitting as fitting
+    import shaftpad.analysis.studies.fitting as fitting
 
     x0, slope = 0.3, 7.0
 

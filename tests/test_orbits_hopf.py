@@ -8,7 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shaftpad.analysis.hopf import (
+from shaftpad.analysis.orbits import Section, return_map
+from shaftpad.analysis.stability.hopf import (
     HOPF_SECTION,
     amplitude,
     extrapolate,
@@ -17,7 +18,6 @@ from shaftpad.analysis.hopf import (
     leading_eigenvalue,
     sliding_hopf,
 )
-from shaftpad.analysis.orbits import Section, return_map
 from shaftpad.model.parameters import ParameterError, Parameters
 
 #: m0 = 0.5 without wear, 8 cells: the sliding state loses its stability in γ near 12.37

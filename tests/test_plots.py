@@ -430,7 +430,7 @@ def test_cli_refuses_foreign_modes(results_dir, tmp_path, capsys):
 
 @pytest.fixture(scope="module")
 def sweep_1d() -> xr.Dataset:
-    from shaftpad.analysis.sweep import Axis, run_sweep
+    from shaftpad.analysis.studies.sweep import Axis, run_sweep
 
     base = shaftpad.Parameters(m0=0.0, omega1_0=4.0, t_end=2.0, **FAST)
     return run_sweep(base, [Axis("k_z", (0.0, 0.05, 0.1)), Axis("m0", (0.0, 0.1))],

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 import xarray as xr
 
-from shaftpad.analysis.sweep import run_sweep
+from shaftpad.analysis.studies.sweep import run_sweep
 from shaftpad.cli import main
 from shaftpad.io.files import partial_path
 
@@ -28,8 +28,8 @@ GOOD = "m0 = 0.0\nomega1_0 = 4.0\nt_end = 0.5\nn_cells = 8\n"
 DEAD_PID = 2**22 + 12345
 
 #: the work functions the commands import when they run (patched to prove none started)
-SIMULATE, COMPARE = "shaftpad.simulation.simulate", "shaftpad.analysis.compare.compare"
-RUN_SWEEP = "shaftpad.analysis.sweep.run_sweep"
+SIMULATE, COMPARE = "shaftpad.simulation.simulate", "shaftpad.analysis.studies.compare.compare"
+RUN_SWEEP = "shaftpad.analysis.studies.sweep.run_sweep"
 
 
 def digest(path: Path) -> str:
@@ -274,7 +274,7 @@ def test_signal_during_a_sweep_writes_the_final_checkpoint(signum, case, tmp_pat
 
 def test_sweep_checkpoint_on_a_full_disk_keeps_the_results(case, tmp_path, capsys,
                                                            monkeypatch):
-    import shaftpad.analysis.sweep.run as sweep_run
+    import shaftpad.analysis.studies.sweep.run as sweep_run
 
     out = tmp_path / "s.nc"
     grids = ["--grid", "k_z=0,0.1"]

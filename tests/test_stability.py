@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shaftpad.analysis.characteristic import (
+from shaftpad.analysis.stability.characteristic import (
     BOX_LIMIT,
     RADIUS_LIMIT,
     Box,
@@ -24,14 +24,14 @@ from shaftpad.analysis.characteristic import (
     series_coefficients,
     unstable_count,
 )
-from shaftpad.analysis.linearised import (
+from shaftpad.analysis.stability.linearised import (
     T_STATIONARY,
     dae_eigenvalues,
     perturbed_run,
     stationary_dae_state,
 )
-from shaftpad.analysis.rootfinding import ContourError
-from shaftpad.analysis.stationary import C_MAX, NO_STATE, classify, stationary_states
+from shaftpad.analysis.stability.rootfinding import ContourError
+from shaftpad.analysis.stability.stationary import C_MAX, NO_STATE, classify, stationary_states
 from shaftpad.cli import main
 from shaftpad.fv.dae import W
 from shaftpad.model.parameters import ParameterError, Parameters
@@ -294,7 +294,7 @@ def test_cli_table_and_bad_box(capsys, cases_dir):
 
 
 def test_map_small_grid(tmp_path):
-    from shaftpad.analysis.stability_map import compute_map
+    from shaftpad.analysis.stability.stability_map import compute_map
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.plots.stability_map import map_figure
 
@@ -322,7 +322,12 @@ def test_map_agrees_with_simulations():
     steady motion where it says the only state is stable — except at (m0, γ) = (0.6, 12):
     there the sliding state is linearly stable (Re s1 = −0.085) but the run from rest is
     caught by a coexisting stick–slip cycle, which a local analysis cannot see."""
-    from shaftpad.analysis.stability_map import DEFAULT_CHECKS, VERDICTS, add_checks, compute_map
+    from shaftpad.analysis.stability.stability_map import (
+        DEFAULT_CHECKS,
+        VERDICTS,
+        add_checks,
+        compute_map,
+    )
 
     ds = add_checks(compute_map(PAPER, [0.5], [20.0]), PAPER, DEFAULT_CHECKS)
     for m, g, ok, verdict in zip(ds.check_m0.values, ds.check_gamma.values,
@@ -391,7 +396,7 @@ def test_contour_beyond_the_radius_limit_fails_in_one_line(capsys):
 
 
 def test_map_point_without_state():
-    from shaftpad.analysis.stability_map import compute_map
+    from shaftpad.analysis.stability.stability_map import compute_map
 
     ds = compute_map(PAPER.replace(F0=0.0, alpha=0.0, beta=0.0), [0.5], [1.0])
     assert ds.case.item() == 0 and ds.n_states.item() == 0

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shaftpad.analysis.stability_map import compute_map
+from shaftpad.analysis.stability.stability_map import compute_map
 from shaftpad.cli import main
 from shaftpad.model.parameters import Parameters
 
@@ -58,7 +58,7 @@ def test_cli_map_on_two_workers(tmp_path, capsys):
 
 
 def test_checks_on_two_workers_equal_the_serial_ones():
-    from shaftpad.analysis.stability_map import VERDICTS, add_checks
+    from shaftpad.analysis.stability.stability_map import VERDICTS, add_checks
 
     points = ((0.5, 0.5), (0.1, 1.0), (0.5, 20.0))  # steady slip, steady stick, stick-slip
     ds = compute_map(PAPER, [0.5], [20.0])

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import shaftpad
-from shaftpad.analysis.compare import DEFAULT_TOLERANCE
+from shaftpad.analysis.studies.compare import DEFAULT_TOLERANCE
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.model.casefile import load_case, load_case_and_physical
 from shaftpad.model.parameters import ParameterError, Parameters

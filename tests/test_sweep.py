@@ -11,8 +11,8 @@ import pytest
 import xarray as xr
 
 import shaftpad
-from shaftpad.analysis import sweep
-from shaftpad.analysis.sweep import (
+from shaftpad.analysis.studies import sweep
+from shaftpad.analysis.studies.sweep import (
     Axis,
     evaluate_point,
     merge_axes,

@@ -10,15 +10,15 @@ import numpy as np
 import pytest
 
 import shaftpad
-from shaftpad.analysis import sweep
-from shaftpad.analysis.sweep import (
+from shaftpad.analysis.studies import sweep
+from shaftpad.analysis.studies.sweep import (
     evaluate_point,
     executors,
     run_metrics,
     run_sweep,
     stick_intervals,
 )
-from shaftpad.analysis.sweep.grid import parse_grid
+from shaftpad.analysis.studies.sweep.grid import parse_grid
 from shaftpad.model.parameters import Parameters
 from shaftpad.simulation import run_result
 

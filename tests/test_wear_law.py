@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import shaftpad
-from shaftpad.analysis.compare import compare
+from shaftpad.analysis.studies.compare import compare
 from shaftpad.model.casefile import load_case, load_case_and_physical
 from shaftpad.model.hybrid import HybridModel
 from shaftpad.model.modes import Mode

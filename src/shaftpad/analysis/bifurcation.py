@@ -28,9 +28,9 @@ import xarray as xr
 from shaftpad.analysis.continuation import CONTINUATION_PARAMETERS
 from shaftpad.analysis.lyapunov import MAX_INTERVAL, lyapunov_exponent
 from shaftpad.analysis.orbits import T_AUTONOMOUS, autonomous_parameters
-from shaftpad.analysis.rootfinding import ContourError
-from shaftpad.analysis.stability import analyse
-from shaftpad.analysis.sweep.executors import connect, run_dask, run_pool, run_serial
+from shaftpad.analysis.stability.rootfinding import ContourError
+from shaftpad.analysis.stability.stability import analyse
+from shaftpad.analysis.studies.sweep.executors import connect, run_dask, run_pool, run_serial
 from shaftpad.io.dataset import global_attrs
 from shaftpad.io.provenance import python_history
 from shaftpad.model.errors import SimulationError

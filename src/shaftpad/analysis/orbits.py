@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from shaftpad.analysis.linearised import T_STATIONARY
+from shaftpad.analysis.stability.linearised import T_STATIONARY
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.friction import friction_law
 from shaftpad.model.hybrid import HybridModel

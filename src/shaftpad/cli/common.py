@@ -121,7 +121,7 @@ def default_output(args: argparse.Namespace, suffix: str, tag: str = "") -> Path
 def add_executor_arguments(parser: argparse.ArgumentParser, workers_help: str,
                            scheduler_help: str, default_workers: int | None = None) -> None:
     """``--workers N`` or ``--scheduler ADDRESS`` (one of them): where the runs go, a local
-    process pool or a dask.distributed cluster (``shaftpad.analysis.sweep`` executors)."""
+    process pool or a dask.distributed cluster (``shaftpad.analysis.studies.sweep`` executors)."""
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, default=default_workers, metavar="N",
                        help=workers_help)

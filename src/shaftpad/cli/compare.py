@@ -18,7 +18,7 @@ from shaftpad.cli.common import (
 from shaftpad.io.files import check_outputs
 from shaftpad.model.work import check_output_size
 
-#: :data:`shaftpad.analysis.compare.DEFAULT_TOLERANCE` and ``STRICT_FACTOR`` (not imported
+#: :data:`shaftpad.analysis.studies.compare.DEFAULT_TOLERANCE` and ``STRICT_FACTOR`` (not imported
 #: here: that module loads both solvers, and ``--help`` should not)
 DEFAULT_TOLERANCE = 1e-2
 STRICT_FACTOR = 0.1
@@ -47,7 +47,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from shaftpad.analysis.compare import compare
+    from shaftpad.analysis.studies.compare import compare
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.model.units import add_dimensional
 

@@ -12,7 +12,7 @@ and one period of rows written as a result netCDF file (default ``output/<case>_
 ``continue``: the orbit at NAME = START continued to STOP
 (:mod:`shaftpad.analysis.continuation`), the branch table written (default
 ``output/<case>_branch.nc``; ``shaftpad plot`` draws it); ``--from-hopf`` starts it at the
-sliding state's Hopf point in [START, STOP] (:mod:`shaftpad.analysis.hopf`).
+sliding state's Hopf point in [START, STOP] (:mod:`shaftpad.analysis.stability.hopf`).
 ``bifurcation``: the brute-force diagram of :mod:`shaftpad.analysis.bifurcation` (default
 ``output/<case>_bifurcation.nc``), refused when its estimated work is too large.
 """
@@ -199,7 +199,7 @@ def diagram_table(ds) -> str:
 
 def run_bifurcation(args: argparse.Namespace) -> int:
     from shaftpad.analysis.bifurcation import diagram_dataset, sweep_diagram
-    from shaftpad.analysis.sweep.executors import check_scheduler, check_workers
+    from shaftpad.analysis.studies.sweep.executors import check_scheduler, check_workers
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.io.files import check_output_path
 
@@ -257,7 +257,7 @@ def run_branch(args: argparse.Namespace, params: Parameters) -> int:
     section = parse_section(args.section)
     attrs: dict[str, object] = {}
     if getattr(args, "from_hopf", False):
-        from shaftpad.analysis.hopf import continue_from_hopf
+        from shaftpad.analysis.stability.hopf import continue_from_hopf
 
         if args.section is not None:
             raise ParameterError(f"--section {args.section!r} is not allowed with --from-hopf: "

@@ -60,7 +60,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from shaftpad.analysis.fitting import (
+    from shaftpad.analysis.studies.fitting import (
         fit,
         fit_dataset,
         parse_bounds,

@@ -2,7 +2,7 @@
 
 Stationary states (24)–(25), the paper's case, the roots of (26) in the box and the
 stability of each state. With ``--map OUT.nc`` it computes the stability map over (m0, γ)
-instead (see :mod:`shaftpad.analysis.stability_map`) and writes OUT.nc and OUT.png.
+instead (see :mod:`shaftpad.analysis.stability.stability_map`) and writes OUT.nc and OUT.png.
 """
 
 from __future__ import annotations
@@ -25,10 +25,10 @@ from shaftpad.model.parameters import ParameterError, Parameters
 if TYPE_CHECKING:
     import xarray as xr
 
-    from shaftpad.analysis.characteristic import Box
-    from shaftpad.analysis.stability import StabilityReport
+    from shaftpad.analysis.stability.characteristic import Box
+    from shaftpad.analysis.stability.stability import StabilityReport
 
-#: :data:`shaftpad.analysis.stability.DEFAULT_BOX` (not imported here: it loads SciPy)
+#: :data:`shaftpad.analysis.stability.stability.DEFAULT_BOX` (not imported here: it loads SciPy)
 DEFAULT_BOX = (-0.5, 1.0, 2.0)
 
 #: allowed grid points of ``--map-size`` in each direction
@@ -99,7 +99,7 @@ def table(report: StabilityReport, k_z: float = 0.0) -> str:
 
 def parse_box(text: str) -> Box:
     """``"RE_MIN,RE_MAX,IM_MAX"`` → :class:`Box` (ParameterError naming ``--box``)."""
-    from shaftpad.analysis.characteristic import Box
+    from shaftpad.analysis.stability.characteristic import Box
 
     parts = text.split(",")
     try:
@@ -133,13 +133,13 @@ def run_map(params: Parameters, out: Path, size: str = "41,41", checks: bool = F
     on ``workers`` local processes (None: one per core) or at ``scheduler``."""
     import numpy as np
 
-    from shaftpad.analysis.stability_map import (
+    from shaftpad.analysis.stability.stability_map import (
         GAMMA_RANGE,
         M0_RANGE,
         add_checks,
         compute_map,
     )
-    from shaftpad.analysis.sweep.executors import check_scheduler, check_workers
+    from shaftpad.analysis.studies.sweep.executors import check_scheduler, check_workers
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.plots.stability_map import map_figure
 
@@ -168,8 +168,8 @@ def run(args: argparse.Namespace) -> int:
                             lambda ds: history(args, ds), args.workers, args.scheduler):
             print(f"written {path}")
         return 0
-    from shaftpad.analysis.rootfinding import ContourError
-    from shaftpad.analysis.stability import analyse
+    from shaftpad.analysis.stability.rootfinding import ContourError
+    from shaftpad.analysis.stability.stability import analyse
 
     box = parse_box(args.box)
     try:

@@ -67,8 +67,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from shaftpad.analysis.sweep import merge_axes, parse_grid, read_sweep_case, run_sweep
-    from shaftpad.analysis.sweep.grid import check_dimensionless_axes
+    from shaftpad.analysis.studies.sweep import merge_axes, parse_grid, read_sweep_case, run_sweep
+    from shaftpad.analysis.studies.sweep.grid import check_dimensionless_axes
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.model.casefile import load_physical
     from shaftpad.model.units import dimensional_attrs, split_overrides

@@ -1,5 +1,6 @@
-"""The figure of a stability map (:func:`shaftpad.analysis.stability_map.compute_map`): the
-paper's cases of (24)–(25) as colours, hatched where no state is stable by (26)."""
+"""The figure of a stability map
+(:func:`shaftpad.analysis.stability.stability_map.compute_map`): the paper's cases of
+(24)–(25) as colours, hatched where no state is stable by (26)."""
 
 from __future__ import annotations
 

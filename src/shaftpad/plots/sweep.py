@@ -1,11 +1,11 @@
 """Maps of sweep metrics over two swept parameters (or curves over one), from a sweep Dataset.
 
-:func:`plot_sweep` takes the Dataset of :func:`shaftpad.analysis.sweep.run_sweep` (global attribute
-``kind = "sweep"``) and returns a new :class:`matplotlib.figure.Figure` with one panel per
-metric, for example the final wear u_z (18) and the contact-loss time (p → 0 in (8), (10),
-(14)) over (k_z, m0). Cells without a value are drawn in light grey and labelled (no
-contact loss by τ_end, no stick phase); failed runs are crossed out. Nothing here imports a
-solver or pyplot; ``shaftpad plot SWEEP.nc`` draws the default figure.
+:func:`plot_sweep` takes the Dataset of :func:`shaftpad.analysis.studies.sweep.run_sweep`
+(global attribute ``kind = "sweep"``) and returns a new :class:`matplotlib.figure.Figure`
+with one panel per metric, for example the final wear u_z (18) and the contact-loss time
+(p → 0 in (8), (10), (14)) over (k_z, m0). Cells without a value are drawn in light grey and
+labelled (no contact loss by τ_end, no stick phase); failed runs are crossed out. Nothing
+here imports a solver or pyplot; ``shaftpad plot SWEEP.nc`` draws the default figure.
 """
 
 from __future__ import annotations
@@ -184,8 +184,8 @@ def plot_sweep(
     ds
         A sweep Dataset (``kind = "sweep"``).
     metrics
-        Numeric metric names of :data:`shaftpad.analysis.sweep.METRICS` (default: final wear and
-        contact-loss time).
+        Numeric metric names of :data:`shaftpad.analysis.studies.sweep.METRICS` (default:
+        final wear and contact-loss time).
     x, y
         The swept parameters on the axes (default: the first two, in sweep order).
     select

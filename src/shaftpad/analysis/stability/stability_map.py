@@ -2,10 +2,10 @@
 no stationary state (24)–(25) is stable, so that self-excited stick–slip is expected; and a
 check of the map against simulations at a handful of points.
 
-Every grid point is analysed by :mod:`shaftpad.analysis.stationary` (the states of (25) and
-the case) and :mod:`shaftpad.analysis.characteristic` (for each state the number of roots of
-(26) with Re s > 0, argument principle), one row of m0 per task on the sweep executors.
-The result is a Dataset (coords ``m0``, ``gamma``; CF flags for ``case``);
+Every grid point is analysed by :mod:`shaftpad.analysis.stability.stationary` (the states of
+(25) and the case) and :mod:`shaftpad.analysis.stability.characteristic` (for each state the
+number of roots of (26) with Re s > 0, argument principle), one row of m0 per task on the
+sweep executors. The result is a Dataset (coords ``m0``, ``gamma``; CF flags for ``case``);
 :mod:`shaftpad.plots.stability_map` draws it.
 """
 
@@ -17,10 +17,10 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from shaftpad.analysis.characteristic import unstable_count
-from shaftpad.analysis.rootfinding import ContourError
-from shaftpad.analysis.stationary import classify, stationary_states
-from shaftpad.analysis.sweep.executors import run_tasks
+from shaftpad.analysis.stability.characteristic import unstable_count
+from shaftpad.analysis.stability.rootfinding import ContourError
+from shaftpad.analysis.stability.stationary import classify, stationary_states
+from shaftpad.analysis.studies.sweep.executors import run_tasks
 from shaftpad.io.provenance import parameters_doc, provenance_attrs, python_history
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.modes import Mode
@@ -87,7 +87,7 @@ def compute_map(params: Parameters, m0: Sequence[float], gamma: Sequence[float],
     """The stability map of ``params`` (its Bi, ε, a_M, h, ω̃, friction law) over m0 × γ.
 
     The rows (one per m0) run where ``workers`` / ``scheduler`` say
-    (:func:`shaftpad.analysis.sweep.executors.run_tasks`: this process by default, a
+    (:func:`shaftpad.analysis.studies.sweep.executors.run_tasks`: this process by default, a
     local process pool, a dask cluster); the values do not depend on where.
     """
     m0 = np.asarray(m0, dtype=float)
@@ -118,7 +118,7 @@ def compute_map(params: Parameters, m0: Sequence[float], gamma: Sequence[float],
     attrs.update(k_z=0.0, title="stability map of the stationary states (24)-(25)",
                  method="roots of (26) with Re s > 0 counted by the argument principle",
                  Conventions="CF-1.10", parameters_doc=parameters_doc(Parameters),
-                 **provenance_attrs(python_history("shaftpad.analysis.stability_map."
+                 **provenance_attrs(python_history("shaftpad.analysis.stability.stability_map."
                                                    "compute_map(...)")))
     one = {"units": "1"}
     ds = xr.Dataset(

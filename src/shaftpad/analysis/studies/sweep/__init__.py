@@ -5,34 +5,34 @@ parameter (:func:`shaftpad.simulation.run_result`: the run without its Dataset) 
 each run to the summary metrics of :data:`METRICS`, in the worker, so that only those few
 numbers travel back. The pieces, one module each:
 
-- :mod:`~shaftpad.analysis.sweep.grid`: the ``--grid`` syntax and the ``[sweep]`` table;
-- :mod:`~shaftpad.analysis.sweep.metrics`: the metrics of one run, one point's run;
-- :mod:`~shaftpad.analysis.sweep.table`: the result table, its Dataset, resume;
-- :mod:`~shaftpad.analysis.sweep.executors`: this process, a process pool, dask;
-- :mod:`~shaftpad.analysis.sweep.progress`: the progress bar;
-- :mod:`~shaftpad.analysis.sweep.run`: :func:`run_sweep`, size checks and checkpoints.
+- :mod:`~shaftpad.analysis.studies.sweep.grid`: the ``--grid`` syntax and the ``[sweep]`` table;
+- :mod:`~shaftpad.analysis.studies.sweep.metrics`: the metrics of one run, one point's run;
+- :mod:`~shaftpad.analysis.studies.sweep.table`: the result table, its Dataset, resume;
+- :mod:`~shaftpad.analysis.studies.sweep.executors`: this process, a process pool, dask;
+- :mod:`~shaftpad.analysis.studies.sweep.progress`: the progress bar;
+- :mod:`~shaftpad.analysis.studies.sweep.run`: :func:`run_sweep`, size checks and checkpoints.
 
 Any exception of a point's run is recorded with ``status = "failed"`` and its message; the
 sweep goes on.
 """
 
-from shaftpad.analysis.sweep.grid import (
+from shaftpad.analysis.studies.sweep.grid import (
     MAX_GRID_COUNT,
     Axis,
     merge_axes,
     parse_grid,
     read_sweep_case,
 )
-from shaftpad.analysis.sweep.metrics import (
+from shaftpad.analysis.studies.sweep.metrics import (
     METRICS,
     TRAJECTORY_VARIABLES,
     evaluate_point,
     run_metrics,
     stick_intervals,
 )
-from shaftpad.analysis.sweep.progress import Progress
-from shaftpad.analysis.sweep.run import CHECKPOINT_INTERVAL, check_sweep_size, run_sweep
-from shaftpad.analysis.sweep.table import point_parameters
+from shaftpad.analysis.studies.sweep.progress import Progress
+from shaftpad.analysis.studies.sweep.run import CHECKPOINT_INTERVAL, check_sweep_size, run_sweep
+from shaftpad.analysis.studies.sweep.table import point_parameters
 
 __all__ = [
     "Axis",

@@ -36,9 +36,9 @@ epsilon, gamma, omega_tilde, alpha (``braking``) and F0, alpha (``acceleration``
 objective has kinks within about 1 % of the parameters of wear-driven records, and the
 standard errors there hold only inside the kink-free neighbourhood.
 
-Finite-difference runs go to the sweep executors (:mod:`shaftpad.analysis.sweep.executors`):
+Finite-difference runs go to the sweep executors (:mod:`shaftpad.analysis.studies.sweep.executors`):
 in this process (``workers=1``), on the local process pool that this process keeps between
-calls (:func:`~shaftpad.analysis.sweep.executors.shared_pool`: started once, at the first
+calls (:func:`~shaftpad.analysis.studies.sweep.executors.shared_pool`: started once, at the first
 Jacobian, and reused by every later one), or on a dask.distributed cluster (``scheduler``).
 """
 
@@ -56,7 +56,7 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import least_squares
 
-from shaftpad.analysis.sweep.executors import (
+from shaftpad.analysis.studies.sweep.executors import (
     check_workers,
     connect,
     run_dask,

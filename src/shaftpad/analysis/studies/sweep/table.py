@@ -1,7 +1,7 @@
 """The result table of a sweep: arrays filled in run by run, the sweep Dataset, resume.
 
 The sweep Dataset has one dimension per swept parameter, named as the parameter, the
-metrics of :data:`~shaftpad.analysis.sweep.metrics.METRICS` as variables on those
+metrics of :data:`~shaftpad.analysis.studies.sweep.metrics.METRICS` as variables on those
 dimensions, and the base parameters as global attributes with ``kind = "sweep"``. With
 trajectories it also holds the one-dimensional time series of every run on a common time
 grid. Unfinished runs have ``status = "pending"``; an earlier sweep file of the same sweep
@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from shaftpad.analysis.sweep.grid import Axis
-from shaftpad.analysis.sweep.metrics import (
+from shaftpad.analysis.studies.sweep.grid import Axis
+from shaftpad.analysis.studies.sweep.metrics import (
     COMPLETED,
     FAILED,
     METRICS,
@@ -142,7 +142,7 @@ class Table:
             "Conventions": "CF-1.10",
             "method": "fv",
             "shaftpad_version": __version__,
-            **provenance_attrs(python_history("shaftpad.analysis.sweep.run_sweep(...)")),
+            **provenance_attrs(python_history("shaftpad.analysis.studies.sweep.run_sweep(...)")),
             "parameters_doc": parameters_doc(Parameters),
             "swept_parameters": " ".join(dims),
             "trajectories": int(self.time_grid is not None),

@@ -1,7 +1,7 @@
 """Where the runs of a sweep execute: this process, a local process pool, or dask.distributed.
 
 Each executor takes the pending tasks ``(index, parameter mapping)`` and a picklable job
-(:func:`~shaftpad.analysis.sweep.metrics.evaluate_point` with its options) and yields
+(:func:`~shaftpad.analysis.studies.sweep.metrics.evaluate_point` with its options) and yields
 ``(index, outcome)`` as runs finish, in any order; the outcome is the job's record, or the
 exception that the executor got instead of it (a worker killed or out of memory, a lost
 dask worker), which the caller records as a failed run.
@@ -110,7 +110,7 @@ def _context() -> multiprocessing.context.BaseContext:
     if sys.platform.startswith("linux") and threading.active_count() == 1:
         return multiprocessing.get_context("fork")
     ctx = multiprocessing.get_context("forkserver")
-    ctx.set_forkserver_preload(["shaftpad.analysis.sweep"])
+    ctx.set_forkserver_preload(["shaftpad.analysis.studies.sweep"])
     return ctx
 
 

@@ -2,7 +2,7 @@
 
 The bar is :mod:`tqdm.auto` (a widget in a notebook, a redrawn line on a terminal); a run
 on dask.distributed may show dask's own bar instead (see
-:func:`shaftpad.analysis.sweep.executors.run_dask`).
+:func:`shaftpad.analysis.studies.sweep.executors.run_dask`).
 """
 
 from __future__ import annotations

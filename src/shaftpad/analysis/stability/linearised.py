@@ -3,9 +3,9 @@ IDA run of the nonlinear DAE from the perturbed state.
 
 The linearised DAE (:func:`dae_eigenvalues`) is the pencil (∂F/∂y, ∂F/∂ẏ) of
 :class:`~shaftpad.fv.dae.ShaftPadDAE` at the state (24)–(25) of
-:mod:`shaftpad.analysis.stationary`: an exact equilibrium of the discrete equations for every
-mesh (uniform θ has zero discrete flux and Σ V_i = 1/2 exactly). Its eigenvalues converge to
-the roots of (26) as the mesh is refined.
+:mod:`shaftpad.analysis.stability.stationary`: an exact equilibrium of the discrete equations
+for every mesh (uniform θ has zero discrete flux and Σ V_i = 1/2 exactly). Its eigenvalues
+converge to the roots of (26) as the mesh is refined.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
-from shaftpad.analysis.stationary import StationaryState
+from shaftpad.analysis.stability.stationary import StationaryState
 from shaftpad.fv.dae import PHI1, PHI2, UZ, ShaftPadDAE, W
 from shaftpad.fv.sundae import solve_plain
 from shaftpad.model.modes import Mode

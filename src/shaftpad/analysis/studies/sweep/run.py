@@ -21,7 +21,7 @@ from typing import Any, TextIO
 import numpy as np
 import xarray as xr
 
-from shaftpad.analysis.sweep.executors import (
+from shaftpad.analysis.studies.sweep.executors import (
     check_scheduler,
     check_workers,
     connect,
@@ -29,8 +29,8 @@ from shaftpad.analysis.sweep.executors import (
     run_pool,
     run_serial,
 )
-from shaftpad.analysis.sweep.grid import Axis
-from shaftpad.analysis.sweep.metrics import (
+from shaftpad.analysis.studies.sweep.grid import Axis
+from shaftpad.analysis.studies.sweep.metrics import (
     COMPLETED,
     FAILED,
     PENDING,
@@ -38,8 +38,8 @@ from shaftpad.analysis.sweep.metrics import (
     evaluate_point,
     failed_record,
 )
-from shaftpad.analysis.sweep.progress import Progress
-from shaftpad.analysis.sweep.table import Table, grid_span, read_sweep_file, time_grid
+from shaftpad.analysis.studies.sweep.progress import Progress
+from shaftpad.analysis.studies.sweep.table import Table, grid_span, read_sweep_file, time_grid
 from shaftpad.io.dataset import write_netcdf
 from shaftpad.io.files import check_output_path
 from shaftpad.model.parameters import ParameterError, Parameters

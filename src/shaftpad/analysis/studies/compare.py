@@ -184,7 +184,7 @@ class Comparison:
         attrs.update({
             "title": "shaftpad compare: finite-volume DAE against the Green's-function solution",
             "Conventions": "CF-1.10",
-            **provenance_attrs(python_history("shaftpad.analysis.compare.compare(...)")),
+            **provenance_attrs(python_history("shaftpad.analysis.studies.compare.compare(...)")),
             "parameters_doc": parameters_doc(Parameters),
             "tolerance": self.tolerance,
             "passed": int(self.passed),

@@ -1,9 +1,9 @@
 """The stability analysis of a parameter set: its stationary states (24)–(25), the paper's
 case, the roots of (26) in a box and the stability of every state.
 
-A thin façade over :mod:`~shaftpad.analysis.stationary` (the states and the case),
-:mod:`~shaftpad.analysis.characteristic` ((26), (27) and their roots) and, for the check
-against the discretisation, :mod:`~shaftpad.analysis.linearised`.
+A thin façade over :mod:`~shaftpad.analysis.stability.stationary` (the states and the case),
+:mod:`~shaftpad.analysis.stability.characteristic` ((26), (27) and their roots) and, for the check
+against the discretisation, :mod:`~shaftpad.analysis.stability.linearised`.
 """
 
 from __future__ import annotations
@@ -12,14 +12,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from shaftpad.analysis.characteristic import (
+from shaftpad.analysis.stability.characteristic import (
     Box,
     find_roots,
     series_check,
     unstable_count,
 )
-from shaftpad.analysis.rootfinding import ContourError
-from shaftpad.analysis.stationary import StationaryState, classify, stationary_states
+from shaftpad.analysis.stability.rootfinding import ContourError
+from shaftpad.analysis.stability.stationary import StationaryState, classify, stationary_states
 from shaftpad.model.parameters import ParameterError, Parameters
 
 __all__ = ["DEFAULT_BOX", "StabilityReport", "StateReport", "analyse"]
@@ -65,7 +65,7 @@ def analyse(params: Parameters, box: Box | None = None) -> StabilityReport:
 
     No stationary state is a result (case 0, no states). A root of (26) on the box's edge
     raises ParameterError naming ``--box``; a state whose stability cannot be counted
-    raises :class:`~shaftpad.analysis.rootfinding.ContourError`.
+    raises :class:`~shaftpad.analysis.stability.rootfinding.ContourError`.
     """
     box = Box(*DEFAULT_BOX) if box is None else box
     states = stationary_states(params)

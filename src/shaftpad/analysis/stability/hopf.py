@@ -2,7 +2,7 @@
 that the orbit branch ends on the stability module's Hopf point as its amplitude goes to 0.
 
 The Hopf point is where the leading eigenvalue s1 of the linearised FV DAE at the sliding
-state (24)–(25) (:func:`~shaftpad.analysis.linearised.dae_eigenvalues`, whose eigenvalues
+state (24)–(25) (:func:`~shaftpad.analysis.stability.linearised.dae_eigenvalues`, whose eigenvalues
 converge to the roots of (26) as the mesh is refined) crosses the imaginary axis: Re s1 = 0,
 found by Brent's method in the parameter, on the mesh of ``params.n_cells`` cells, so that it
 is the Hopf point of the same discrete system the orbits are computed on. A small orbit
@@ -41,9 +41,9 @@ from shaftpad.analysis.continuation import (
     solve_constrained,
     tangent,
 )
-from shaftpad.analysis.linearised import dae_eigenvalues
 from shaftpad.analysis.orbits import T_AUTONOMOUS, OrbitError, Section, autonomous_parameters
-from shaftpad.analysis.stationary import StationaryState, stationary_states
+from shaftpad.analysis.stability.linearised import dae_eigenvalues
+from shaftpad.analysis.stability.stationary import StationaryState, stationary_states
 from shaftpad.fv.dae import OMEGA2, PHI2, THETA0, W
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters

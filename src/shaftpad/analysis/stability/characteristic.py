@@ -1,6 +1,6 @@
 """The characteristic function (26) of a stationary state, its series (27), and its roots.
 
-Linearising about a stationary state (:mod:`shaftpad.analysis.stationary`) with
+Linearising about a stationary state (:mod:`shaftpad.analysis.stability.stationary`) with
 perturbations ∝ e^{sτ} (Θ = A I0(√(s/ω̃) r) in the shaft, ∫Θ r dr = A Δ2, the Robin
 condition gives A Δ1) leads to
 
@@ -8,7 +8,7 @@ condition gives A Δ1) leads to
 
 which we derived independently and found equal to the paper's (26). D is entire in s (Δ1, Δ2
 are power series in s/ω̃), real on the real axis, so its roots come in conjugate pairs and
-are counted by the argument principle (:mod:`shaftpad.analysis.rootfinding`). Its Taylor
+are counted by the argument principle (:mod:`shaftpad.analysis.stability.rootfinding`). Its Taylor
 series is (27); the paper prints c_0 = Bi p_st (β2 + ν β1), but the expansion of (26) gives
 c_0 = Bi (β2 + ν β1) (the p_st is already in b_0 = a_M p_st c_0): :func:`series_coefficients`
 uses the general recursion with d_{−1} = d_{−2} = 0, which reproduces b_0, b_1, d_0, d_1 as
@@ -23,14 +23,14 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.special as sc
 
-from shaftpad.analysis.rootfinding import (
+from shaftpad.analysis.stability.rootfinding import (
     ContourError,
     conjugate_sorted,
     locate_roots,
     rectangle,
     winding_number,
 )
-from shaftpad.analysis.stationary import StationaryState
+from shaftpad.analysis.stability.stationary import StationaryState
 from shaftpad.model.parameters import ParameterError, Parameters
 
 __all__ = [
@@ -200,7 +200,7 @@ def find_roots(state: StationaryState, params: Parameters, box: Box,
     """All roots of (26) in ``box``, sorted by decreasing real part (then decreasing Im).
 
     The argument principle counts them (``count``, or :func:`count_roots`); bisection and
-    Newton's method locate them (:func:`~shaftpad.analysis.rootfinding.locate_roots`). The
+    Newton's method locate them (:func:`~shaftpad.analysis.stability.rootfinding.locate_roots`). The
     number of roots returned equals the count (ContourError otherwise).
     """
     n = count_roots(state, params, box) if count is None else count
