@@ -21,8 +21,9 @@ from shaftpad.cli import main
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.io import provenance
 from shaftpad.io.dataset import netcdf_encoding, write_netcdf
+from shaftpad.io.dimensional import temperature
 from shaftpad.model.parameters import Parameters
-from shaftpad.model.units import PhysicalParameters, temperature
+from shaftpad.model.units import PhysicalParameters
 from si_cases import short_si_case
 
 #: a braking run short and coarse enough for a test (all of it in contact: stick and slip)

@@ -8,10 +8,10 @@ import pytest
 import shaftpad
 from shaftpad.analysis.studies.compare import DEFAULT_TOLERANCE
 from shaftpad.fv.mesh import RadialMesh
+from shaftpad.io.dimensional import add_dimensional
 from shaftpad.model.casefile import load_case, load_case_and_physical
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.stresses import peak_von_mises, shaft_stresses, surface_stresses, von_mises
-from shaftpad.model.units import add_dimensional
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
 NU = 0.3

@@ -14,9 +14,10 @@ from scipy.integrate import solve_ivp
 import shaftpad
 from shaftpad.cli import main as cli_main
 from shaftpad.fv.mesh import RadialMesh
+from shaftpad.io.dimensional import add_dimensional, temperature
 from shaftpad.model.casefile import load_physical
 from shaftpad.model.parameters import ParameterError
-from shaftpad.model.units import PhysicalParameters, add_dimensional, temperature
+from shaftpad.model.units import PhysicalParameters
 
 # --- set A: SI values chosen so that every group is the paper's (braking case) ----------------
 # t* = √(B2/k2)/R2 = √(3200π / 20000π) / 0.2 = 0.4 / 0.2 = 2 s   (k2, not K_z)

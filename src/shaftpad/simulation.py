@@ -18,10 +18,9 @@ from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import HybridState, Hyperplane, RunResult
 from shaftpad.model.work import DEFAULT_MAX_OUTPUT, check_output_size
+from shaftpad.schema import METHODS
 
 __all__ = ["METHODS", "integrate", "run_result", "simulate", "state_from_dataset"]
-
-METHODS = ("fv", "kernel")
 
 
 def simulate(

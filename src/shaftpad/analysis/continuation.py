@@ -60,15 +60,13 @@ from shaftpad.io.provenance import python_history
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import STOP_AT_STICK, HybridState, Hyperplane
+from shaftpad.schema import CONTINUATION_PARAMETERS
 
 __all__ = ["CONTINUATION_PARAMETERS", "SPECIAL", "Branch", "BranchPoint", "branch_dataset",
            "arclength_weights", "continue_orbit", "follow", "period_doubling_point",
            "solve_constrained",
            "switch_period_doubling", "tangent"]
 
-#: the parameters a branch may follow
-CONTINUATION_PARAMETERS = ("m0", "gamma", "Bi", "h", "F0", "alpha", "beta", "epsilon", "a_M",
-                           "omega_tilde")
 #: the special-point flags of the branch table (index = flag value)
 SPECIAL = ("none", "fold", "period_doubling", "neimark_sacker", "stick_change", "grazing")
 #: step growth after an easy corrector; the smallest and largest step (in the metric W, in

@@ -40,6 +40,7 @@ from shaftpad.model.hybrid import HybridModel
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import FIELDS, STOP_AT_STICK, HybridState, Hyperplane, RunResult
+from shaftpad.schema import SECTION_NAMES
 from shaftpad.simulation import integrate
 
 __all__ = ["FD_STEP", "NEWTON_TOL", "SHOOT_ATOL", "SHOOT_RTOL", "T_AUTONOMOUS",
@@ -65,8 +66,6 @@ SETTLE_TIME = 300.0
 MAX_RETURNS = 8
 #: the longest time between two crossings of Σ before the search gives up
 MAX_RETURN_TIME = 200.0
-#: the names a hyperplane section may weigh (linear in the mechanical state)
-SECTION_NAMES = ("phi2", "omega2", "omega1", "slip_velocity")
 
 
 class OrbitError(SimulationError):

@@ -19,7 +19,7 @@ import threading
 from collections.abc import Sequence
 from pathlib import Path
 
-from shaftpad import __version__
+from shaftpad._version import __version__
 from shaftpad.cli.common import CommandFailed
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError

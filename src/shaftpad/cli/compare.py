@@ -49,7 +49,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from shaftpad.analysis.studies.compare import compare
     from shaftpad.io.dataset import write_netcdf
-    from shaftpad.model.units import add_dimensional
+    from shaftpad.io.dimensional import add_dimensional
 
     params, physical = case_from_args(args)
     check_output_size(params, max_output(args), copies=COMPARE_COPIES)

@@ -32,14 +32,12 @@ from shaftpad.model.errors import SimulationError
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.work import check_output_size
+from shaftpad.schema import METHODS
 
 if TYPE_CHECKING:
     import xarray as xr
 
     from shaftpad.model.run import HybridState
-
-#: the methods of :data:`shaftpad.simulation.METHODS` (not imported: it loads the solvers)
-METHODS = ("fv", "kernel")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -72,7 +70,7 @@ def summary(ds: xr.Dataset) -> str:
     """A short human-readable report of a run: events, pressure peak, final state, cost.
 
     A result with SI companions (``time_s``: a case with a [physical] table) is reported in
-    s, MPa, K and µm, from the companions of :func:`shaftpad.model.units.add_dimensional`.
+    s, MPa, K and µm, from the companions of :func:`shaftpad.io.dimensional.add_dimensional`.
     """
     import numpy as np
 
@@ -141,7 +139,7 @@ def restart_state(path: str, params: Parameters) -> HybridState:
 
 def run(args: argparse.Namespace) -> int:
     from shaftpad.io.dataset import write_netcdf
-    from shaftpad.model.units import add_dimensional
+    from shaftpad.io.dimensional import add_dimensional
     from shaftpad.simulation import simulate
 
     params, physical = case_from_args(args)

@@ -70,8 +70,9 @@ def run(args: argparse.Namespace) -> int:
     from shaftpad.analysis.studies.sweep import merge_axes, parse_grid, read_sweep_case, run_sweep
     from shaftpad.analysis.studies.sweep.grid import check_dimensionless_axes
     from shaftpad.io.dataset import write_netcdf
+    from shaftpad.io.dimensional import dimensional_attrs
     from shaftpad.model.casefile import load_physical
-    from shaftpad.model.units import dimensional_attrs, split_overrides
+    from shaftpad.model.units import split_overrides
 
     physical = load_physical(args.case)
     changed, overrides = split_overrides(

@@ -28,12 +28,13 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from shaftpad.io import provenance
 from shaftpad.io.files import atomic_write, check_output_path
+from shaftpad.io.provenance import file_attrs, netcdf_attr, python_history
 from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES, Mode
 from shaftpad.model.parameters import Parameters
 from shaftpad.model.run import RunResult
 from shaftpad.model.stresses import peak_von_mises, shaft_stresses
+from shaftpad.schema import EVENT_VARIABLES, STRESS_VARIABLES, VARIABLES
 
 __all__ = [
     "EVENT_VARIABLES",
@@ -53,39 +54,8 @@ __all__ = [
     "upgrade_time_coordinate",
 ]
 
-#: name → (long_name, units, standard symbol); all dimensionless ("1").
-VARIABLES: dict[str, tuple[str, str, str]] = {
-    "phi1": ("shaft rotation angle", "1", "φ1"),
-    "omega1": ("shaft angular speed", "1", "ω1 = φ̇1"),
-    "phi2": ("pad rotation angle", "1", "φ2"),
-    "omega2": ("pad angular speed", "1", "ω2 = φ̇2"),
-    "slip_velocity": ("slip velocity between shaft and pad", "1", "w = φ̇1 − φ̇2"),
-    "pressure": ("contact pressure", "1", "p"),
-    "wear": ("pad wear", "1", "u_z"),
-    "friction_force": ("friction force on the pad", "1", "λ = F(w) p"),
-    "theta": ("shaft temperature", "1", "θ"),
-    "theta_surface": ("shaft surface temperature", "1", "θ(1, τ)"),
-    "mode": ("contact mode", "1", "mode"),
-}
-
-#: the shaft's stresses, in units of P*, derived from θ, θ_s and p by
-#: :mod:`shaftpad.model.stresses` (a table apart from :data:`VARIABLES`, which lists what every
-#: solver returns and what ``compare`` and the sweeps resample)
-STRESS_VARIABLES: dict[str, tuple[str, str, str]] = {
-    "sigma_r": ("radial stress in the shaft, in units of P*", "1", "σ_r"),
-    "sigma_phi": ("hoop stress in the shaft, in units of P*", "1", "σ_φ"),
-    "sigma_z": ("axial stress in the shaft, in units of P*", "1", "σ_z"),
-    "von_mises": ("von Mises equivalent stress in the shaft, in units of P*", "1", "σ_vM"),
-    "von_mises_max": ("maximum over r of the von Mises stress (cell centres and r = 1)", "1",
-                      "max_r σ_vM"),
-    "von_mises_max_r": ("radius of the maximum von Mises stress", "1", "r at max_r σ_vM"),
-}
-
-EVENT_VARIABLES: dict[str, tuple[str, str]] = {
-    "event_time": ("time of a mode switch", "1"),
-    "event_mode_before": ("contact mode before the switch", "1"),
-    "event_mode_after": ("contact mode after the switch", "1"),
-}
+#: the title of a run's result
+TITLE = "shaftpad: thermoelastic frictional contact of a shaft and a braking pad"
 
 #: deflate level of :func:`netcdf_encoding`; levels 1–9 give sizes within 0.5 % of each other
 #: on shaftpad results (the float64 mantissas are solver noise), so a middle one
@@ -147,15 +117,6 @@ def upgrade_time_coordinate(ds: xr.Dataset) -> xr.Dataset:
     return ds.rename({"time": "tau"})
 
 
-def netcdf_attr(value: Any) -> Any:
-    """A value as netCDF can store it in an attribute (bool → int, None → "")."""
-    if isinstance(value, bool | np.bool_):
-        return int(value)
-    if value is None:
-        return ""
-    return value
-
-
 def _attrs(name: str) -> dict[str, Any]:
     long_name, units, symbol = VARIABLES[name] if name in VARIABLES else STRESS_VARIABLES[name]
     attrs = {"long_name": long_name, "units": units, "symbol": symbol}
@@ -196,19 +157,8 @@ def global_attrs(params: Parameters, method: str, history: str | None = None
     :func:`~shaftpad.io.provenance.command_history`); by default a line naming
     ``shaftpad.simulate``.
     """
-    from shaftpad import __version__
-
-    attrs: dict[str, Any] = {
-        "title": "shaftpad: thermoelastic frictional contact of a shaft and a braking pad",
-        "Conventions": "CF-1.10",
-        **provenance.provenance_attrs(
-            history or provenance.python_history(f"shaftpad.simulate(method={method!r})")),
-        "method": method,
-        "shaftpad_version": __version__,
-        "parameters_doc": provenance.parameters_doc(Parameters),
-    }
-    attrs.update({k: netcdf_attr(v) for k, v in params.as_dict().items()})
-    return attrs
+    return file_attrs(TITLE, history or python_history(f"shaftpad.simulate(method={method!r})"),
+                      params, method=method)
 
 
 def build_dataset(

@@ -1,5 +1,6 @@
 """Provenance of a result file: the CF global attributes ``history``, ``date_created``,
-``references``, ``source`` and the parameter table ``parameters_doc``.
+``references``, ``source`` and the parameter table ``parameters_doc``, and
+:func:`file_attrs`, the global attributes every file shaftpad writes starts with.
 
 CF-1.10 §2.6.2 asks for ``history`` (one line per program that made or changed the file),
 ``source`` (how the data were produced) and ``references``; ``date_created`` is the
@@ -9,20 +10,27 @@ import time.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import shlex
 import subprocess
-from collections.abc import Sequence
+from collections.abc import Collection, Mapping, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
-from shaftpad.model.units import parameters_doc
+import numpy as np
+
+from shaftpad._version import __version__
 
 __all__ = [
+    "CONVENTIONS",
     "REFERENCES",
     "command_history",
     "date_created",
+    "file_attrs",
     "git_describe",
+    "netcdf_attr",
     "parameters_doc",
     "provenance_attrs",
     "python_history",
@@ -32,6 +40,9 @@ __all__ = [
 #: the paper the model and its equation numbers come from, cited by its title
 REFERENCES = ("Tribological periodic processes exhibited by acceleration or braking of a "
               "shaft–pad system")
+
+#: the metadata conventions every file follows
+CONVENTIONS = "CF-1.10"
 
 #: seconds ``git describe`` may take before it is given up (a slow network file system)
 GIT_TIMEOUT = 2.0
@@ -87,10 +98,6 @@ def source() -> str:
     """The software that made the file: shaftpad (and its git state), scikit-sundae,
     SUNDIALS and numpy versions, e.g. ``shaftpad 0.1.0 (git 298ef32); scikit-sundae 1.2.0;
     SUNDIALS 7.1.1; numpy 2.1.0``."""
-    import numpy  # imported by every caller already
-
-    from shaftpad import __version__  # the package imports this module
-
     described = git_describe()
     parts = [f"shaftpad {__version__}" + (f" (git {described})" if described else "")]
     try:
@@ -102,8 +109,19 @@ def source() -> str:
         sundials = getattr(sksundae, "SUNDIALS_VERSION", None)
         if sundials:
             parts.append(f"SUNDIALS {sundials}")
-    parts.append(f"numpy {numpy.__version__}")
+    parts.append(f"numpy {np.__version__}")
     return "; ".join(parts)
+
+
+def parameters_doc(cls: type) -> str:
+    """One line ``name [units]: meaning`` per field of the parameter dataclass ``cls``.
+
+    The values stay one global attribute each (``k_z = 0.01``: typed, easy to read back);
+    their meanings and units go into this single table, in declaration order, rather than
+    into one more attribute per parameter.
+    """
+    return "\n".join(f"{f.name} [{f.metadata['units']}]: {f.metadata['doc']}"
+                     for f in dataclasses.fields(cls))
 
 
 def provenance_attrs(history: str) -> dict[str, str]:
@@ -111,3 +129,31 @@ def provenance_attrs(history: str) -> dict[str, str]:
     and ``source`` that every file shaftpad writes carries."""
     return {"history": history, "date_created": date_created(), "references": REFERENCES,
             "source": source()}
+
+
+def netcdf_attr(value: Any) -> Any:
+    """A value as netCDF can store it in an attribute (bool → int, None → "")."""
+    if isinstance(value, bool | np.bool_):
+        return int(value)
+    if value is None:
+        return ""
+    return value
+
+
+def file_attrs(title: str, history: str, parameters: Any = None, *, method: str | None = None,
+               omit: Collection[str] = ()) -> dict[str, Any]:
+    """The global attributes a file of shaftpad starts with: ``title``, ``Conventions``,
+    the provenance of :func:`provenance_attrs` (``history`` is the line given), ``method``
+    (when given), ``shaftpad_version``, and for a :class:`~shaftpad.model.parameters.
+    Parameters` set ``parameters`` its ``parameters_doc`` and every parameter but those in
+    ``omit`` under its own name (as :func:`netcdf_attr` stores it)."""
+    attrs: dict[str, Any] = {"title": title, "Conventions": CONVENTIONS,
+                             **provenance_attrs(history)}
+    if method is not None:
+        attrs["method"] = method
+    attrs["shaftpad_version"] = __version__
+    if parameters is not None:
+        attrs["parameters_doc"] = parameters_doc(type(parameters))
+        values: Mapping[str, Any] = parameters.as_dict()
+        attrs.update({k: netcdf_attr(v) for k, v in values.items() if k not in omit})
+    return attrs

@@ -31,10 +31,10 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
 from shaftpad.io.dataset import mode_intervals
+from shaftpad.io.dimensional import temperature
 from shaftpad.io.files import atomic_write
 from shaftpad.model.modes import FLAG_VALUES, Mode
 from shaftpad.model.parameters import ParameterError, Parameters
-from shaftpad.model.units import temperature
 
 __all__ = [
     "COLUMN_WIDTH",
@@ -113,7 +113,7 @@ SI_LABELS: dict[str, str] = {
 #: the ``units`` of :func:`figure_for_kind`: "si" draws :func:`si_view` of each result
 UNITS = ("dimensionless", "si")
 
-#: variable drawn → (SI companion of :func:`shaftpad.model.units.add_dimensional`, factor
+#: variable drawn → (SI companion of :func:`shaftpad.io.dimensional.add_dimensional`, factor
 #: from its SI unit to the unit drawn)
 _SI_DRAWN: dict[str, tuple[str, float]] = {
     "omega1": ("omega1_si", 1.0), "omega2": ("omega2_si", 1.0),
@@ -192,7 +192,7 @@ def si_view(ds: xr.Dataset) -> xr.Dataset:
 
     Time in s, ω in rad/s, the sliding velocity in m/s, p in MPa, u_z in µm, the friction
     moment in N m/m, r in mm, and θ as the temperature in K
-    (:func:`shaftpad.model.units.temperature`: T_initial + T0 θ, or the rise T0 θ when the
+    (:func:`shaftpad.io.dimensional.temperature`: T_initial + T0 θ, or the rise T0 θ when the
     case gives no T_initial), from the SI companions of an SI result (Section 2's scales).
     ParameterError if ``ds`` has none.
     """

@@ -5,8 +5,8 @@ check of the map against simulations at a handful of points.
 Every grid point is analysed by :mod:`shaftpad.analysis.stability.stationary` (the states of
 (25) and the case) and :mod:`shaftpad.analysis.stability.characteristic` (for each state the
 number of roots of (26) with Re s > 0, argument principle), one row of m0 per task on the
-sweep executors. The result is a Dataset (coords ``m0``, ``gamma``; CF flags for ``case``);
-:mod:`shaftpad.plots.stability_map` draws it.
+sweep executors. The result is a Dataset (:mod:`shaftpad.io.stability_dataset`: coords
+``m0``, ``gamma``; CF flags for ``case``); :mod:`shaftpad.plots.stability_map` draws it.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from shaftpad.analysis.stability.characteristic import unstable_count
 from shaftpad.analysis.stability.rootfinding import ContourError
 from shaftpad.analysis.stability.stationary import classify, stationary_states
 from shaftpad.analysis.studies.sweep.executors import run_tasks
-from shaftpad.io.provenance import parameters_doc, provenance_attrs, python_history
+from shaftpad.io.stability_dataset import map_dataset, with_checks
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
@@ -42,8 +42,6 @@ CHECK_SETTINGS = dict(k_z=0.0, friction="regularized", t_end=120.0, n_cells=16,
 #: a slip phase whose w varies by less than this (relative) over the second half is steady
 STEADY_SPREAD = 0.02
 
-CASE_MEANINGS = ("no_stationary_state one_sliding_state_rising_friction three_states "
-                 "stick_state_only one_sliding_state_falling_friction")
 VERDICTS = ("steady_slip", "steady_stick", "stick_slip", "slip_oscillation", "separation",
             "failed")
 
@@ -111,42 +109,9 @@ def compute_map(params: Parameters, m0: Sequence[float], gamma: Sequence[float],
                 values[name][i] = series
     finally:
         rows.close()
-    case, n_states, n_unstable = (values[k] for k in _ROW_VARIABLES[:3])
-    omega, sliding_stable = values["omega_sliding"], values["sliding_stable"]
-    expected = ((n_unstable == n_states) & (n_states > 0)).astype(np.int8)
-    attrs = {k: v for k, v in params.as_dict().items() if k not in ("m0", "gamma", "k_z")}
-    attrs.update(k_z=0.0, title="stability map of the stationary states (24)-(25)",
-                 method="roots of (26) with Re s > 0 counted by the argument principle",
-                 Conventions="CF-1.10", parameters_doc=parameters_doc(Parameters),
-                 **provenance_attrs(python_history("shaftpad.analysis.stability.stability_map."
-                                                   "compute_map(...)")))
-    one = {"units": "1"}
-    ds = xr.Dataset(
-        {
-            "case": (("m0", "gamma"), case, {
-                "long_name": "case of the paper's classification (Section 3)",
-                "flag_values": np.array([0, 1, 2, 3, 4], np.int8),
-                "flag_meanings": CASE_MEANINGS}),
-            "n_states": (("m0", "gamma"), n_states,
-                         {"long_name": "number of stationary states of (25)", **one}),
-            "n_unstable_states": (("m0", "gamma"), n_unstable, {
-                "long_name": "stationary states with a root of (26) in Re s > 0", **one}),
-            "omega_sliding": (("m0", "gamma"), omega, {
-                "long_name": "slip speed of the fastest sliding state", **one}),
-            "sliding_stable": (("m0", "gamma"), sliding_stable, {
-                "long_name": "fastest sliding state stable (1), unstable (0), none (-1)",
-                **one}),
-            "stick_slip_expected": (("m0", "gamma"), expected, {
-                "long_name": "no stationary state is stable: self-excited vibration expected",
-                **one}),
-        },
-        coords={
-            "m0": ("m0", m0, {"long_name": "applied moment m0", **one}),
-            "gamma": ("gamma", gamma, {"long_name": "thermomechanical parameter gamma", **one}),
-        },
-        attrs=attrs,
-    )
-    return ds
+    n_states, n_unstable = values["n_states"], values["n_unstable_states"]
+    values["stick_slip_expected"] = ((n_unstable == n_states) & (n_states > 0)).astype(np.int8)
+    return map_dataset(params, m0, gamma, values)
 
 
 def check_point(params: Parameters, m0: float, gamma: float) -> str:
@@ -197,8 +162,6 @@ def add_checks(ds: xr.Dataset, params: Parameters,
     run; in case 2 (several states) either outcome can be reached, so it is 1 there too
     unless the run failed.
     """
-    pm = np.array([p[0] for p in points], dtype=float)
-    pg = np.array([p[1] for p in points], dtype=float)
     base = params.as_dict()
     tasks = [((k,), {"params": base, "m0": float(m), "gamma": float(g)})
              for k, (m, g) in enumerate(points)]
@@ -211,7 +174,7 @@ def add_checks(ds: xr.Dataset, params: Parameters,
             verdict_of[k] = outcome["verdict"]
     finally:
         runs.close()
-    cases, expected, verdicts, agrees = [], [], [], []
+    checks: dict[str, list[int]] = {"case": [], "expected": [], "verdict": [], "agrees": []}
     for k, (m, g) in enumerate(points):
         pr = params.replace(m0=float(m), gamma=float(g), k_z=0.0)
         case, n_states, n_unstable, _, _ = _point(pr)
@@ -219,21 +182,8 @@ def add_checks(ds: xr.Dataset, params: Parameters,
         verdict = verdict_of[k]
         steady = verdict in ("steady_slip", "steady_stick")
         ok = verdict != "failed" and (case == 2 or steady != bool(exp))
-        cases.append(case)
-        expected.append(exp)
-        verdicts.append(VERDICTS.index(verdict))
-        agrees.append(int(ok))
-    one = {"units": "1"}
-    return ds.assign(
-        check_m0=("check", pm, {"long_name": "m0 of the check run", **one}),
-        check_gamma=("check", pg, {"long_name": "gamma of the check run", **one}),
-        check_case=("check", np.array(cases, np.int8), {"long_name": "case at the point"}),
-        check_expected=("check", np.array(expected, np.int8),
-                        {"long_name": "map: stick-slip (no stable state) expected", **one}),
-        check_verdict=("check", np.array(verdicts, np.int8), {
-            "long_name": "what the simulation shows in its second half",
-            "flag_values": np.arange(len(VERDICTS), dtype=np.int8),
-            "flag_meanings": " ".join(VERDICTS)}),
-        check_agrees=("check", np.array(agrees, np.int8),
-                      {"long_name": "simulation agrees with the map", **one}),
-    ).assign_attrs(check_settings=", ".join(f"{k}={v}" for k, v in CHECK_SETTINGS.items()))
+        checks["case"].append(case)
+        checks["expected"].append(exp)
+        checks["verdict"].append(VERDICTS.index(verdict))
+        checks["agrees"].append(int(ok))
+    return with_checks(ds, points, checks, VERDICTS, CHECK_SETTINGS)

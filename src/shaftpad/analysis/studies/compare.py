@@ -22,11 +22,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import xarray as xr
 
-from shaftpad.io.dataset import VARIABLES, netcdf_attr
-from shaftpad.io.provenance import parameters_doc, provenance_attrs, python_history
+from shaftpad.io.compare_dataset import comparison_dataset
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import output_times
+from shaftpad.schema import VARIABLES
 from shaftpad.simulation import simulate
 
 __all__ = ["COMPARED", "DEFAULT_TOLERANCE", "EARLY_WINDOW", "Comparison", "compare",
@@ -154,50 +154,14 @@ class Comparison:
         return "\n".join(lines)
 
     def to_dataset(self) -> xr.Dataset:
-        """Both solutions and their differences on the common grid, in one Dataset.
-
-        Variables ``<name>_fv``, ``<name>_kernel`` and ``<name>_diff`` (kernel − fv) for every
-        variable of the schema (``mode`` without a difference); the event tables as
-        ``event_time_fv`` on dimension ``event_fv`` (and ``_kernel``); global attributes:
-        the parameters, the tolerance, ``passed`` (1/0), ``max_rel_diff_<name>``,
-        ``early_pressure_rel_diff`` and both wall times.
-        """
-        data: dict[str, tuple] = {}
-        for name in VARIABLES:
-            long_name, units, _ = VARIABLES[name]
-            dims = ("tau", "r") if name == "theta" else ("tau",)
-            for tag, src in (("fv", self.fv_grid), ("kernel", self.kernel_grid)):
-                attrs = {"long_name": f"{long_name} ({tag})", "units": units}
-                if name == "mode":
-                    attrs.update({k: self.fv["mode"].attrs[k]
-                                  for k in ("flag_values", "flag_meanings")})
-                data[f"{name}_{tag}"] = (dims, src[name], attrs)
-            if name != "mode":
-                data[f"{name}_diff"] = (dims, self.kernel_grid[name] - self.fv_grid[name],
-                                        {"long_name": f"{long_name}: kernel − fv",
-                                         "units": units})
-        for tag, ds in (("fv", self.fv), ("kernel", self.kernel)):
-            for name in ("event_time", "event_mode_before", "event_mode_after"):
-                data[f"{name}_{tag}"] = ((f"event_{tag}",), ds[name].values,
-                                         dict(ds[name].attrs))
-        attrs = {k: netcdf_attr(v) for k, v in self.params.as_dict().items()}
-        attrs.update({
-            "title": "shaftpad compare: finite-volume DAE against the Green's-function solution",
-            "Conventions": "CF-1.10",
-            **provenance_attrs(python_history("shaftpad.analysis.studies.compare.compare(...)")),
-            "parameters_doc": parameters_doc(Parameters),
-            "tolerance": self.tolerance,
-            "passed": int(self.passed),
-            "early_pressure_rel_diff": self.early_pressure,
-            "wall_time_fv": float(self.fv.attrs["wall_time"]),
-            "wall_time_kernel": float(self.kernel.attrs["wall_time"]),
-            "kernel_modes": int(self.kernel.attrs["kernel_modes"]),
-        })
-        attrs.update({f"max_rel_diff_{k}": v for k, v in self.relative.items()})
-        coords = {"tau": ("tau", self.grid, dict(self.fv.tau.attrs)),
-                  "r": ("r", self.fv.r.values, dict(self.fv.r.attrs)),
-                  **({"r_bounds": self.fv.r_bounds} if "r_bounds" in self.fv.coords else {})}
-        return xr.Dataset(data, coords=coords, attrs=attrs)
+        """Both solutions and their differences on the common grid, in one Dataset
+        (:func:`shaftpad.io.compare_dataset.comparison_dataset`): global attributes the
+        parameters, the tolerance, ``passed`` (1/0), ``max_rel_diff_<name>``,
+        ``early_pressure_rel_diff`` and both wall times."""
+        return comparison_dataset(
+            self.params, self.fv, self.kernel, self.grid, self.fv_grid, self.kernel_grid,
+            {"tolerance": self.tolerance, "passed": int(self.passed),
+             "early_pressure_rel_diff": self.early_pressure}, self.relative)
 
 
 def _relative_range(a: np.ndarray, b: np.ndarray, scale: float) -> float:

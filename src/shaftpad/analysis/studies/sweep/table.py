@@ -108,7 +108,7 @@ class Table:
         return {s: int(np.count_nonzero(status == s)) for s in (COMPLETED, FAILED, PENDING)}
 
     def dataset(self) -> xr.Dataset:
-        from shaftpad import __version__
+        from shaftpad._version import __version__
 
         dims = tuple(a.name for a in self.axes)
         coords: dict[str, Any] = {
