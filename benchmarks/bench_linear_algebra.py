@@ -12,7 +12,7 @@ and the largest difference of the switch times from the dense LU's:
   :mod:`shaftpad.fv.linsolve` (the only way to put a linear solve of our own into
   scikit-sundae, which takes no custom SUNLinearSolver);
 * ``band``        IDA's band LU on :mod:`shaftpad.fv.banded`, one cumulative sum per 16 cells
-  (shaftpad's choice above ``DENSE_LIMIT`` cells);
+  (shaftpad's choice above ``DENSE_LU_MAX_CELLS`` cells);
 * ``band/1``      the same with one cumulative sum per cell: 2N + 8 unknowns;
 * ``band/1 err``  per-cell sums that stay in IDA's error test with the plain tolerances (the
   first prototype's choice): more steps.

@@ -7,6 +7,7 @@ import pytest
 
 import shaftpad
 from shaftpad.fv.dae import ShaftPadDAE, W
+from shaftpad.model.forcing import h_T
 from shaftpad.model.hybrid import CONTACT, SLIP_END, SLIP_END_ATOLS, STICK_FORWARD
 from shaftpad.model.modes import Mode
 from shaftpad.model.run import HybridState
@@ -147,3 +148,51 @@ def test_residual_against_a_row_by_row_oracle(n_cells, friction):
             ref = reference_residual(pr, dae, mode, t, y, yp)
             scale = max(1.0, np.max(np.abs(ref)))
             assert np.max(np.abs(res - ref)) <= 1e-12 * scale, (mode, w)
+
+
+def test_layout_names_every_unknown_once():
+    """The public layout: the named positions and slices cover y = [φ1, φ2, ω2, w, u_z,
+    θ_1 … θ_N, θ_s, p, λ] exactly once, and a full state lands where they say."""
+    from shaftpad.fv.dae import Layout
+
+    lay = Layout(6)
+    named = [lay.phi1, lay.phi2, lay.omega2, lay.w, lay.u_z,
+             *range(lay.size)[lay.theta], lay.theta_s, lay.p, lay.lam]
+    assert named == list(range(lay.size)) and lay.size == 6 + 8
+    assert list(range(lay.size)[lay.mechanics]) == named[:5]
+    assert list(range(lay.size)[lay.differential]) + lay.algebraic == named
+    dae = ShaftPadDAE(shaftpad.Parameters(n_cells=6))
+    state = HybridState(0.0, Mode.STICK, 0.1, 0.2, 0.3, 0.4, 0.5, np.arange(6.0))
+    y = dae.state_vector(state)
+    assert [y[lay.phi1], y[lay.phi2], y[lay.omega2], y[lay.w], y[lay.u_z]] == \
+        [0.1, 0.2, 0.3, 0.4, 0.5]
+    np.testing.assert_array_equal(y[lay.theta], state.theta)
+
+
+@pytest.mark.parametrize("current", list(Mode))
+def test_queries_about_another_mode_keep_the_mode(current):
+    """separated_gap_rate, rates and jacobian_matrix(mode=...) answer for a mode without
+    switching the DAE to it: the mode stays, and the answers are those of the DAE in that
+    mode (the same floating-point operations, so equal to the last bit)."""
+    params = shaftpad.Parameters(n_cells=9, k_z=0.2)
+    dae = ShaftPadDAE(params)
+    dae.mode = current
+    rng = np.random.default_rng(3)
+    y, t = random_state(dae, rng), 1.1
+    rate = dae.separated_gap_rate(t, y)
+    J = {m: dae.jacobian_matrix(t, y, 2.0, m).toarray() for m in Mode}
+    rates = {m: dae.rates(t, y, m) for m in Mode}
+    assert dae.mode is current
+    for mode in Mode:
+        other = ShaftPadDAE(params)
+        y_m, yp_m = other.consistent(t, y, mode)
+        assert other.mode is mode
+        np.testing.assert_array_equal(J[mode], other.jacobian_matrix(t, y, 2.0).toarray())
+        np.testing.assert_array_equal(rates[mode][0], y_m)
+        np.testing.assert_array_equal(rates[mode][1], yp_m)
+    yp_sep = rates[Mode.SEPARATED][1]
+    assert rate == float(yp_sep[dae.layout.theta] @ dae.mesh.volumes - yp_sep[dae.layout.u_z])
+    # the discrete heat balance: Σ V_i θ̇_i = ω̃ (−Bi (θ_s − h_T)) apart, no wear
+    y_sep = rates[Mode.SEPARATED][0]
+    flux = -params.Bi * (y_sep[dae.layout.theta_s] - float(h_T(t, params.delta)))
+    assert rate == pytest.approx(params.omega_tilde * flux, rel=1e-12, abs=1e-14)

@@ -53,11 +53,11 @@ def test_band_error_test_is_the_dense_one():
 
 
 def test_solver_choice_is_automatic_and_can_be_forced():
-    """Dense LU up to DENSE_LIMIT cells, band LU above while scikit-sundae's dense copy of
+    """Dense LU up to DENSE_LU_MAX_CELLS cells, band LU above while scikit-sundae's dense copy of
     the band Jacobian fits BAND_MATRIX_BYTES (64 MiB: about 2700 cells), GMRES beyond; an
     unknown name is refused."""
-    assert linsolve.linear_solver_kind(linsolve.DENSE_LIMIT) == "dense"
-    assert linsolve.linear_solver_kind(linsolve.DENSE_LIMIT + 1) == "band"
+    assert linsolve.linear_solver_kind(linsolve.DENSE_LU_MAX_CELLS) == "dense"
+    assert linsolve.linear_solver_kind(linsolve.DENSE_LU_MAX_CELLS + 1) == "band"
     assert linsolve.linear_solver_kind(2560) == "band"
     assert linsolve.linear_solver_kind(3000) == linsolve.linear_solver_kind(100_000) == "gmres"
     params = shaftpad.Parameters(n_cells=20)

@@ -25,6 +25,7 @@ from shaftpad.analysis.stability.characteristic import (
     unstable_count,
 )
 from shaftpad.analysis.stability.linearised import (
+    LINEARISED_MODE,
     T_STATIONARY,
     dae_eigenvalues,
     perturbed_run,
@@ -217,6 +218,7 @@ def test_stick_state_root_is_the_stick_oscillator():
 def test_stationary_state_is_exact_equilibrium_of_the_dae(paper_state):
     dae, y, yp = stationary_dae_state(PAPER, paper_state, 20)
     res = np.empty_like(y)
+    assert dae.mode is LINEARISED_MODE
     dae.residual(T_STATIONARY, y, yp, res)
     heat = dae.heat
     # only round-off: the boundary row sums c_s θ_s + c_N θ_N + c_{N−1} θ_{N−1} (large c's)

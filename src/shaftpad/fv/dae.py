@@ -26,6 +26,7 @@ across mode switches.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 import scipy.sparse as sp
@@ -34,53 +35,87 @@ from shaftpad.fv.heat import HeatOperator
 from shaftpad.fv.matvec import CSRProduct
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.model.forcing import h_M, h_T
-from shaftpad.model.hybrid import DIRECTIONS, SLOTS, HybridModel, SwitchState
+from shaftpad.model.hybrid import SLOTS, HybridModel, SwitchState
 from shaftpad.model.modes import Mode, slip_sign
 from shaftpad.model.parameters import Parameters
 from shaftpad.model.run import HybridState
 
-__all__ = ["Layout", "ShaftPadDAE", "N_EVENTS", "EVENT_DIRECTIONS"]
+__all__ = ["DENSE_PRODUCT_MAX_CELLS", "Layout", "ShaftPadDAE", "N_EVENTS"]
 
+#: positions of the mechanical unknowns and of the first cell temperature in y, the same
+#: for every mesh (:class:`Layout` names them; the FV modules index with these)
 PHI1, PHI2, OMEGA2, W, UZ, THETA0 = 0, 1, 2, 3, 4, 5
 
-#: up to this many unknowns the residual's linear part is a dense matrix (one BLAS product;
-#: above, CSR: the dense product grows like the square of the size)
-DENSE_LINEAR_LIMIT = 104
+#: up to this many cells (n_cells + 8 unknowns) the residual's linear part is a dense matrix
+#: (one BLAS product; above, CSR: the dense product grows like the square of the size)
+DENSE_PRODUCT_MAX_CELLS = 96
 
 #: the root functions are the switching functions of :mod:`shaftpad.model.hybrid`, fixed in
 #: number and direction so that one IDA object serves all modes
 N_EVENTS = len(SLOTS)
-EVENT_DIRECTIONS = list(DIRECTIONS)
 
 
 @dataclass(frozen=True)
 class Layout:
-    """Positions of the unknowns in y for ``n_cells`` cells."""
+    """Where each unknown of the FV DAE sits in its state vector y, for ``n_cells`` cells::
+
+        y = [φ1, φ2, ω2, w, u_z, θ_1 … θ_N, θ_s, p, λ]
+
+    The public view of y for analyses of the discrete system (linearisation, eigenvectors,
+    Floquet vectors): index a state or an eigenvector with ``y[layout.w]``,
+    ``y[layout.theta]``, ``y[layout.mechanics]``. Integer attributes are positions, slices
+    are ranges; the mechanical positions are the same for every mesh.
+    """
 
     n_cells: int
 
+    #: the shaft's rotation angle φ1 (enters no other equation)
+    phi1: ClassVar[int] = PHI1
+    #: the pad's rotation angle φ2, eq. (15)
+    phi2: ClassVar[int] = PHI2
+    #: the pad's angular speed ω2 = φ̇2
+    omega2: ClassVar[int] = OMEGA2
+    #: the slip velocity w = φ̇1 − φ̇2 (ω1 = w + ω2)
+    w: ClassVar[int] = W
+    #: the wear u_z, law (4)
+    u_z: ClassVar[int] = UZ
+    #: the mechanical unknowns and the wear: φ1, φ2, ω2, w, u_z
+    mechanics: ClassVar[slice] = slice(PHI1, UZ + 1)
+
     @property
     def theta(self) -> slice:
+        """The cell temperatures θ_1 … θ_N (heat equation (9))."""
         return slice(THETA0, THETA0 + self.n_cells)
 
     @property
     def theta_s(self) -> int:
+        """The surface temperature θ_s = θ(1, τ), algebraic: the Robin condition (11)."""
         return THETA0 + self.n_cells
 
     @property
     def p(self) -> int:
+        """The contact pressure p, algebraic: (8), (10), (14)."""
         return THETA0 + self.n_cells + 1
 
     @property
     def lam(self) -> int:
+        """The friction force λ = F(w) p, algebraic: (22) in slip, the moment balance in
+        stick."""
         return THETA0 + self.n_cells + 2
 
     @property
     def size(self) -> int:
+        """The number of unknowns, n_cells + 8."""
         return THETA0 + self.n_cells + 3
 
     @property
+    def differential(self) -> slice:
+        """The differential unknowns: the mechanics, the wear and the cell temperatures."""
+        return slice(0, self.theta_s)
+
+    @property
     def algebraic(self) -> list[int]:
+        """The algebraic unknowns θ_s, p, λ."""
         return [self.theta_s, self.p, self.lam]
 
 
@@ -88,11 +123,14 @@ class ShaftPadDAE:
     """Residual, Jacobian, root functions and consistent states for one parameter set.
 
     The mode being integrated is set by the driver (:attr:`mode`); what holds in each mode,
-    the friction law and the switching functions come from the :class:`HybridModel`.
+    the friction law and the switching functions come from the :class:`HybridModel`. A
+    query about another mode (:meth:`separated_gap_rate`, :meth:`jacobian_matrix` with a
+    ``mode``) leaves :attr:`mode` as it is. ``dense_product`` chooses the form of the
+    residual's linear part (default: dense up to :data:`DENSE_PRODUCT_MAX_CELLS` cells).
     """
 
     def __init__(self, params: Parameters, mesh: RadialMesh | None = None,
-                 model: HybridModel | None = None) -> None:
+                 model: HybridModel | None = None, dense_product: bool | None = None) -> None:
         self.params = params
         self.model = model if model is not None else HybridModel(params)
         self.law = self.model.law
@@ -100,11 +138,12 @@ class ShaftPadDAE:
         self.heat = HeatOperator(self.mesh, params.omega_tilde, params.Bi)
         self.layout = Layout(self.mesh.n_cells)
         self._n = self.mesh.n_cells
-        self._n_differential = self.layout.size - 3  # θ_s, p, λ are the last three
+        self._n_differential = self.layout.differential.stop  # θ_s, p, λ are the last three
         #: the rows of w, θ_N, θ_s, u_z and λ, where :meth:`add_sources` writes
         self._source_rows = (W, self.layout.theta_s - 1, self.layout.theta_s, UZ,
                              self.layout.lam)
-        self._A_dense = self.layout.size <= DENSE_LINEAR_LIMIT
+        self._A_dense = (self._n <= DENSE_PRODUCT_MAX_CELLS if dense_product is None
+                         else bool(dense_product))
         self._surface_rate_factor = float(self.heat.rate_factor[-1])
         # the residual's constants, computed once: a_M m0, 2 Bi (h_T = 2 h_M), γ, δ
         self._moment = params.a_M * params.m0
@@ -136,12 +175,18 @@ class ShaftPadDAE:
         self._mode = Mode(mode)
         self._sign = slip_sign(self._mode)
         self._offset = self.law.offset(self._sign)
-        if self._mode not in self._linear:
-            self._linear[self._mode] = self._linear_part(self._mode)
-        self._A = self._linear[self._mode]
+        self._A = self._linear_for(self._mode)
+
+    def _linear_for(self, mode: Mode) -> np.ndarray | CSRProduct:
+        """A_mode of :meth:`residual`, built on the first use of ``mode``."""
+        A = self._linear.get(mode)
+        if A is None:
+            A = self._linear[mode] = self._linear_part(mode)
+        return A
 
     def residual(self, t: float, y: np.ndarray, yp: np.ndarray, res: np.ndarray) -> None:
-        """Fill ``res`` with F(τ, y, ẏ) for the current mode (IDA's ``resfn``).
+        """Fill ``res`` with F(τ, y, ẏ) for the current mode (IDA's ``resfn``: scikit-sundae
+        counts its four arguments).
 
         F is split as M ẏ + A_mode y + (forcing) + (nonlinear terms): A_mode is the constant
         part of ∂F/∂y — the analytic Jacobian of :meth:`jacobian_values` at y = 0, cj = 0,
@@ -150,7 +195,7 @@ class ShaftPadDAE:
         moment a_M m0 h_M, the pad temperature h_T = 2 h_M in the Robin condition), the
         frictional heat γ λ w of (11), the wear rate (4) and the friction law
         λ − F(w) p beyond its linear part. The hot path: one matrix product (dense up to
-        :data:`DENSE_LINEAR_LIMIT` unknowns, CSR above) and eight scalar updates.
+        :data:`DENSE_PRODUCT_MAX_CELLS` cells, CSR above) and eight scalar updates.
         """
         if self._A_dense:
             self._A.dot(y, out=res)  # (the method: np.dot's dispatch costs as much as the product)
@@ -162,10 +207,12 @@ class ShaftPadDAE:
         self.add_sources(t, res, y.item(W), p, lam, theta_s, self._source_rows)
 
     def add_sources(self, t: float, res: np.ndarray, w: float, p: float, lam: float,
-                    theta_s: float, rows: tuple[int, int, int, int, int]) -> None:
+                    theta_s: float, rows: tuple[int, int, int, int, int],
+                    mode: Mode | None = None) -> None:
         """Subtract from ``res`` the terms of F that A_mode y + M ẏ leaves out (see
-        :meth:`residual`); ``rows`` are the positions in ``res`` of the rows of w, θ_N, θ_s,
-        u_z and λ (the DAE's own, or those of another ordering of its unknowns)."""
+        :meth:`residual`) in ``mode`` (default: the current one); ``rows`` are the positions
+        in ``res`` of the rows of w, θ_N, θ_s, u_z and λ (the DAE's own, or those of another
+        ordering of its unknowns)."""
         r_w, r_n, r_s, r_uz, r_lam = rows
         hm = h_M(t, self._delta)
         heat = self._gamma * lam * w + self._two_Bi * hm  # γ λ w + Bi h_T: the Robin sources
@@ -173,14 +220,20 @@ class ShaftPadDAE:
         res[r_w] -= moment
         res[r_n] -= self._surface_rate_factor * heat
         res[r_s] -= heat
-        mode = self._mode
+        if mode is None:
+            mode = self._mode
         if mode is Mode.SEPARATED:
             return
         if mode is Mode.STICK:
             res[r_lam] -= moment
             return
         res[r_uz] -= self._wear_rate(mode, w, p, theta_s)
-        res[r_lam] -= p * (self._coefficient(w, self._sign) - self._offset)
+        if mode is self._mode:
+            sign, offset = self._sign, self._offset
+        else:
+            sign = slip_sign(mode)
+            offset = self.law.offset(sign)
+        res[r_lam] -= p * (self._coefficient(w, sign) - offset)
 
     def _linear_part(self, mode: Mode) -> np.ndarray | CSRProduct:
         """A_mode of :meth:`residual`: ∂F/∂y at y = 0 and cj = 0 in ``mode``.
@@ -189,10 +242,7 @@ class ShaftPadDAE:
         or λ) except the friction law's −F(0) p, whose F0·sign p is indeed linear; the
         rest of the law, the wear and the frictional heat are the residual's scalars.
         """
-        saved = self._mode, self._sign
-        self._mode, self._sign = mode, slip_sign(mode)  # (not the setter: it calls this)
-        A = self.jacobian_matrix(0.0, np.zeros(self.layout.size), 0.0)
-        self._mode, self._sign = saved
+        A = self.jacobian_matrix(0.0, np.zeros(self.layout.size), 0.0, mode)
         return A.toarray() if self._A_dense else CSRProduct(A)
 
     # --- Jacobian ----------------------------------------------------------------------
@@ -209,10 +259,8 @@ class ShaftPadDAE:
             cols.append(c.ravel())
             return slice(start, start + r.size)
 
-        self._s_mech = block([PHI1, PHI1, PHI1, PHI2, PHI2, OMEGA2, OMEGA2, OMEGA2,
-                              W, W, W, W, UZ, UZ, UZ],
-                             [PHI1, W, OMEGA2, PHI2, OMEGA2, OMEGA2, lam, PHI2,
-                              W, lam, OMEGA2, PHI2, UZ, W, p])
+        block([PHI1, PHI1, PHI1, PHI2, PHI2, OMEGA2, OMEGA2, OMEGA2, W, W, W, W, UZ, UZ, UZ],
+              [PHI1, W, OMEGA2, PHI2, OMEGA2, OMEGA2, lam, PHI2, W, lam, OMEGA2, PHI2, UZ, W, p])
         # the wear rate depends on θ_s only for κ ≠ 0: Archard's pattern stays as it was
         self._wear_theta = self.params.wear_kappa != 0.0
         self._s_wear_theta = block(UZ, ts) if self._wear_theta else slice(0, 0)
@@ -220,10 +268,10 @@ class ShaftPadDAE:
         self._s_th_diag = block(t0 + i, t0 + i)
         self._s_th_low = block(t0 + i[1:], t0 + i[:-1])
         self._s_th_up = block(t0 + i[:-1], t0 + i[1:])
-        self._s_th_last = block(t0 + n - 1, [ts, lam, W])
-        self._s_ts = block(ts, [t0 + n - 2, t0 + n - 1, ts, lam, W])
-        self._s_p = block(p, np.concatenate([[p, UZ], t0 + i]))
-        self._s_lam = block(lam, [lam, p, W, OMEGA2, PHI2])
+        block(t0 + n - 1, [ts, lam, W])
+        block(ts, [t0 + n - 2, t0 + n - 1, ts, lam, W])
+        s_p = block(p, np.concatenate([[p, UZ], t0 + i]))
+        block(lam, [lam, p, W, OMEGA2, PHI2])
         self.jac_rows = np.concatenate(rows)
         self.jac_cols = np.concatenate(cols)
         nnz = self.jac_rows.size
@@ -232,55 +280,78 @@ class ShaftPadDAE:
                                       shape=(size, size))
         if self.sparsity.nnz != nnz:
             raise AssertionError("duplicate entries in the Jacobian pattern")
+        #: position in the pattern of each (row, column) entry
+        self._position = {(int(r), int(c)): k
+                          for k, (r, c) in enumerate(zip(self.jac_rows, self.jac_cols,
+                                                         strict=True))}
+        entry = self.entry
+        #: the pressure row's −V_i, on the cell temperatures
+        self._s_p_volumes = slice(entry(p, t0), s_p.stop)
         # constant parts of the heat block
         self._th_low, self._th_diag, self._th_up = self.heat.rate_jacobian_bands()
         self._jac_values = np.zeros(nnz)
         #: ∂F/∂ẏ at the pattern entries: 1 on the differential unknowns' diagonal
         self._mass = np.zeros(nnz)
-        self._mass[[self._s_mech.start + k for k in (0, 3, 5, 8, 12)]] = 1.0
+        self._mass[[entry(k, k) for k in (PHI1, PHI2, OMEGA2, W, UZ)]] = 1.0
         self._mass[self._s_th_diag] = 1.0
         #: the state-dependent entries: u_z row (w, p); θ_N and θ_s rows (λ, w); λ row (p, w)
-        self._i_state = [self._s_mech.start + 13, self._s_mech.start + 14,
-                         self._s_th_last.start + 1, self._s_th_last.start + 2,
-                         self._s_ts.start + 3, self._s_ts.start + 4]
-        self._i_friction = [self._s_lam.start + 1, self._s_lam.start + 2]
+        self._i_state = [entry(UZ, W), entry(UZ, p), entry(t0 + n - 1, lam),
+                         entry(t0 + n - 1, W), entry(ts, lam), entry(ts, W)]
+        self._i_friction = [entry(lam, p), entry(lam, W)]
         self._constants: dict[Mode, np.ndarray] = {}
+
+    def entry(self, row: int, column: int) -> int:
+        """The position of the Jacobian entry (``row``, ``column``) in the pattern
+        (:attr:`jac_rows`, :attr:`jac_cols`); KeyError if it is not in the pattern."""
+        return self._position[(row, column)]
 
     def _constant_values(self, mode: Mode) -> np.ndarray:
         """The entries of ∂F/∂y in ``mode`` that depend on neither y nor cj (the state-
         dependent ones, set by :meth:`jacobian_values`, are 0 here)."""
-        pr, heat = self.params, self.heat
+        pr, heat, lay = self.params, self.heat, self.layout
+        n_last, ts, p, lam = THETA0 + self._n - 1, lay.theta_s, lay.p, lay.lam
         J = np.zeros(self.jac_rows.size)
-        J[self._s_mech] = (0.0, -1.0, -1.0, 0.0, -1.0, 2.0 * pr.h, -pr.epsilon, 1.0,
-                           0.0, pr.a_M + pr.epsilon, -2.0 * pr.h, -1.0, 0.0, 0.0, 0.0)
+        constant = {
+            (PHI1, W): -1.0, (PHI1, OMEGA2): -1.0,  # φ̇1 − (w + ω2)
+            (PHI2, OMEGA2): -1.0,  # φ̇2 − ω2
+            (OMEGA2, OMEGA2): 2.0 * pr.h, (OMEGA2, lam): -pr.epsilon, (OMEGA2, PHI2): 1.0,
+            (W, lam): pr.a_M + pr.epsilon, (W, OMEGA2): -2.0 * pr.h, (W, PHI2): -1.0,
+            (n_last, ts): heat.rate_factor[-1] * pr.Bi,  # the surface flux into cell N
+            (ts, n_last - 1): heat.c_Nm1, (ts, n_last): heat.c_N, (ts, ts): heat.c_s + pr.Bi,
+            (p, p): 1.0,
+        }
+        if mode is Mode.SEPARATED:
+            constant[(lam, lam)] = 1.0  # λ = 0
+        else:
+            constant[(p, UZ)] = 1.0  # p − (Σ V_i θ_i − u_z)
+            J[self._s_p_volumes] = -self.mesh.volumes
+            if mode is Mode.STICK:  # the moment balance of the stuck pair
+                constant.update({(lam, lam): pr.a_M + pr.epsilon, (lam, OMEGA2): -2.0 * pr.h,
+                                 (lam, PHI2): -1.0})
+            else:  # λ − F(w) p: its linear part here, the rest in jacobian_values
+                constant[(lam, lam)] = 1.0
+        J[[self.entry(*rc) for rc in constant]] = list(constant.values())
         J[self._s_th_diag] = -self._th_diag
         J[self._s_th_low] = -self._th_low
         J[self._s_th_up] = -self._th_up
-        J[self._s_th_last.start] = heat.rate_factor[-1] * pr.Bi
-        J[self._s_ts] = (heat.c_Nm1, heat.c_N, heat.c_s + pr.Bi, 0.0, 0.0)
-        s_p = self._s_p
-        if mode is Mode.SEPARATED:
-            J[s_p.start] = 1.0
-            J[self._s_lam] = (1.0, 0.0, 0.0, 0.0, 0.0)
-            return J
-        J[s_p.start] = 1.0
-        J[s_p.start + 1] = 1.0
-        J[s_p.start + 2:s_p.stop] = -self.mesh.volumes
-        if mode is Mode.STICK:
-            J[self._s_lam] = (pr.a_M + pr.epsilon, 0.0, 0.0, -2.0 * pr.h, -1.0)
-        else:
-            J[self._s_lam.start] = 1.0
         return J
 
-    def jacobian_values(self, t: float, y: np.ndarray, cj: float) -> np.ndarray:
-        """∂F/∂y + cj ∂F/∂ẏ at the pattern entries (``jac_rows``, ``jac_cols``).
+    def jacobian_values(self, t: float, y: np.ndarray, cj: float,
+                        mode: Mode | None = None) -> np.ndarray:
+        """∂F/∂y + cj ∂F/∂ẏ at the pattern entries (``jac_rows``, ``jac_cols``) in ``mode``
+        (default: the current one).
 
         The constant entries of the mode (:meth:`_constant_values`, built once per mode)
         plus cj on the differential unknowns' diagonal, plus the few entries that depend
         on the state: the wear rate's (4), the frictional heat γ λ w's of (11) and, in
-        slip, the friction law's (22).
+        slip, the friction law's (22). The values are written into one buffer, which the
+        next call overwrites.
         """
-        mode = self._mode
+        if mode is None:
+            mode, sign = self._mode, self._sign
+        else:
+            mode = Mode(mode)
+            sign = slip_sign(mode)
         base = self._constants.get(mode)
         if base is None:
             base = self._constants[mode] = self._constant_values(mode)
@@ -294,18 +365,19 @@ class ShaftPadDAE:
         if self._wear_theta:
             J[self._s_wear_theta] = -dth
         if mode is Mode.SLIP_FORWARD or mode is Mode.SLIP_BACKWARD:
-            J[self._i_friction] = (-self.law.coefficient(w, self._sign),
-                                   -p * self.law.slope(w))
+            J[self._i_friction] = (-self.law.coefficient(w, sign), -p * self.law.slope(w))
         return J
 
     def jacobian_dense(self, t, y, yp, res, cj, JJ) -> None:
         """IDA ``jacfn`` for the dense solver: JJ is the 2-D matrix (zeros off the pattern)."""
         JJ[self.jac_rows, self.jac_cols] = self.jacobian_values(t, y, cj)
 
-    def jacobian_matrix(self, t: float, y: np.ndarray, cj: float) -> sp.csc_matrix:
-        """∂F/∂y + cj ∂F/∂ẏ as a sparse matrix (for analysis and tests)."""
+    def jacobian_matrix(self, t: float, y: np.ndarray, cj: float,
+                        mode: Mode | None = None) -> sp.csc_matrix:
+        """∂F/∂y + cj ∂F/∂ẏ in ``mode`` (default: the current one) as a sparse matrix (for
+        analysis and tests)."""
         size = self.layout.size
-        return sp.csc_matrix((self.jacobian_values(t, y, cj).copy(),
+        return sp.csc_matrix((self.jacobian_values(t, y, cj, mode).copy(),
                               (self.jac_rows, self.jac_cols)), shape=(size, size))
 
     # --- root functions ------------------------------------------------------------------
@@ -326,23 +398,28 @@ class ShaftPadDAE:
 
     def separated_gap_rate(self, t: float, y: np.ndarray) -> float:
         """d/dτ (Σ V_i θ_i − u_z) if the bodies were apart at (t, y): −ω̃ Bi (θ_s − h_T)
-        summed through the cells (no frictional heat, no wear)."""
-        mode = self._mode
-        _, yp = self.consistent(t, y, Mode.SEPARATED)
-        self.mode = mode
+        summed through the cells (no frictional heat, no wear). The rates are those of the
+        separated mode's consistent state (:meth:`rates`); the current mode is kept."""
+        _, yp = self.rates(t, y, Mode.SEPARATED)
         return float(yp[self.layout.theta] @ self.mesh.volumes - yp[UZ])
 
     # --- consistent states -----------------------------------------------------------------
     def consistent(self, t: float, y: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
-        """Set the mode and return (y, ẏ) consistent with it at time t.
+        """Set the mode to ``mode`` (the next segment's) and return (y, ẏ) consistent with it
+        at time t (:meth:`rates`)."""
+        self.mode = mode
+        return self.rates(t, y, self._mode)
+
+    def rates(self, t: float, y: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
+        """(y, ẏ) consistent with ``mode`` at time t; the current mode is not changed.
 
         The differential unknowns are kept; w, p and λ are those of
         :meth:`HybridModel.restart` (w = 0 in stick), θ_s is solved from the Robin condition
-        (11) in closed form; ẏ of the differential unknowns is F(τ, y, 0) with the sign
-        changed, and ṗ = Σ V_i θ̇_i − u̇_z in contact.
+        (11) in closed form; ẏ of the differential unknowns is F(τ, y, 0) in ``mode`` with
+        the sign changed, and ṗ = Σ V_i θ̇_i − u̇_z in contact.
         """
         pr, lay = self.params, self.layout
-        self.mode = mode
+        mode = Mode(mode)
         y = np.array(y, dtype=float)
         mech = self.model.restart(mode, t, float(y[W]), self.gap(y), float(y[PHI2]),
                                   float(y[OMEGA2]))
@@ -351,8 +428,15 @@ class ShaftPadDAE:
         y[lay.theta_s] = self.heat.surface_temperature(
             y[lay.theta], pr.gamma * y[lay.lam] * y[W], ht
         )
+        # −ẏ = F(τ, y, 0) in ``mode``: A_mode y and the scalar terms, as residual() forms them
         res = np.empty_like(y)
-        self.residual(t, y, np.zeros_like(y), res)
+        A = self._linear_for(mode)
+        if self._A_dense:
+            A.dot(y, out=res)
+        else:
+            A(y, res)
+        theta_s, p, lam = y[self._n_differential:].tolist()
+        self.add_sources(t, res, y.item(W), p, lam, theta_s, self._source_rows, mode)
         yp = -res
         yp[lay.algebraic] = 0.0
         if mode.in_contact:

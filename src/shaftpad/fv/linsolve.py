@@ -5,10 +5,11 @@ finite-volume DAE (:mod:`shaftpad.fv.dae`) is tridiagonal in the cells, bordered
 pressure row p − Σ V_i θ_i + u_z and a few mechanical rows and columns. Three solvers:
 
 * ``"dense"``: IDA's dense LU with the analytic Jacobian, on the DAE itself; O(N³) a
-  factorisation and O(N²) a solve, fastest up to :data:`DENSE_LIMIT` cells;
+  factorisation and O(N²) a solve, fastest up to :data:`DENSE_LU_MAX_CELLS` cells (that
+  bound and the residual's :data:`~shaftpad.fv.dae.DENSE_PRODUCT_MAX_CELLS` count cells);
 * ``"band"``: IDA's band LU on the cumulative-sum form of :mod:`shaftpad.fv.banded`, whose
   Jacobian is banded with half-bandwidths independent of N: O(N) a factorisation and a
-  solve, chosen above :data:`DENSE_LIMIT` cells. scikit-sundae hands a band Jacobian to
+  solve, chosen above :data:`DENSE_LU_MAX_CELLS` cells. scikit-sundae hands a band Jacobian to
   Python as a dense 2-D array of the system's size and copies its band out, so the band LU
   is used only while that array fits in :data:`BAND_MATRIX_BYTES` (about 2700 cells);
 * ``"gmres"``: IDA's GMRES with an *exact* preconditioner, the analytic sparse Jacobian
@@ -33,7 +34,7 @@ from shaftpad.fv.sundae import IDAJacTimes, IDAPrecond
 
 __all__ = [
     "BAND_MATRIX_BYTES",
-    "DENSE_LIMIT",
+    "DENSE_LU_MAX_CELLS",
     "LINEAR_SOLVERS",
     "ExactSparsePreconditioner",
     "linear_solver_kind",
@@ -43,7 +44,7 @@ __all__ = [
 #: the largest number of cells solved with IDA's dense LU (the band LU above); measured on
 #: the acceleration case (benchmarks/bench_solvers.py): dense and band per step alike at
 #: 120 cells, band 1.5x faster at 200, 2x at 320
-DENSE_LIMIT = 120
+DENSE_LU_MAX_CELLS = 120
 
 #: the largest dense array scikit-sundae may allocate to hand over a band Jacobian
 BAND_MATRIX_BYTES = 64 * 2**20
@@ -87,13 +88,9 @@ class ExactSparsePreconditioner:
         Jv[:] = self.matrix @ v + (cj - self.cj) * self.mass * v
 
 
-#: the fewest cells solved with IDA's band LU on the cumulative-sum form (fv.banded)
-BAND_LIMIT = 10**9
-
-
 def linear_solver_kind(n_cells: int) -> str:
     """The linear solver chosen for ``n_cells`` cells (a key of :data:`LINEAR_SOLVERS`)."""
-    if n_cells <= DENSE_LIMIT:
+    if n_cells <= DENSE_LU_MAX_CELLS:
         return "dense"
     unknowns = Layout(n_cells).size + -(-n_cells // BLOCK)  # y and the cumulative sums
     return "band" if 8 * unknowns**2 <= BAND_MATRIX_BYTES else "gmres"

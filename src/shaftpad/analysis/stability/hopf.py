@@ -44,7 +44,7 @@ from shaftpad.analysis.continuation import (
 from shaftpad.analysis.orbits import T_AUTONOMOUS, OrbitError, Section, autonomous_parameters
 from shaftpad.analysis.stability.linearised import dae_eigenvalues
 from shaftpad.analysis.stability.stationary import StationaryState, stationary_states
-from shaftpad.fv.dae import OMEGA2, PHI2, THETA0, W
+from shaftpad.fv.dae import Layout
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import HybridState, Hyperplane
@@ -128,15 +128,15 @@ def hopf_guess(hopf: HopfPoint, n_cells: int, a: float) -> HybridState:
     """The sliding state plus the real critical mode of size ``a`` in φ2, phased so that the
     state is on :data:`HOPF_SECTION` at φ2 = ε m0 − a (ω2 = 0 and rising: with
     z(τ) = Re(e^(s1 τ) u), u_ω2 = i c with c Im s1 < 0 gives ω̇2 = −c Im s1 > 0)."""
-    u = hopf.vector / hopf.vector[OMEGA2] * 1j  # Re u_ω2 = 0: on the section
-    if (hopf.s1 * u[OMEGA2]).real < 0.0:
+    lay = Layout(n_cells)
+    u = hopf.vector / hopf.vector[lay.omega2] * 1j  # Re u_ω2 = 0: on the section
+    if (hopf.s1 * u[lay.omega2]).real < 0.0:
         u = -u
-    u = u / -u[PHI2].real  # φ2 = φ_st − a at the section point
+    u = u / -u[lay.phi2].real  # φ2 = φ_st − a at the section point
     st = hopf.state
     mode = u.real * a
-    return HybridState(T_AUTONOMOUS, Mode.SLIP_FORWARD, 0.0, st.phi2 + mode[PHI2], 0.0,
-                       st.omega + mode[W], 0.0,
-                       st.theta + mode[THETA0:THETA0 + n_cells])
+    return HybridState(T_AUTONOMOUS, Mode.SLIP_FORWARD, 0.0, st.phi2 + mode[lay.phi2], 0.0,
+                       st.omega + mode[lay.w], 0.0, st.theta + mode[lay.theta])
 
 
 def _pad_angle_row(params: Parameters, name: str, size: int) -> tuple[np.ndarray, float]:

@@ -14,29 +14,32 @@ import numpy as np
 import scipy.linalg as sla
 
 from shaftpad.analysis.stability.stationary import StationaryState
-from shaftpad.fv.dae import PHI1, PHI2, UZ, ShaftPadDAE, W
+from shaftpad.fv.dae import ShaftPadDAE
 from shaftpad.fv.sundae import solve_plain
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import Parameters
 
-__all__ = ["T_STATIONARY", "dae_eigenvalues", "perturbed_run", "stationary_dae_state"]
+__all__ = ["LINEARISED_MODE", "T_STATIONARY", "dae_eigenvalues", "perturbed_run",
+           "stationary_dae_state"]
 
 #: time at which the DAE is linearised: exp(−δ τ²) underflows to 0, so h_M = 1, h_T = 2
 T_STATIONARY = 1.0e3
+#: the mode the DAE is linearised in: the friction branch +1 of (22) (w > 0)
+LINEARISED_MODE = Mode.SLIP_FORWARD
 
 
 def stationary_dae_state(params: Parameters, state: StationaryState,
                          n_cells: int | None = None) -> tuple[ShaftPadDAE, np.ndarray, np.ndarray]:
     """The DAE of ``params`` (k_z = 0) and the state y, ẏ of ``state`` at τ = T_STATIONARY.
 
-    The state: φ1 = 0 (it enters no equation), φ2 = ε m0, ω2 = 0, w = ω_st, u_z = 0,
-    θ_i = θ_s = θ_st, p = p_st, λ = m0, in the mode ``SLIP_FORWARD`` (the friction branch +1
-    of (22), or the smooth law (23) for the stick state, which is then linearised with
-    ``friction = "regularized"``). At τ = 10³ the forcing is saturated (h_M = 1, h_T = 2
-    to the last bit), and this y is an exact equilibrium of the discrete equations: the
-    uniform θ has zero interior fluxes, the surface flux γ λ w − Bi (θ_st − 2) vanishes,
-    Σ V_i θ_st = θ_st / 2 = p_st exactly; only φ̇1 = ω_st is non-zero in ẏ.
-    """
+    The state: φ1 = 0 (it enters no equation), φ2 = ε m0, ω2 = 0, w = ω_st, u_z = 0, θ_i =
+    θ_s = θ_st, p = p_st, λ = m0, for the mode :data:`LINEARISED_MODE` (the friction branch
+    +1 of (22), or the smooth law (23) for the stick state, which is then linearised with
+    ``friction = "regularized"``); the callers pass that mode to the DAE's queries. At τ =
+    10³ the forcing is saturated (h_M = 1, h_T = 2 to the last bit), and this y is an exact
+    equilibrium of the discrete equations: the uniform θ has zero interior fluxes, the
+    surface flux γ λ w − Bi (θ_st − 2) vanishes, Σ V_i θ_st = θ_st / 2 = p_st exactly; only
+    φ̇1 = ω_st is non-zero in ẏ."""
     changes: dict[str, object] = {"k_z": 0.0}
     if n_cells is not None:
         changes["n_cells"] = n_cells
@@ -46,15 +49,14 @@ def stationary_dae_state(params: Parameters, state: StationaryState,
     dae = ShaftPadDAE(pr)
     lay = dae.layout
     y = np.zeros(lay.size)
-    y[PHI2] = state.phi2
-    y[W] = state.omega
+    y[lay.phi2] = state.phi2
+    y[lay.w] = state.omega
     y[lay.theta] = state.theta
     y[lay.theta_s] = state.theta
     y[lay.p] = state.p
     y[lay.lam] = state.friction_force
-    dae.mode = Mode.SLIP_FORWARD
     yp = np.zeros_like(y)
-    yp[PHI1] = state.omega
+    yp[lay.phi1] = state.omega
     return dae, y, yp
 
 
@@ -71,9 +73,10 @@ def dae_eigenvalues(params: Parameters, state: StationaryState, n_cells: int | N
     full layout, with zeros for φ1 and u_z, when ``vectors``).
     """
     dae, y, _ = stationary_dae_state(params, state, n_cells)
-    J0 = dae.jacobian_matrix(T_STATIONARY, y, 0.0).toarray()
-    M = dae.jacobian_matrix(T_STATIONARY, y, 1.0).toarray() - J0
-    keep = np.array([k for k in range(y.size) if k not in (PHI1, UZ)])
+    lay = dae.layout
+    J0 = dae.jacobian_matrix(T_STATIONARY, y, 0.0, LINEARISED_MODE).toarray()
+    M = dae.jacobian_matrix(T_STATIONARY, y, 1.0, LINEARISED_MODE).toarray() - J0
+    keep = np.array([k for k in range(y.size) if k not in (lay.phi1, lay.u_z)])
     A, B = J0[np.ix_(keep, keep)], -M[np.ix_(keep, keep)]
     if vectors:
         (alpha, beta), V = sla.eig(A, B, homogeneous_eigvals=True)
@@ -108,10 +111,10 @@ def perturbed_run(params: Parameters, state: StationaryState, times: np.ndarray,
     diff[dae.layout.algebraic] = False
     v = v / np.max(np.abs(v[diff]))
     t0 = T_STATIONARY + float(times[0])
-    y0, yp0 = dae.consistent(t0, y_st + amplitude * v, Mode.SLIP_FORWARD)
+    y0, yp0 = dae.consistent(t0, y_st + amplitude * v, LINEARISED_MODE)
     _, y = solve_plain(dae.residual, T_STATIONARY + np.asarray(times, dtype=float), y0, yp0,
                        rtol=min(pr.rtol, 1e-9), atol=min(pr.atol, 1e-12),
                        algebraic=dae.layout.algebraic, jacobian=dae.jacobian_dense)
-    if np.any(y[:, W] <= 0.0):
+    if np.any(y[:, dae.layout.w] <= 0.0):
         raise RuntimeError("the slip velocity reached zero: the run left the slip mode")
     return y
