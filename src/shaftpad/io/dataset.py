@@ -1,4 +1,5 @@
-"""The result schema: one variable-metadata table, the Dataset builder and atomic netCDF output.
+"""The result Dataset: the builder of the variables of :mod:`shaftpad.schema` and atomic netCDF
+output.
 
 Every solver (``method="fv"`` or ``"kernel"``) returns the same :class:`xarray.Dataset`:
 

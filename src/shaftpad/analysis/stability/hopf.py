@@ -33,7 +33,6 @@ import numpy as np
 from scipy.optimize import brentq
 
 from shaftpad.analysis.continuation import (
-    CONTINUATION_PARAMETERS,
     Branch,
     BranchPoint,
     arclength_weights,
@@ -48,6 +47,7 @@ from shaftpad.fv.dae import Layout
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import HybridState, Hyperplane
+from shaftpad.schema import CONTINUATION_PARAMETERS
 
 __all__ = ["DEFAULT_AMPLITUDES", "HOPF_SECTION", "START_AMPLITUDES", "HopfPoint", "amplitude",
            "continue_from_hopf", "extrapolate", "hopf_branch", "hopf_guess",
