@@ -35,6 +35,7 @@ from shaftpad.fv.sundae import IDAJacTimes, IDAPrecond
 __all__ = [
     "BAND_MATRIX_BYTES",
     "DENSE_LU_MAX_CELLS",
+    "KRYLOV_DIM",
     "LINEAR_SOLVERS",
     "ExactSparsePreconditioner",
     "linear_solver_kind",
@@ -48,6 +49,9 @@ DENSE_LU_MAX_CELLS = 120
 
 #: the largest dense array scikit-sundae may allocate to hand over a band Jacobian
 BAND_MATRIX_BYTES = 64 * 2**20
+
+#: the Krylov subspace of GMRES: room beyond the one iteration the exact preconditioner needs
+KRYLOV_DIM = 5
 
 #: the linear solvers, by name, as recorded in the output attributes
 LINEAR_SOLVERS = {
@@ -93,7 +97,8 @@ def linear_solver_kind(n_cells: int) -> str:
     if n_cells <= DENSE_LU_MAX_CELLS:
         return "dense"
     unknowns = Layout(n_cells).size + -(-n_cells // BLOCK)  # y and the cumulative sums
-    return "band" if 8 * unknowns**2 <= BAND_MATRIX_BYTES else "gmres"
+    dense_bytes = np.dtype(float).itemsize * unknowns**2  # the array handed to Python
+    return "band" if dense_bytes <= BAND_MATRIX_BYTES else "gmres"
 
 
 def linear_solver_setup(dae: ShaftPadDAE, kind: str | None = None
@@ -113,7 +118,7 @@ def linear_solver_setup(dae: ShaftPadDAE, kind: str | None = None
     pre = ExactSparsePreconditioner(dae)
     return {
         "linsolver": "gmres",
-        "krylov_dim": 5,
+        "krylov_dim": KRYLOV_DIM,
         "precond": IDAPrecond(pre.setup, pre.solve),
         "jactimes": IDAJacTimes(None, pre.jac_times),
     }, None
