@@ -34,7 +34,7 @@ from shaftpad.analysis.stability.linearised import (
 from shaftpad.analysis.stability.rootfinding import ContourError
 from shaftpad.analysis.stability.stationary import C_MAX, NO_STATE, classify, stationary_states
 from shaftpad.cli import main
-from shaftpad.fv.dae import W
+from shaftpad.fv.dae import Layout
 from shaftpad.model.parameters import ParameterError, Parameters
 
 PAPER = Parameters(k_z=0.0)  # ε = a_M = Bi = 1, γ = 20, h = 0.05, ω̃ = 0.1, m0 = 0.5
@@ -258,8 +258,9 @@ def test_perturbed_run_grows_at_re_s1(paper_state, paper_roots):
     dt = 0.1
     times = np.arange(0.0, 40.0 + dt / 2, dt)
     Y = perturbed_run(PAPER, paper_state, times, amplitude=1e-6)
-    assert np.all(Y[:, W] > 0)
-    s = prony_exponents(Y[:, W] - paper_state.omega, dt)
+    w = Y[:, Layout.w]  # (the slip velocity's position is the same on every mesh)
+    assert np.all(w > 0)
+    s = prony_exponents(w - paper_state.omega, dt)
     s = s[np.argmax(s.imag)]
     s1 = paper_roots[0]
     assert abs(s.real / s1.real - 1) < 0.05
