@@ -23,12 +23,12 @@ import xarray as xr
 
 from shaftpad.model.parameters import ParameterError
 from shaftpad.model.units import DIMENSIONAL_VARIABLES, PhysicalParameters
+from shaftpad.schema import VARIABLES
 
 __all__ = ["MEASURABLE", "SI_UNITS", "Measurements", "read_measurements"]
 
-#: the schema variables a record may hold (1-D time series of the output)
-MEASURABLE = ("phi1", "omega1", "phi2", "omega2", "slip_velocity", "pressure", "wear",
-              "friction_force", "theta_surface")
+#: the schema variables a record may hold (the 1-D time series of the output)
+MEASURABLE = tuple(name for name in VARIABLES if name not in ("theta", "mode"))
 #: the SI unit of each variable and the name of its scale among the case's ``Scales``
 SI_UNITS = {source: (units, scale) for source, scale, units, _ in DIMENSIONAL_VARIABLES.values()}
 #: the names a column of dimensionless time τ may have (``time`` is the older name)
