@@ -216,9 +216,10 @@ def build_dataset(
 def result_dataset(result: RunResult, params: Parameters, r: np.ndarray,
                    r_faces: np.ndarray | None = None, stresses: bool = True) -> xr.Dataset:
     """The Dataset of a run of either method: its rows, switch table, status, the counters
-    the method has and its description, on the radii ``r`` (cell centres, bounded by the
-    faces ``r_faces``); with the faces and ``stresses``, also the stresses of
-    :data:`STRESS_VARIABLES` (``stresses=False`` leaves those six variables out)."""
+    the method has (those :data:`shaftpad.schema.COUNTERS` gives it) and its description,
+    on the radii ``r`` (cell centres, bounded by the faces ``r_faces``); with the faces and
+    ``stresses``, also the stresses of :data:`STRESS_VARIABLES` (``stresses=False`` leaves
+    those six variables out)."""
     extra: dict[str, Any] = {"status": result.status, "n_events": len(result.events)}
     extra.update(result.counters)
     extra["wall_time"] = result.wall_time
