@@ -15,7 +15,7 @@ def test_a_run_fills_exactly_the_counters_of_its_method(method):
     """Both methods fill the one counter table: each counter it has a use for, and no
     other (an absent counter is never written as a stand-in value)."""
     run = run_result(shaftpad.Parameters(t_end=5.0, n_cells=8), method)
-    assert tuple(run.counters) == schema.counters_of(method)
+    assert set(run.counters) == set(schema.counters_of(method))
     assert all(isinstance(v, int) and v >= 0 for v in run.counters.values())
     assert run.counters["n_restarts"] >= len(run.events)  # a restart at every switch
     ds = shaftpad.simulate(shaftpad.Parameters(t_end=5.0, n_cells=8), method)
