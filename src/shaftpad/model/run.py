@@ -25,6 +25,7 @@ import numpy as np
 from shaftpad.model.errors import ChatteringError, TooManyEventsError
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
+from shaftpad.schema import COUNTERS, FIELDS, METHODS, counters_of
 
 __all__ = [
     "CHATTER_COUNT",
@@ -48,24 +49,6 @@ CHATTER_COUNT = 50
 CHATTER_DWELL = 1e-9
 #: a pressure above this bound is reported as thermal runaway (p = 1 is the load scale P*)
 RUNAWAY_PRESSURE = 1e6
-
-#: the time series of every result, in the names of the output schema
-FIELDS = ("phi1", "omega1", "phi2", "omega2", "slip_velocity", "pressure", "wear",
-          "friction_force", "theta", "theta_surface", "mode")
-
-
-#: the counters a run may report, with their meaning: one schema for every method; a method
-#: reports those it has and leaves the others out
-COUNTERS = {
-    "n_restarts": "restarts of the integrator at a root (switches and same-mode restarts)",
-    "n_steps": "IDA steps",
-    "n_residual_evals": "residual evaluations by IDA",
-    "n_jacobian_evals": "Jacobian evaluations by IDA",
-    "kernel_steps": "accepted steps of the kernel stepper (a step ended at an event too)",
-    "kernel_rejected_steps": "rejected trial steps of the kernel stepper",
-    "kernel_step_evals": "implicit steps (17)-(19) evaluated by the kernel stepper",
-    "kernel_newton_iterations": "Newton iterations of the kernel's implicit steps",
-}
 
 
 def run_fields(*, phi1: np.ndarray, phi2: np.ndarray, omega2: np.ndarray, w: np.ndarray,
@@ -309,9 +292,11 @@ class RunRecord:
         """The :class:`RunResult` of these rows, with the method's ``fields`` (all of
         :data:`FIELDS` but ``mode``, which the record holds); ``stick_is_mode`` as for
         :func:`monotone_wear`."""
-        unknown = sorted(set(counters) - set(COUNTERS))
+        allowed = counters_of(method) if method in METHODS else tuple(COUNTERS)
+        unknown = sorted(set(counters) - set(allowed))
         if unknown:
-            raise ValueError(f"counters {unknown} are not in the counter schema COUNTERS")
+            raise ValueError(f"counters {unknown} are not in the counter schema of method "
+                             f"{method!r}")
         modes = np.asarray(self.modes, dtype=np.int8)
         fields = dict(fields)
         fields["mode"] = modes
