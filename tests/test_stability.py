@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shaftpad.analysis.characteristic import (
+from shaftpad.analysis.stability.characteristic import (
     BOX_LIMIT,
     RADIUS_LIMIT,
     Box,
@@ -24,16 +24,17 @@ from shaftpad.analysis.characteristic import (
     series_coefficients,
     unstable_count,
 )
-from shaftpad.analysis.linearised import (
+from shaftpad.analysis.stability.linearised import (
+    LINEARISED_MODE,
     T_STATIONARY,
     dae_eigenvalues,
     perturbed_run,
     stationary_dae_state,
 )
-from shaftpad.analysis.rootfinding import ContourError
-from shaftpad.analysis.stationary import C_MAX, NO_STATE, classify, stationary_states
+from shaftpad.analysis.stability.rootfinding import ContourError
+from shaftpad.analysis.stability.stationary import C_MAX, NO_STATE, classify, stationary_states
 from shaftpad.cli import main
-from shaftpad.fv.dae import W
+from shaftpad.fv.dae import Layout
 from shaftpad.model.parameters import ParameterError, Parameters
 
 PAPER = Parameters(k_z=0.0)  # ε = a_M = Bi = 1, γ = 20, h = 0.05, ω̃ = 0.1, m0 = 0.5
@@ -217,6 +218,7 @@ def test_stick_state_root_is_the_stick_oscillator():
 def test_stationary_state_is_exact_equilibrium_of_the_dae(paper_state):
     dae, y, yp = stationary_dae_state(PAPER, paper_state, 20)
     res = np.empty_like(y)
+    assert dae.mode is LINEARISED_MODE
     dae.residual(T_STATIONARY, y, yp, res)
     heat = dae.heat
     # only round-off: the boundary row sums c_s θ_s + c_N θ_N + c_{N−1} θ_{N−1} (large c's)
@@ -256,8 +258,9 @@ def test_perturbed_run_grows_at_re_s1(paper_state, paper_roots):
     dt = 0.1
     times = np.arange(0.0, 40.0 + dt / 2, dt)
     Y = perturbed_run(PAPER, paper_state, times, amplitude=1e-6)
-    assert np.all(Y[:, W] > 0)
-    s = prony_exponents(Y[:, W] - paper_state.omega, dt)
+    w = Y[:, Layout.w]  # (the slip velocity's position is the same on every mesh)
+    assert np.all(w > 0)
+    s = prony_exponents(w - paper_state.omega, dt)
     s = s[np.argmax(s.imag)]
     s1 = paper_roots[0]
     assert abs(s.real / s1.real - 1) < 0.05
@@ -294,7 +297,7 @@ def test_cli_table_and_bad_box(capsys, cases_dir):
 
 
 def test_map_small_grid(tmp_path):
-    from shaftpad.analysis.stability_map import compute_map
+    from shaftpad.analysis.stability.stability_map import compute_map
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.plots.stability_map import map_figure
 
@@ -322,7 +325,12 @@ def test_map_agrees_with_simulations():
     steady motion where it says the only state is stable — except at (m0, γ) = (0.6, 12):
     there the sliding state is linearly stable (Re s1 = −0.085) but the run from rest is
     caught by a coexisting stick–slip cycle, which a local analysis cannot see."""
-    from shaftpad.analysis.stability_map import DEFAULT_CHECKS, VERDICTS, add_checks, compute_map
+    from shaftpad.analysis.stability.stability_map import (
+        DEFAULT_CHECKS,
+        VERDICTS,
+        add_checks,
+        compute_map,
+    )
 
     ds = add_checks(compute_map(PAPER, [0.5], [20.0]), PAPER, DEFAULT_CHECKS)
     for m, g, ok, verdict in zip(ds.check_m0.values, ds.check_gamma.values,
@@ -391,7 +399,7 @@ def test_contour_beyond_the_radius_limit_fails_in_one_line(capsys):
 
 
 def test_map_point_without_state():
-    from shaftpad.analysis.stability_map import compute_map
+    from shaftpad.analysis.stability.stability_map import compute_map
 
     ds = compute_map(PAPER.replace(F0=0.0, alpha=0.0, beta=0.0), [0.5], [1.0])
     assert ds.case.item() == 0 and ds.n_states.item() == 0
