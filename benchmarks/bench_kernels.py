@@ -3,9 +3,10 @@
 For each grid and layout it prints, in µs per call, the kernels' residual, roots and
 Jacobian called in a compiled loop (as IDA calls them through the engine's C callbacks: no
 Python between calls), the same called from Python (with numba's dispatch), and the Python
-route's ShaftPadDAE / BandedSystem methods, with the ratio Python route / compiled loop.
-Each figure is the best of ``--repeat`` timings of CPU time in one process, in forward slip with the
-general wear law (every term of the residual and Jacobian active).
+route's ShaftPadDAE / BandedSystem methods (its roots without the driver's section
+slot), with the ratio Python route / compiled loop. Each figure is the best of
+``--repeat`` timings of CPU time in one process, in forward slip with the general wear law
+(every term of the residual and Jacobian active).
 
     .venv/bin/python benchmarks/bench_kernels.py [--repeat 7]
 """
@@ -23,7 +24,7 @@ import shaftpad
 from shaftpad.fv.banded import BandedSystem
 from shaftpad.fv.compiled import kernels
 from shaftpad.fv.compiled.pack import N_ROOTS, pack
-from shaftpad.fv.dae import ShaftPadDAE, W
+from shaftpad.fv.dae import N_EVENTS, ShaftPadDAE, W
 from shaftpad.model.modes import Mode
 
 GRIDS = [(40, "dense"), (160, "dense"), (160, "band"), (640, "band")]
@@ -86,7 +87,7 @@ def measure(n_cells: int, layout: str, repeat: int) -> dict[str, tuple[float, fl
         u, up, data = y, yp, pack(dae, Mode.SLIP_FORWARD)
     size = u.size
     count = max(200, 400_000 // size)
-    res, gout, ev = np.empty(size), np.empty(N_ROOTS), np.empty(6)
+    res, gout, ev = np.empty(size), np.empty(N_ROOTS), np.empty(N_EVENTS)
     out = {}
     py_res = system.residual if system is not None else dae.residual
     out["residual"] = (
