@@ -14,9 +14,16 @@ output), as plain integers that numba freezes as constants.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 from shaftpad.model.modes import Mode
 from shaftpad.model.run import RUNAWAY_PRESSURE
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    #: a float, or an array of output rows where the formula is plain arithmetic
+    Real = float | np.ndarray
 
 __all__ = [
     "IDLE",
@@ -39,79 +46,87 @@ __all__ = [
     "wear_speed",
 ]
 
-SEPARATED, STICK, SLIP_FORWARD, SLIP_BACKWARD = (int(m) for m in Mode)
+SEPARATED, STICK = int(Mode.SEPARATED), int(Mode.STICK)
+SLIP_FORWARD, SLIP_BACKWARD = int(Mode.SLIP_FORWARD), int(Mode.SLIP_BACKWARD)
 
 #: the value of a switching slot that the current mode does not use (never fires)
 IDLE = 1.0
 
 
 # --- forcing (Section 3) ---------------------------------------------------------------
-def moment_history(tau, delta):
+def moment_history(tau: float, delta: float) -> float:
     """h_M(τ) = 1 − exp(−δ τ²) of a float τ (h_T = 2 h_M)."""
     return -math.expm1(-delta * tau * tau)
 
 
 # --- rigid bodies (15)–(16) ------------------------------------------------------------
-def pad_acceleration(phi2, omega2, lam, h, epsilon):
+def pad_acceleration(phi2: Real, omega2: Real, lam: Real, h: float, epsilon: float) -> Real:
     """ω̇2 = ελ − 2hω2 − φ2: the pad, eq. (15)."""
     return epsilon * lam - 2.0 * h * omega2 - phi2
 
 
-def slip_acceleration(hm, phi2, omega2, lam, a_M, m0, h, epsilon):
+def slip_acceleration(hm: Real, phi2: Real, omega2: Real, lam: Real, a_M: float, m0: float,
+                      h: float, epsilon: float) -> Real:
     """ẇ = a_M (m0 h_M − λ) − (ελ − 2hω2 − φ2): shaft (16) minus pad (15)."""
     return a_M * (m0 * hm - lam) - pad_acceleration(phi2, omega2, lam, h, epsilon)
 
 
-def stick_moment(hm, phi2, omega2, a_M, m0, h):
+def stick_moment(hm: Real, phi2: Real, omega2: Real, a_M: float, m0: float,
+                 h: float) -> Real:
     """a_M m0 h_M + 2hω2 + φ2: (a_M + ε) times the stick force."""
     return a_M * m0 * hm + 2.0 * h * omega2 + phi2
 
 
-def stick_force(hm, phi2, omega2, a_M, m0, h, epsilon):
+def stick_force(hm: Real, phi2: Real, omega2: Real, a_M: float, m0: float, h: float,
+                epsilon: float) -> Real:
     """λ that keeps ẇ = 0 in stick, from (15)–(16): (a_M m0 h_M + 2hω2 + φ2) / (a_M + ε)."""
     return stick_moment(hm, phi2, omega2, a_M, m0, h) / (a_M + epsilon)
 
 
 # --- friction law (22)–(23) ------------------------------------------------------------
-def smooth_friction(w, alpha, beta):
+def smooth_friction(w: Real, alpha: float, beta: float) -> Real:
     """−α w + β w³: the part of the law (22) smooth in w (floats or arrays)."""
     return -alpha * w + beta * w**3
 
 
-def coefficient_set_valued(w, sign, F0, alpha, beta):
+def coefficient_set_valued(w: Real, sign: float, F0: float, alpha: float,
+                           beta: float) -> Real:
     """F(w) = F0 sign − α w + β w³ on the slip branch of direction ``sign``, eq. (22)."""
     return F0 * sign + smooth_friction(w, alpha, beta)
 
 
-def slope_set_valued(w, alpha, beta):
+def slope_set_valued(w: Real, alpha: float, beta: float) -> Real:
     """dF/dw = −α + 3β w² of the law (22) on a slip branch."""
     return -alpha + 3.0 * beta * w**2
 
 
-def sgn_regularized_scalar(w, eps0):
+def sgn_regularized_scalar(w: float, eps0: float) -> float:
     """Sgn_ε0(w) of eq. (23): sign(w) for |w| > ε0, (2 − |w|/ε0) w/ε0 inside."""
     a = abs(w)
     return math.copysign(1.0, w) if a > eps0 else (2.0 - a / eps0) * w / eps0
 
 
-def coefficient_regularized(w, F0, alpha, beta, eps0):
+def coefficient_regularized(w: float, F0: float, alpha: float, beta: float,
+                            eps0: float) -> float:
     """F(w) = F0 Sgn_ε0(w) − α w + β w³ of the regularised law (22)–(23)."""
     return F0 * sgn_regularized_scalar(w, eps0) + smooth_friction(w, alpha, beta)
 
 
-def slope_regularized(w, F0, alpha, beta, eps0):
+def slope_regularized(w: float, F0: float, alpha: float, beta: float,
+                      eps0: float) -> float:
     """dF/dw of the regularised law: F0 dSgn_ε0/dw − α + 3β w² (w·w, as numpy squares)."""
     dsgn = 0.0 if abs(w) > eps0 else 2.0 / eps0 - 2.0 * abs(w) / eps0**2
     return F0 * dsgn - alpha + 3.0 * beta * (w * w)
 
 
 # --- wear law (4), (18) ----------------------------------------------------------------
-def is_archard(m, n, kappa):
+def is_archard(m: float, n: float, kappa: float) -> bool:
     """Whether the wear law (4) is Archard's (18): m = n = 1 and κ = 0 (its cheap branch)."""
     return m == n == 1.0 and kappa == 0.0
 
 
-def wear_speed(archard, w, p, theta_s, k_z, m, n, kappa):
+def wear_speed(archard: bool, w: float, p: float, theta_s: float, k_z: float, m: float,
+               n: float, kappa: float) -> tuple[float, float, float, float]:
     """(u̇_z, ∂u̇_z/∂w, ∂u̇_z/∂p, ∂u̇_z/∂θ_s) of u̇_z = k_z e^(κθ_s) |w|^m (p⁺)^n in slip
     (``archard``: m = n = 1, κ = 0, Archard's u̇_z = k_z |w| p of (18), with p itself)."""
     if archard:
@@ -128,7 +143,8 @@ def wear_speed(archard, w, p, theta_s, k_z, m, n, kappa):
     return rate, c * dspeed * load, c * speed * dload, kappa * rate
 
 
-def wear_rate(archard, w, p, theta_s, k_z, m, n, kappa):
+def wear_rate(archard: bool, w: float, p: float, theta_s: float, k_z: float, m: float,
+              n: float, kappa: float) -> float:
     """u̇_z of :func:`wear_speed` alone, without derivatives: the residual's hot path."""
     if archard:
         return k_z * abs(w) * p
@@ -136,7 +152,7 @@ def wear_rate(archard, w, p, theta_s, k_z, m, n, kappa):
 
 
 # --- switching functions ---------------------------------------------------------------
-def slip_direction(mode):
+def slip_direction(mode: int) -> int:
     """+1 in forward slip (and the regularised law's contact mode), −1 in backward slip,
     0 otherwise: the sign of w on the slip branch of mode code ``mode``."""
     if mode == SLIP_FORWARD:
@@ -144,12 +160,13 @@ def slip_direction(mode):
     return -1 if mode == SLIP_BACKWARD else 0
 
 
-def runaway_value(p):
+def runaway_value(p: float) -> float:
     """RUNAWAY_PRESSURE − p: falls through 0 when the pressure runs away."""
     return RUNAWAY_PRESSURE - p
 
 
-def switching_values(mode, set_valued, w, p, lam, gap, F0, eps0, slip_end_margin):
+def switching_values(mode: int, set_valued: bool, w: float, p: float, lam: float, gap: float,
+                     F0: float, eps0: float, slip_end_margin: float) -> tuple[float, ...]:
     """The seven switching slots (slip_end, stick_forward, stick_backward, contact,
     band_up, band_down, runaway) in the mode of code ``mode``, positive while armed; idle
     slots hold :data:`IDLE`."""

@@ -29,6 +29,7 @@ from __future__ import annotations
 import types
 
 import numba
+import numpy as np
 
 from shaftpad.model import formulas as _formulas
 from shaftpad.model.hybrid import SLOTS
@@ -114,7 +115,8 @@ def _gap(y, data):
 
 
 @_jit
-def residual(t, y, yp, res, data):
+def residual(t: float, y: np.ndarray, yp: np.ndarray, res: np.ndarray,
+             data: np.ndarray) -> None:
     """F(τ, y, ẏ) of the mode in ``data`` into ``res`` (IDA's residual function)."""
     mode = int(data[MODE])
     n, b, stride = int(data[N_CELLS]), int(data[BLOCK]), int(data[STRIDE])
@@ -179,7 +181,7 @@ def residual(t, y, yp, res, data):
 
 
 @_jit
-def roots(t, y, yp, gout, data):
+def roots(t: float, y: np.ndarray, yp: np.ndarray, gout: np.ndarray, data: np.ndarray) -> None:
     """The :data:`N_ROOTS` root functions into ``gout``: the switching slots of the mode
     (:func:`~shaftpad.model.formulas.switching_values`), the runaway bound and the section
     (row · y − offset when active, else −1)."""
@@ -296,7 +298,8 @@ def _jacobian(t, cj, y, J, band, smu, data):
 
 
 @_jit
-def jac_dense(t, cj, y, yp, J, data):
+def jac_dense(t: float, cj: float, y: np.ndarray, yp: np.ndarray, J: np.ndarray,
+              data: np.ndarray) -> None:
     """IDA's dense Jacobian: J[column, row] = ∂F_row/∂y_column + cj ∂F_row/∂ẏ_column.
 
     Writes the pattern's entries only: the rest of J must be 0 (IDA zeroes the matrix
@@ -305,7 +308,8 @@ def jac_dense(t, cj, y, yp, J, data):
 
 
 @_jit
-def jac_band(t, cj, y, yp, B, smu, data):
+def jac_band(t: float, cj: float, y: np.ndarray, yp: np.ndarray, B: np.ndarray, smu: int,
+             data: np.ndarray) -> None:
     """IDA's band Jacobian in SUNBandMatrix storage: B[j, i − j + smu] is element (i, j),
     ``smu`` the storage upper bandwidth (mu + ml); writes the pattern's entries only."""
     _jacobian(t, cj, y, B, 1, smu, data)
