@@ -103,8 +103,9 @@ def test_checker_finds_no_errors_kernel_compare_sweep_float32(tmp_path, cases_di
     out = {kind: tmp_path / f"{kind}.nc" for kind in ("kernel", "compare", "sweep",
                                                       "si_float32")}
     assert main(["run", str(case), "--method", "kernel", "-o", str(out["kernel"]), "-q"]) == 0
-    # 1: the methods disagree beyond the tolerance on this coarse mesh; the file is written
-    assert main(["compare", str(case), "-o", str(out["compare"]), "--no-figure"]) in (0, 1)
+    # 1: on 10 cells θ_s differs by 4 % of its range (4× the tolerance) and the early
+    # pressure by 6× the strict one; the file of a disagreement is written all the same
+    assert main(["compare", str(case), "-o", str(out["compare"]), "--no-figure"]) == 1
     assert main(["sweep", str(case), "--grid", "k_z=0,0.1", "--trajectories", "--workers",
                  "1", "-q", "-o", str(out["sweep"])]) == 0
     si = short_si_case(tmp_path, cases_dir, 0.2)

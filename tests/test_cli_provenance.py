@@ -22,14 +22,19 @@ def _commands(case: str, out: str) -> dict[str, list[str]]:
     }
 
 
+#: on 12 cells FV and kernel differ by 3 % of θ_s's range (3× the default tolerance) and by
+#: 4× the strict one in the early pressure: compare exits 1, and writes its file all the same
+EXIT = {"run": 0, "compare": 1, "sweep": 0}
+
+
 @pytest.mark.parametrize("command", ["run", "compare", "sweep"])
 def test_history_is_the_command_line_and_float32_halves_the_data(command, tmp_path,
                                                                  cases_dir, capsys):
     case = str(cases_dir / "braking.toml")
     double, single = str(tmp_path / "double.nc"), str(tmp_path / "single.nc")
     argv = _commands(case, double)[command]
-    assert main(argv) in (0, 1)  # compare may disagree on so coarse a grid; it still writes
-    assert main([*_commands(case, single)[command], "--float32"]) in (0, 1)
+    assert main(argv) == EXIT[command]
+    assert main([*_commands(case, single)[command], "--float32"]) == EXIT[command]
     capsys.readouterr()
     with xr.open_dataset(double) as d, xr.open_dataset(single) as s:
         history = d.attrs["history"]
