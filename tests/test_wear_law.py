@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import shaftpad
 from shaftpad.analysis.compare import compare
+from shaftpad.fv.driver import FVIntegrator, integrate_fv
 from shaftpad.model.casefile import load_case, load_case_and_physical
 from shaftpad.model.hybrid import HybridModel
 from shaftpad.model.modes import Mode
@@ -50,22 +50,18 @@ def test_exponents_below_one_are_refused(name):
         Parameters(**{name: 0.5})
 
 
-def test_general_branch_reproduces_archard_bit_for_bit(monkeypatch):
+def test_general_branch_reproduces_archard_bit_for_bit():
     """The general branch of wear_speed with m = n = 1, κ = 0 gives the very same FV run as
     the Archard branch (the default law's results are those of the law (18))."""
     params = load_case(CASES / "braking_wear.toml", t_end=15.0)
-    archard = shaftpad.simulate(params, "fv")
-    init = HybridModel.__init__
-
-    def general(self, p):
-        init(self, p)
-        self._archard = False
-
-    monkeypatch.setattr(HybridModel, "__init__", general)
-    other = shaftpad.simulate(params, "fv")
+    assert HybridModel(params)._archard and not HybridModel(params, general_wear=True)._archard
+    archard = integrate_fv(params)
+    integ = FVIntegrator(params, model=HybridModel(params, general_wear=True))
+    other = integ.run(integ.model.rest_state(integ.mesh.n_cells))
+    assert other.events == archard.events and len(archard.events) >= 1
+    np.testing.assert_array_equal(other.time, archard.time)
     for name in ("pressure", "wear", "slip_velocity", "theta"):
-        np.testing.assert_array_equal(other[name].values, archard[name].values)
-    np.testing.assert_array_equal(other.event_time.values, archard.event_time.values)
+        np.testing.assert_array_equal(other.fields[name], archard.fields[name])
 
 
 @pytest.fixture(scope="module")

@@ -133,7 +133,9 @@ class Transition:
 class HybridModel:
     """The hybrid rules for one parameter set and its friction law (chosen once)."""
 
-    def __init__(self, params: Parameters) -> None:
+    def __init__(self, params: Parameters, *, general_wear: bool = False) -> None:
+        """``general_wear`` evaluates the general law (4) even where it reduces to Archard's
+        (18), which otherwise takes the cheaper branch of :meth:`wear_speed`."""
         self.params = params
         self.law: FrictionLaw = friction_law(params)
         #: the set-valued law has stick and slip modes; the regularised one a single contact mode
@@ -141,7 +143,8 @@ class HybridModel:
         self.slip_end_margin = SLIP_END_ATOLS * params.atol
         self._stick_den = params.a_M + params.epsilon
         #: Archard's law (18), m = n = 1 and κ = 0: the cheap branch of :meth:`wear_speed`
-        self._archard = params.wear_m == params.wear_n == 1.0 and params.wear_kappa == 0.0
+        self._archard = (not general_wear and params.wear_m == params.wear_n == 1.0
+                         and params.wear_kappa == 0.0)
 
     @property
     def modes(self) -> tuple[Mode, ...]:
