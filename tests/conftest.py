@@ -33,3 +33,23 @@ def paper_runs_regularized():
     return {name: shaftpad.simulate(shaftpad.load_case(CASES_DIR / f"{name}.toml",
                                                        friction="regularized"))
             for name in PAPER_CASES}
+
+
+@pytest.fixture
+def saved_figures(monkeypatch) -> dict[str, object]:
+    """File name → Figure of every figure a command saves with
+    :func:`shaftpad.plots.runs.save_figure` (which still writes the file), as the commands
+    and :mod:`shaftpad.plots.paper` call it: the figure drawn is inspected, not the bytes."""
+    import shaftpad.plots.paper as paper
+    import shaftpad.plots.runs as runs
+
+    saved: dict[str, object] = {}
+    real = runs.save_figure
+
+    def keep(fig, path, dpi=150):
+        saved[Path(path).name] = fig
+        return real(fig, path, dpi)
+
+    for module in (runs, paper):
+        monkeypatch.setattr(module, "save_figure", keep)
+    return saved

@@ -135,8 +135,34 @@ def test_cli_bad_param_exits_2_in_one_line(tmp_path, capsys, param, word):
     assert not out.exists()
 
 
-def test_cli_pool_file_and_figures(tmp_path, capsys, orbit):
-    """Two workers, the file written with kind "bifurcation", drawn alone and with a branch;
+def _check_diagram_figure(fig, ds: xr.Dataset, branch: xr.Dataset) -> None:
+    """The diagram's panels: ω2 at the section points and their return times, one marker
+    series per sweep direction at the parameter of its run; the branch overlaid as lines
+    through its own section ω2 and period."""
+    ax_w, ax_t = fig.axes
+    assert ax_w.get_ylabel() == "ω2 at the stick onsets"
+    assert ax_t.get_xlabel() == "parameter m0"
+    x = np.broadcast_to(ds.m0.values[:, None], ds.omega2.shape[1:]).ravel()
+    for ax, name in ((ax_w, "omega2"), (ax_t, "return_time")):
+        markers = [ln for ln in ax.get_lines() if ln.get_marker() in ("^", "v")]
+        assert len(markers) == ds.sizes["direction"]
+        for d, line in enumerate(markers):
+            np.testing.assert_array_equal(line.get_xdata(), x)
+            np.testing.assert_array_equal(line.get_ydata(), ds[name].values[d].ravel())
+    assert [ln.get_label() for ln in ax_w.get_lines()[:2]] == ["swept up", "swept down"]
+    # the two branch points sit at m0 = 0.5: one segment from the first to the second
+    for ax, values in ((ax_w, branch.section_state.values[:, 1]), (ax_t, branch.period.values)):
+        (segment,) = [ln for ln in ax.get_lines() if ln.get_linestyle() in ("-", "--")
+                      and ln.get_color() == "k"]
+        np.testing.assert_array_equal(segment.get_xdata(), branch.m0.values)
+        np.testing.assert_array_equal(segment.get_ydata(), values)
+        (fold,) = [ln for ln in ax.get_lines() if ln.get_marker() == "s"]  # the fold's mark
+        np.testing.assert_array_equal(fold.get_ydata(), values[1:])
+
+
+def test_cli_pool_file_and_figures(tmp_path, capsys, orbit, saved_figures):
+    """Two workers, the file written with kind "bifurcation", drawn with a branch (the
+    section points of each sweep as markers, the branch's section ω2 and period as lines);
     an orbit file (kind "orbit") drawn as its phase portrait."""
     case = tmp_path / "cycle.toml"
     case.write_text(CASE_TEXT)
@@ -155,7 +181,8 @@ def test_cli_pool_file_and_figures(tmp_path, capsys, orbit):
     write_netcdf(branch_dataset([BranchPoint(0.5, orbit, "none"),
                                  BranchPoint(0.5, orbit, "fold")], "m0"), branch)
     assert main(["plot", str(out), str(branch), "-o", str(tmp_path / "d.png")]) == 0
-    assert (tmp_path / "d.png").stat().st_size > 10_000
+    _check_diagram_figure(saved_figures["d.png"], xr.load_dataset(out),
+                          xr.load_dataset(branch))
     other = tmp_path / "g.nc"  # a branch in another parameter cannot share the axis
     write_netcdf(branch_dataset([BranchPoint(20.0, orbit, "none")], "gamma"), other)
     assert main(["plot", str(out), str(other), "-o", str(tmp_path / "g.png")]) == 2
@@ -163,6 +190,15 @@ def test_cli_pool_file_and_figures(tmp_path, capsys, orbit):
     orbit_file = tmp_path / "o.nc"
     _write_orbit(orbit, orbit_file)
     assert main(["plot", str(orbit_file), "-o", str(tmp_path / "o.png")]) == 0
+    with xr.open_dataset(orbit_file) as ds:  # the phase portrait is the orbit's (φ2, ω2)
+        phase, over_period = saved_figures["o.png"].axes[:2]
+        slip = phase.get_lines()[0]
+        np.testing.assert_array_equal(slip.get_xdata(), ds.phi2.values)
+        np.testing.assert_array_equal(slip.get_ydata(), ds.omega2.values)
+        assert phase.get_title() == f"phase portrait, period {orbit.period:.6g}"
+        pressure = over_period.get_lines()[0]
+        np.testing.assert_array_equal(pressure.get_xdata(), ds.tau.values - ds.tau.values[0])
+        np.testing.assert_array_equal(pressure.get_ydata(), ds.pressure.values)
     assert main(["plot", str(orbit_file), str(out), "-o", str(tmp_path / "x.png")]) == 2
 
 

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figure_checks import assert_same_drawing
 from shaftpad.cli import main
+from shaftpad.plots.runs import figure_for_kind
 
 #: tolerances of the runs compared: at rtol = atol = 1e-7 the event times of a whole run are
 #: within 1.0e-4 of a reference at 1e-10 (measured, braking, 20 cells)
@@ -97,9 +99,11 @@ def test_restart_refuses_what_is_not_a_shaftpad_result(tmp_path, cases_dir, caps
     assert not out.exists()
 
 
-def test_a_file_with_the_older_time_name_restarts_and_plots(tmp_path, cases_dir):
+def test_a_file_with_the_older_time_name_restarts_and_plots(tmp_path, cases_dir,
+                                                            saved_figures):
     """Files written before the coordinate was named ``tau`` hold it as ``time``: a restart
-    from one gives the same run as from the file as written now, and it still plots."""
+    from one gives the same run as from the file as written now, and it plots as that
+    file does."""
     path = str(cases_dir / "braking.toml")
     new, old = tmp_path / "new.nc", tmp_path / "old.nc"
     assert main(["run", path, "--set", "t_end=3", "--set", "n_cells=10", "-q",
@@ -114,4 +118,5 @@ def test_a_file_with_the_older_time_name_restarts_and_plots(tmp_path, cases_dir)
     np.testing.assert_array_equal(a.tau.values, b.tau.values)
     np.testing.assert_array_equal(a.event_time.values, b.event_time.values)
     assert main(["plot", str(old), "-o", str(tmp_path / "old.png")]) == 0
-    assert (tmp_path / "old.png").stat().st_size > 0
+    assert_same_drawing(saved_figures["old.png"],
+                        figure_for_kind("overview", [xr.load_dataset(new)]))

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figure_checks import assert_samples, data_lines
 from shaftpad.analysis.compare import COMPARED, compare
 from shaftpad.cli import main
 from shaftpad.model.casefile import load_case
@@ -77,12 +78,18 @@ def test_cli_run_kernel_method(tmp_path):
         assert ds.attrs["kernel_modes"] > 0
 
 
-def test_cli_compare_of_an_si_case_reports_seconds(tmp_path, cases_dir, capsys):
+def test_cli_compare_of_an_si_case_reports_seconds(tmp_path, cases_dir, capsys,
+                                                   saved_figures):
     """A [physical] case: the event times are printed in τ and in s (t = t* τ), the file
-    carries ``time_s`` on ``tau`` and the SI scales, and the figure is drawn."""
+    carries ``time_s`` on ``tau`` and the SI scales, and the figure draws both runs in SI
+    units: each curve passes through the file's values (the same runs, interpolated onto
+    the common grid), rescaled by Section 2's scales, and the right column is their
+    difference, its largest value in the title."""
     case = short_si_case(tmp_path, cases_dir, 0.2, n_cells=20)  # seizes once, at 0.130 s
     out = tmp_path / "cmp.nc"
-    assert main(["compare", str(case), "-o", str(out)]) in (0, 1)
+    # 20 cells: ω2 differs by 1.9 % of its range, twice the default 1 % (θ_s by 1.25 %), so
+    # the verdict is DISAGREE, exit 1, and both files are written all the same
+    assert main(["compare", str(case), "-o", str(out)]) == 1
     lines = capsys.readouterr().out.splitlines()
     header = next(i for i, line in enumerate(lines) if line.lstrip().startswith("event"))
     assert "fv [s]" in lines[header] and "kernel [s]" in lines[header]
@@ -92,7 +99,41 @@ def test_cli_compare_of_an_si_case_reports_seconds(tmp_path, cases_dir, capsys):
         row = lines[header + 1].split()
         assert float(row[3]) == pytest.approx(float(row[1]) * t_star, rel=1e-4)  # 5 digits
         assert float(row[3]) == pytest.approx(ds.event_time_fv.values[0] * t_star, rel=1e-4)
+        _check_si_compare_figure(saved_figures["cmp.png"], ds)
     assert out.with_suffix(".png").stat().st_size > 0
+
+
+#: compared variable → (SI label drawn, its scale from the file's attributes, offset)
+SI_DRAWN = {
+    "pressure": ("$P$ [MPa]", lambda a: a["si_P_star"] * 1e-6, lambda a: 0.0),
+    "omega1": (r"$\omega_1 = \dot{\varphi}_1$ [rad/s]", lambda a: a["si_omega_scale"],
+               lambda a: 0.0),
+    "omega2": (r"$\omega_2 = \dot{\varphi}_2$ [rad/s]", lambda a: a["si_omega_scale"],
+               lambda a: 0.0),
+    "wear": ("$U_z$ [µm]", lambda a: a["si_U_star"] * 1e6, lambda a: 0.0),
+    "theta_surface": ("$T(R_1, t)$ [K]", lambda a: a["si_T0"], lambda a: a["si_T_initial"]),
+}
+
+
+def _check_si_compare_figure(fig, ds: xr.Dataset) -> None:
+    assert len(fig.axes) == 2 * len(COMPARED)
+    t = ds.time_s.values
+    for row, name in enumerate(COMPARED):
+        left, right = fig.axes[2 * row], fig.axes[2 * row + 1]
+        label, scale, offset = SI_DRAWN[name]
+        assert left.get_ylabel() == label and right.get_ylabel() == "Δ" + label
+        fv_line, kernel_line = data_lines(left)
+        assert (fv_line.get_label(), kernel_line.get_label()) == ("fv", "kernel")
+        for line, tag in ((fv_line, "fv"), (kernel_line, "kernel")):
+            assert_samples(line, t, offset(ds.attrs) + scale(ds.attrs) * ds[f"{name}_{tag}"].values)
+        (diff,) = [ln for ln in data_lines(right) if ln.get_label() == "kernel − fv"]
+        x = np.asarray(diff.get_xdata())
+        expected = (np.interp(x, *kernel_line.get_data())
+                    - np.interp(x, *fv_line.get_data()))
+        np.testing.assert_allclose(diff.get_ydata(), expected, rtol=0,
+                                   atol=1e-12 * np.max(np.abs(kernel_line.get_ydata())))
+        assert right.get_title() == f"max |difference| = {np.max(np.abs(expected)):.3g}"
+    assert fig.axes[-2].get_xlabel() == fig.axes[-1].get_xlabel() == "$t$ [s]"
 
 
 @pytest.mark.slow

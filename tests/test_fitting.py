@@ -200,7 +200,7 @@ def case_and_data(clean, tmp_path) -> tuple[Path, Path]:
     return case, write_csv(tmp_path / "data.csv", data.time, {"omega1": data.values["omega1"]})
 
 
-def test_cli_json_and_output(case_and_data, capsys, tmp_path):
+def test_cli_json_and_output(case_and_data, capsys, tmp_path, saved_figures):
     case, data = case_and_data
     out, figure = tmp_path / "fit.nc", tmp_path / "fit.png"
     code, stdout, err = run_cli(capsys, "fit", case, "--data", data, "--free", "F0",
@@ -214,7 +214,31 @@ def test_cli_json_and_output(case_and_data, capsys, tmp_path):
     with xr.open_dataset(out) as ds:
         assert float(ds.estimate.sel(parameter="F0")) == pytest.approx(obj["parameters"]["F0"])
         assert ds.attrs["n_starts"] == 2
+        _check_fit_figure(saved_figures[figure.name], ds)
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _check_fit_figure(fig, ds: xr.Dataset) -> None:
+    """One measured variable, two panels: the data as dots with the fitted model's line,
+    and the residuals model − data inside the ±σ band of the stated noise level."""
+    top, bottom = fig.axes
+    data, model = top.get_lines()
+    np.testing.assert_array_equal(data.get_xdata(), ds.data_time.values)
+    np.testing.assert_array_equal(data.get_ydata(), ds.data_omega1.values)
+    stored = "trajectory_omega1" in ds.variables
+    np.testing.assert_array_equal(model.get_xdata(), ds["trajectory_time" if stored
+                                                        else "data_time"].values)
+    np.testing.assert_array_equal(model.get_ydata(), ds["trajectory_omega1" if stored
+                                                        else "model_omega1"].values)
+    assert (data.get_label(), model.get_label()) == ("data", "fitted model")
+    residual = bottom.get_lines()[0]
+    np.testing.assert_array_equal(residual.get_ydata(), ds.residual_omega1.values)
+    np.testing.assert_allclose(residual.get_ydata(),
+                               ds.model_omega1.values - ds.data_omega1.values, rtol=1e-12)
+    (band,) = bottom.patches  # ±σ, σ = 0.02 as given on the command line
+    np.testing.assert_allclose(band.get_extents().transformed(
+        bottom.transData.inverted()).intervaly, (-0.02, 0.02), rtol=1e-9)
+    assert fig.get_suptitle() == f"fit: F0 = {float(ds.estimate.sel(parameter='F0')):.4g}"
 
 
 BAD = {

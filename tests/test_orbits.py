@@ -195,7 +195,7 @@ def test_branch_tags_the_period_doubling(branch):
 
 
 @pytest.mark.slow  # shares a continuation across a period doubling: about 10 s
-def test_branch_file_and_figure(branch, tmp_path):
+def test_branch_file_and_figure(branch, tmp_path, saved_figures):
     path = write_netcdf(branch_dataset(branch, "m0"), tmp_path / "branch.nc")
     with xr.open_dataset(path) as ds:
         assert ds.sizes["point"] == len(branch)
@@ -204,7 +204,28 @@ def test_branch_file_and_figure(branch, tmp_path):
             "period_doubling"
         assert list(ds.stable.values) == [int(p.orbit.stable) for p in branch]
     assert main(["plot", str(path), "-o", str(tmp_path / "branch.png")]) == 0
-    assert (tmp_path / "branch.png").stat().st_size > 0
+    _check_branch_figure(saved_figures["branch.png"], xr.load_dataset(path))
+
+
+def _check_branch_figure(fig, ds: xr.Dataset) -> None:
+    """The period and the pressure range over m0, one segment per pair of neighbouring
+    points, solid where both are stable, dashed otherwise; the period doubling marked."""
+    ax_t, ax_p = fig.axes
+    assert ax_p.get_xlabel() == "parameter m0" and ax_t.get_ylabel() == "period τ_p"
+    x, stable = ds.m0.values, ds.stable.values.astype(bool)
+    curves = {ax_t: ["period"], ax_p: ["p_max", "p_min"]}
+    for ax, names in curves.items():
+        segments = [ln for ln in ax.get_lines() if ln.get_marker() in ("None", "")]
+        assert len(segments) == len(names) * (x.size - 1)
+        for k, name in enumerate(names):
+            for i, line in enumerate(segments[k * (x.size - 1):(k + 1) * (x.size - 1)]):
+                np.testing.assert_array_equal(line.get_xdata(), x[i:i + 2])
+                np.testing.assert_array_equal(line.get_ydata(), ds[name].values[i:i + 2])
+                assert line.get_linestyle() == ("-" if stable[i] and stable[i + 1] else "--")
+        (doubling,) = [ln for ln in ax.get_lines() if ln.get_marker() == "D"]
+        at = ds.special.attrs["flag_meanings"].split().index("period_doubling")
+        np.testing.assert_array_equal(doubling.get_xdata(), x[ds.special.values == at])
+    assert {ln.get_linestyle() for ln in ax_t.get_lines()} >= {"-", "--"}  # both kinds shown
 
 
 def test_cli_param_is_checked(tmp_path, capsys):

@@ -23,6 +23,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
 
 import shaftpad  # noqa: E402
+from figure_checks import assert_same_drawing  # noqa: E402
 from shaftpad.cli import main  # noqa: E402
 from shaftpad.io.dataset import build_dataset  # noqa: E402
 from shaftpad.model.modes import Mode  # noqa: E402
@@ -359,11 +360,14 @@ def test_missing_paper_input_names_the_file_and_the_fix(tmp_path):
 
 @pytest.mark.parametrize("kind", ["velocities", "pressure", "wear", "temperature", "friction",
                                   "phase", "overview"])
-def test_cli_every_kind(results_dir, tmp_path, kind):
+def test_cli_every_kind(results_dir, tmp_path, kind, saved_figures):
+    """The command draws the kind's figure of the file's run, and writes it as PNG."""
     out = tmp_path / f"{kind}.png"
-    assert main(["plot", str(results_dir / "braking_wear.nc"), "--kind", kind, "-o", str(out),
-                 "--dpi", "40"]) == 0
+    path = results_dir / "braking_wear.nc"
+    assert main(["plot", str(path), "--kind", kind, "-o", str(out), "--dpi", "40"]) == 0
     assert out.read_bytes()[:4] == SIGNATURES["png"]
+    assert_same_drawing(saved_figures[out.name],
+                        plots.figure_for_kind(kind, [xr.load_dataset(path)]))
 
 
 @pytest.mark.parametrize("fmt", ["pdf", "svg"])
@@ -375,22 +379,37 @@ def test_cli_vector_formats(results_dir, tmp_path, fmt):
     assert head.startswith(SIGNATURES["pdf"]) if fmt == "pdf" else b"<svg" in head
 
 
-def test_cli_compare(results_dir, tmp_path):
+def test_cli_compare(results_dir, tmp_path, saved_figures):
+    """A file against itself: both curves are its own, every difference exactly 0."""
     out = tmp_path / "cmp.png"
     nc = str(results_dir / "braking.nc")
     assert main(["plot", nc, nc, "--kind", "compare", "-o", str(out), "--dpi", "40"]) == 0
     assert out.read_bytes()[:4] == SIGNATURES["png"]
+    fig, ds = saved_figures[out.name], xr.load_dataset(nc)
+    assert_same_drawing(fig, plots.compare_figure(ds, ds))
+    for row, name in enumerate(plots.COMPARED):
+        left, right = fig.axes[2 * row], fig.axes[2 * row + 1]
+        for line in _data_lines(left):
+            np.testing.assert_array_equal(line.get_ydata(), ds[name].values)
+        assert not np.any(_data_lines(right)[0].get_ydata())
+        assert right.get_title() == "max |difference| = 0"
 
 
-def test_cli_default_output_and_paper(results_dir, tmp_path):
-    assert main(["plot", str(results_dir / "braking.nc"), str(results_dir / "braking_wear.nc"),
-                 "--dpi", "40"]) == 0
-    assert (results_dir / "braking_velocities.png").stat().st_size > 0
+def test_cli_default_output_and_paper(results_dir, tmp_path, saved_figures):
+    """Two files: their velocities, next to the first; a folder: the paper's figures."""
+    files = [results_dir / "braking.nc", results_dir / "braking_wear.nc"]
+    assert main(["plot", *map(str, files), "--dpi", "40"]) == 0
+    assert (results_dir / "braking_velocities.png").read_bytes()[:4] == SIGNATURES["png"]
+    assert_same_drawing(saved_figures["braking_velocities.png"],
+                        plots.velocities_figure([xr.load_dataset(f) for f in files]))
     assert main(["plot", str(results_dir), "--kind", "paper", "-o", str(tmp_path),
                  "--dpi", "40"]) == 0
     paths = sorted(tmp_path.iterdir())
     assert [p.name for p in paths] == ["fig2.png", "fig3.png", "fig4.png"]
     assert all(p.read_bytes()[:4] == SIGNATURES["png"] for p in paths)
+    results = load_paper_results(results_dir)
+    for name, fig in paper_figures(results["acceleration"], results["braking"]).items():
+        assert_same_drawing(saved_figures[f"{name}.png"], fig)
 
 
 def test_cli_refuses_bad_input(results_dir, tmp_path, capsys):
@@ -458,13 +477,14 @@ def test_one_dimensional_sweep_draws_lines(sweep_1d):
     assert "m0 = 0" in fig.get_suptitle()
 
 
-def test_cli_dispatches_sweeps(tmp_path, monkeypatch):
-    calls = []
+def test_cli_dispatches_sweeps(tmp_path, monkeypatch, saved_figures):
+    calls, drawn = [], []
 
     def plot_sweep(ds):
         calls.append(ds.attrs["kind"])
         fig = Figure()
         fig.add_subplot().plot([0, 1], [0, 1])
+        drawn.append(fig)
         return fig
 
     monkeypatch.setitem(sys.modules, "shaftpad.plots.sweep",
@@ -475,4 +495,5 @@ def test_cli_dispatches_sweeps(tmp_path, monkeypatch):
     out = tmp_path / "sweep.png"
     assert main(["plot", str(path), "-o", str(out)]) == 0
     assert calls == ["sweep"] and out.read_bytes()[:4] == SIGNATURES["png"]
+    assert saved_figures[out.name] is drawn[0]  # the sweep module's figure, as it drew it
     assert main(["plot", str(path), "--kind", "velocities"]) == 2

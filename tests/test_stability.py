@@ -296,7 +296,7 @@ def test_cli_table_and_bad_box(capsys, cases_dir):
 def test_map_small_grid(tmp_path):
     from shaftpad.analysis.stability_map import compute_map
     from shaftpad.io.dataset import write_netcdf
-    from shaftpad.plots.stability_map import map_figure
+    from shaftpad.plots.stability_map import map_figure, stability_map_figure
 
     m0 = [CASES[c]["m0"] for c in (3, 2, 1)]
     ds = compute_map(PAPER, m0, [0.1, 20.0])
@@ -312,8 +312,27 @@ def test_map_small_grid(tmp_path):
     back = xr.load_dataset(path)
     assert back.case.attrs["flag_meanings"].split()[4] == "one_sliding_state_falling_friction"
     assert back.attrs["Bi"] == PAPER.Bi
+    _check_map_figure(stability_map_figure(ds), ds)
     png = map_figure(ds, tmp_path / "map.png")
-    assert png.stat().st_size > 1000
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def _check_map_figure(fig, ds) -> None:
+    """One colour cell per (m0, γ) holding the case of (24)–(25), the five cases named on
+    the colour bar, the hatched region the stick–slip flag, the axes named."""
+    ax, bar = fig.axes
+    (cells,) = ax.collections[:1]
+    np.testing.assert_array_equal(np.asarray(cells.get_array()).reshape(ds.case.shape),
+                                  ds.case.values)
+    assert [t.get_text().split(":")[0] for t in bar.get_yticklabels()] == list("01234")
+    # the hatched band [0.5, 1.5] of the flag, and its outline at 0.5
+    filled, outline = ax.collections[1:]
+    assert list(filled.hatches) == ["//"] and list(filled.levels) == [0.5, 1.5]
+    assert list(outline.levels) == [0.5]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("thermomechanical parameter γ",
+                                                  "applied moment m0")
+    assert f"Bi = {ds.attrs['Bi']:g}" in ax.get_title()
+    assert not ax.get_lines()  # no check runs in this map, so no markers
 
 
 @pytest.mark.slow

@@ -369,7 +369,7 @@ def test_progress_bar_counts_and_time_left():
 # --- command line and figure -----------------------------------------------------------------
 
 
-def test_cli_sweep_writes_and_resumes(tmp_path, capsys):
+def test_cli_sweep_writes_and_resumes(tmp_path, capsys, saved_figures):
     case = tmp_path / "c.toml"
     case.write_text("m0 = 0.0\nomega1_0 = 4.0\nt_end = 3.0\nn_cells = 10\n[sweep]\n"
                     "k_z = [0.0, 0.1]\n", encoding="utf-8")
@@ -380,11 +380,24 @@ def test_cli_sweep_writes_and_resumes(tmp_path, capsys):
     assert "4 completed, 0 failed" in capsys.readouterr().out
     ds = xr.load_dataset(out)
     assert ds.attrs["kind"] == "sweep" and dict(ds.sizes) == {"k_z": 2, "m0": 2}
-    assert fig.stat().st_size > 0
+    _check_sweep_maps(saved_figures[fig.name], ds)
     assert main(["sweep", str(case), "--grid", "kz=1", "-o", str(out)]) == 2
     assert "unknown parameter 'kz'" in capsys.readouterr().err
     assert main(["sweep", str(case), "--set", "k_z=0.1", "-o", str(tmp_path / "x.nc")]) == 2
     assert "at least one grid" in capsys.readouterr().err
+
+
+def _check_sweep_maps(fig, ds: xr.Dataset) -> None:
+    """The default metrics, final wear and contact-loss time, each a map over the first two
+    swept parameters: one cell per run, holding its value (no value: masked)."""
+    x, y = ds.attrs["swept_parameters"].split()[:2]
+    maps = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    assert len(maps) == 2
+    for ax, metric in zip(maps, ("final_wear", "contact_loss_time"), strict=True):
+        assert (ax.get_xlabel(), ax.get_ylabel()) == (x, y)
+        cells = np.ma.filled(ax.collections[0].get_array().astype(float), np.nan)
+        np.testing.assert_array_equal(cells.reshape(ds.sizes[y], ds.sizes[x]),
+                                      ds[metric].transpose(y, x).values)
 
 
 def test_plot_sweep_maps_and_curves(serial_sweep):

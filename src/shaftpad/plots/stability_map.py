@@ -4,12 +4,16 @@ paper's cases of (24)–(25) as colours, hatched where no state is stable by (26
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import xarray as xr
 
 from shaftpad.io.files import atomic_write
 
-__all__ = ["map_figure"]
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["map_figure", "stability_map_figure"]
 
 #: one colour per case 0–4 of the map's ``case`` flags
 _CASE_COLOURS = ["#d9d9d9", "#a6cee3", "#fdbf6f", "#b2df8a", "#fb9a99"]
@@ -18,12 +22,19 @@ _CASE_LABELS = ["0: no stationary state", "1: one sliding, F'>0", "2: three stat
 
 
 def map_figure(ds: xr.Dataset, path: str | Path) -> Path:
-    """Draw the map (cases as colours, hatched where stick–slip is expected, check runs as
-    markers: ○ agrees, × disagrees) and save it atomically as PNG."""
+    """Draw the map (:func:`stability_map_figure`) and save it atomically as PNG."""
+    path = Path(path)
+    fig = stability_map_figure(ds)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return atomic_write(path, lambda tmp: fig.savefig(tmp, format="png"))
+
+
+def stability_map_figure(ds: xr.Dataset) -> Figure:
+    """The map: cases as colours, hatched where stick–slip is expected, check runs as
+    markers (○ agrees, × disagrees)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.figure import Figure
-    path = Path(path)
     fig = Figure(figsize=(8.5, 5.0), dpi=120, layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
@@ -46,5 +57,4 @@ def map_figure(ds: xr.Dataset, path: str | Path) -> Path:
     ax.set_ylabel("applied moment m0")
     ax.set_title(f"stationary states and stability, Bi = {ds.attrs['Bi']:g} "
                  "(hatched: no stable state)")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return atomic_write(path, lambda tmp: fig.savefig(tmp, format="png"))
+    return fig
