@@ -157,28 +157,26 @@ def test_hermite_rows_reproduce_a_cubic():
     assert np.max(np.abs(rows - f(times))) < 1e-12
 
 
-def test_segments_cut_into_chunks_give_the_same_run(monkeypatch):
+def test_segments_cut_into_chunks_give_the_same_run():
     """The step-budget root function ends a solver call after a chunk of steps; the run
     restarts in the same mode there. Chunks of 40 steps (the braking case: ~30 calls
     instead of 14) must give the same switches within the solver's tolerance: the
-    restarts only reset IDA's order and step, so the times may move by a few rtol."""
-    from shaftpad.fv import driver as hybrid
-    from shaftpad.fv import sundae
+    restarts only reset IDA's order and step, so the times may move by a few rtol.
+
+    The solver calls are counted by the observer, which sees each call's steps (more than
+    one row) and each restart (one row)."""
+    from shaftpad.fv.driver import FVIntegrator
 
     params = shaftpad.Parameters(m0=0.0, omega1_0=4.0, k_z=0.01, t_end=12.0)
-    calls = []
-    solve = sundae.SegmentSolver.solve
 
-    def counted(solver, t0, *args, **kwargs):
-        calls.append(t0)
-        return solve(solver, t0, *args, **kwargs)
+    def run(chunk):
+        calls = []
+        integ = FVIntegrator(params, chunk=chunk,
+                             observer=lambda t, y: calls.append(t[0]) if t.size > 1 else None)
+        return integ.run(integ.model.rest_state(integ.mesh.n_cells)), len(calls)
 
-    monkeypatch.setattr(sundae.SegmentSolver, "solve", counted)
-    whole = hybrid.integrate_fv(params)
-    n_whole = len(calls)
-    monkeypatch.setattr(hybrid, "segment_step_limit", lambda size: 40)
-    chunked = hybrid.integrate_fv(params)
-    n_chunked = len(calls) - n_whole
+    whole, n_whole = run(None)
+    chunked, n_chunked = run(40)
     assert n_whole == whole.counters["n_restarts"] + 1
     assert n_chunked >= chunked.counters["n_steps"] / 41 > n_whole
     assert chunked.status == whole.status == "completed"

@@ -205,24 +205,36 @@ def test_restart_mechanics():
 # --- both integrators follow the one model --------------------------------------------------
 
 
-def test_both_integrators_ask_the_model(monkeypatch):
-    """Every switch of either method is a call of HybridModel.transition: on the braking start
-    both methods make the same calls (mode before, roots, mode after) in the same order."""
-    calls: dict[str, list] = {"fv": [], "kernel": []}
-    current = {"method": "fv"}
-    original = HybridModel.transition
+class CountingModel(HybridModel):
+    """The model of ``params``, keeping every call of :meth:`transition` (mode before, roots
+    fired, mode after): given to an integrator through its ``model`` parameter."""
 
-    def spy(self, mode, fired, s):
-        step = original(self, mode, fired, s)
-        calls[current["method"]].append((mode, tuple(sorted(fired)), step.mode))
+    def __init__(self, params: shaftpad.Parameters) -> None:
+        super().__init__(params)
+        self.calls: list[tuple] = []
+
+    def transition(self, mode, fired, s):
+        step = super().transition(mode, fired, s)
+        self.calls.append((mode, tuple(sorted(fired)), step.mode))
         return step
 
-    monkeypatch.setattr(HybridModel, "transition", spy)
+
+def test_both_integrators_ask_the_model():
+    """Every switch of either method is a call of HybridModel.transition: on the braking start
+    both methods make the same calls (mode before, roots, mode after) in the same order."""
+    from shaftpad.fv.driver import FVIntegrator
+    from shaftpad.fv.mesh import RadialMesh
+    from shaftpad.kernel.stepper import KernelStepper
+
     params = shaftpad.Parameters(m0=0.0, omega1_0=4.0, k_z=0.01, t_end=16.0)
-    for method in ("fv", "kernel"):
-        current["method"] = method
-        ds = shaftpad.simulate(params, method=method)
-        assert ds.sizes["event"] >= 4
-    assert calls["fv"] == calls["kernel"]
-    assert [c[2] for c in calls["fv"] if c[2] is not c[0]] == [
-        Mode(m) for m in ds.event_mode_after.values]
+    fv, kernel = CountingModel(params), CountingModel(params)
+    integ = FVIntegrator(params, model=fv)
+    runs = {"fv": integ.run(fv.rest_state(integ.mesh.n_cells)),
+            "kernel": KernelStepper(params, model=kernel).run(
+                RadialMesh.graded(params.n_cells).centres)}
+    for run in runs.values():
+        assert run.status == "completed" and len(run.events) >= 4
+    assert fv.calls == kernel.calls
+    for run in runs.values():
+        assert [c[2] for c in fv.calls if c[2] is not c[0]] == [
+            Mode(after) for _, _, after in run.events]

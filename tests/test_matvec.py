@@ -49,13 +49,12 @@ def test_product_into_a_strided_array():
 
 
 @pytest.mark.parametrize("mode", [Mode.SLIP_FORWARD, Mode.STICK, Mode.SEPARATED])
-def test_sparse_residual_equals_dense_residual(mode, monkeypatch):
+def test_sparse_residual_equals_dense_residual(mode):
     """Above the dense limit the DAE's residual takes the CSR product: it equals the dense
     matrix's residual on the same state to round-off."""
     params = shaftpad.Parameters(n_cells=150, m0=0.6, k_z=0.05)
     sparse = ShaftPadDAE(params)
-    monkeypatch.setattr("shaftpad.fv.dae.DENSE_LINEAR_LIMIT", 10**6)
-    dense = ShaftPadDAE(params)
+    dense = ShaftPadDAE(params, dense_product=True)
     assert not sparse._A_dense and dense._A_dense
     rng = np.random.default_rng(int(mode))
     y = rng.normal(size=sparse.layout.size)

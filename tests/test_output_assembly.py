@@ -62,14 +62,13 @@ def _states(rng, n_rows=200, size=53):
     return t, rng.normal(size=(n_rows, size)), rng.normal(size=(n_rows, size))
 
 
-def test_hermite_rows_in_blocks_equal_the_whole_array_formula(monkeypatch):
+def test_hermite_rows_in_blocks_equal_the_whole_array_formula():
     rng = np.random.default_rng(1)
     t, y, yp = _states(rng)
     times = np.sort(rng.uniform(t[0], t[-1], 700))
     expected = plain_hermite_rows(t, y, yp, times)
     for block_bytes in (1, 8 * 53 * 3, driver.HERMITE_BLOCK_BYTES):  # 1 row, 3 rows, default
-        monkeypatch.setattr(driver, "HERMITE_BLOCK_BYTES", block_bytes)
-        rows = driver.hermite_rows(t, y, yp, times)
+        rows = driver.hermite_rows(t, y, yp, times, block_bytes)
         assert rows.shape == expected.shape
         assert np.array_equal(rows, expected), block_bytes
     assert driver.hermite_rows(t, y, yp, times[:0]).shape == (0, 53)

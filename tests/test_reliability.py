@@ -291,7 +291,6 @@ def test_sweep_checkpoint_on_a_full_disk_keeps_the_results(case, tmp_path, capsy
 
     # an extended sweep: the first checkpoint fails, the sweep goes on, the next one works
     monkeypatch.setattr(sweep_run, "write_netcdf", full_once)
-    monkeypatch.setattr(sweep_run, "CHECKPOINT_INTERVAL", 0.0)
     monkeypatch.setattr(RUN_SWEEP,
                         functools.partial(run_sweep, checkpoint_interval=0.0))
     code, _, err = cli(capsys, "sweep", case, "--grid", "k_z=0,0.1,0.2,0.3", "--workers", "1",

@@ -43,11 +43,11 @@ from shaftpad import (
 )
 from shaftpad.cli import main as cli_main
 from shaftpad.fv.dae import OMEGA2, PHI2, Layout, ShaftPadDAE, W
-from shaftpad.fv.driver import integrate_fv
+from shaftpad.fv.driver import FVIntegrator, integrate_fv
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.io.dataset import result_dataset
-from shaftpad.model import run as switching
 from shaftpad.model.forcing import h_M, h_T
+from shaftpad.model.hybrid import HybridModel
 from shaftpad.model.modes import Mode
 from shaftpad.model.run import CHATTER_COUNT, RUNAWAY_PRESSURE
 
@@ -431,7 +431,7 @@ def test_hot_start_keeps_contact():
         assert float(ds.pressure.max()) > 100.0
 
 
-def test_dense_switching_rule(monkeypatch):
+def test_dense_switching_rule():
     """The dense-switching rule stops a run with ChatteringError and keeps its data.
 
     No parameter set in (or well beyond) the tested ranges was found to switch 50 times
@@ -443,7 +443,11 @@ def test_dense_switching_rule(monkeypatch):
     params = Parameters(gamma=5000.0, omega_tilde=1.0, Bi=0.01, omega1_0=5.0, m0=0.0,
                         a_M=0.1, t_end=2.0, n_cells=10)
     assert integrate_fv(params).status == "completed"  # the control: default rule
-    monkeypatch.setattr(switching, "CHATTER_DWELL", 1e-3)
-    exc = stopped(params, ChatteringError)
+    integ = FVIntegrator(params, model=HybridModel(params, chatter_dwell=1e-3))
+    with pytest.raises(ChatteringError) as info:
+        integ.run(integ.model.rest_state(integ.mesh.n_cells))
+    exc = info.value
+    assert exc.partial.status == f"failed: {exc}"
+    check_invariants(result_dataset(exc.partial, params, integ.mesh.centres), params)
     assert exc.partial.counters["n_restarts"] >= CHATTER_COUNT  # switches and same-mode restarts
     assert "dense switching" in str(exc)

@@ -223,22 +223,26 @@ def test_kernel_max_steps_bounds_the_work():
     assert done.attrs["status"] == "completed" and done.attrs["kernel_steps"] > 40
 
 
-def test_kernel_dense_switching_rule(monkeypatch):
+def test_kernel_dense_switching_rule():
     """The dense-switching rule is the shared one (:class:`shaftpad.model.run.SwitchBook`):
     made strict enough (3 short dwells: every switch within τ_end of the last), the braking
     start (switches at 0.73, 5.82, 8.65, 14.77) stops on the kernel path with
     ChatteringError at its fourth switch, data kept; with the default rule the same run
     completes."""
     from shaftpad import ChatteringError
-    from shaftpad.model import run as switching
+    from shaftpad.model.hybrid import HybridModel
 
     params = Parameters(**BRAKING, t_end=16.0)
     assert shaftpad.simulate(params, method="kernel").attrs["status"] == "completed"
-    monkeypatch.setattr(switching, "CHATTER_COUNT", 3)
-    monkeypatch.setattr(switching, "CHATTER_DWELL", 1.0)
-    exc = stopped(params, ChatteringError)
-    assert "dense switching" in str(exc)
-    assert exc.dataset.sizes["event"] == 4  # the first switch starts the count
+    strict = HybridModel(params, chatter_count=3, chatter_dwell=1.0)
+    r = RadialMesh.graded(params.n_cells).centres
+    with pytest.raises(ChatteringError) as info:
+        KernelStepper(params, model=strict).run(r)
+    exc = info.value
+    assert "dense switching" in str(exc) and exc.partial.status == f"failed: {exc}"
+    ds = result_dataset(exc.partial, params, r)
+    check_common_invariants(ds, params)
+    assert ds.sizes["event"] == 4  # the first switch starts the count
 
 
 def test_kernel_max_events_keeps_the_breaking_switch():

@@ -92,7 +92,10 @@ class ShaftPadDAE:
     """
 
     def __init__(self, params: Parameters, mesh: RadialMesh | None = None,
-                 model: HybridModel | None = None) -> None:
+                 model: HybridModel | None = None, *,
+                 dense_product: bool | None = None) -> None:
+        """``dense_product`` forces the dense (True) or CSR (False) product of the heat
+        matrix in the residual (default: dense up to :data:`DENSE_LINEAR_LIMIT` unknowns)."""
         self.params = params
         self.model = model if model is not None else HybridModel(params)
         self.law = self.model.law
@@ -104,7 +107,8 @@ class ShaftPadDAE:
         #: the rows of w, θ_N, θ_s, u_z and λ, where :meth:`add_sources` writes
         self._source_rows = (W, self.layout.theta_s - 1, self.layout.theta_s, UZ,
                              self.layout.lam)
-        self._A_dense = self.layout.size <= DENSE_LINEAR_LIMIT
+        self._A_dense = (self.layout.size <= DENSE_LINEAR_LIMIT if dense_product is None
+                         else dense_product)
         self._surface_rate_factor = float(self.heat.rate_factor[-1])
         # the residual's constants, computed once: a_M m0, 2 Bi (h_T = 2 h_M), γ, δ
         self._moment = params.a_M * params.m0

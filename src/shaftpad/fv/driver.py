@@ -76,7 +76,7 @@ HERMITE_BLOCK_BYTES = 2**17
 
 
 def hermite_rows(t: np.ndarray, y: np.ndarray, yp: np.ndarray,
-                 times: np.ndarray) -> np.ndarray:
+                 times: np.ndarray, block_bytes: int = HERMITE_BLOCK_BYTES) -> np.ndarray:
     """The cubic Hermite interpolant of the states (t, y, ẏ) at ``times`` (all in [t₀, t_end]).
 
     Each time is interpolated inside the step [t_{i−1}, t_i] that contains it from both
@@ -85,8 +85,8 @@ def hermite_rows(t: np.ndarray, y: np.ndarray, yp: np.ndarray,
     as they hold at both ends.
 
     The four basis weights are formed per time, then the rows are gathered and summed in
-    place, a block of rows at a time: one output array and one work block, no temporaries
-    of the output's size.
+    place, a block of ``block_bytes`` at a time: one output array and one work block, no
+    temporaries of the output's size.
     """
     i = np.clip(np.searchsorted(t, times, side="left"), 1, t.size - 1)
     ta, tb = t[i - 1], t[i]
@@ -98,7 +98,7 @@ def hermite_rows(t: np.ndarray, y: np.ndarray, yp: np.ndarray,
     weights = ((1.0 + 2.0 * x) * x1 * x1, x * x1 * x1 * h, x2 * (3.0 - 2.0 * x),
                x2 * (x - 1.0) * h)
     out = np.empty((times.size, y.shape[1]))
-    step = max(1, HERMITE_BLOCK_BYTES // (8 * max(y.shape[1], 1)))
+    step = max(1, block_bytes // (8 * max(y.shape[1], 1)))
     work = np.empty((min(step, times.size), y.shape[1]))
     for lo in range(0, times.size, step):
         hi = min(lo + step, times.size)
@@ -120,11 +120,12 @@ class FVIntegrator:
     def __init__(self, params: Parameters, mesh: RadialMesh | None = None,
                  model: HybridModel | None = None,
                  observer: Callable[[np.ndarray, np.ndarray], None] | None = None,
-                 linear_solver: str | None = None) -> None:
+                 linear_solver: str | None = None, chunk: int | None = None) -> None:
         """``observer(t, y)``, if given, sees every state the solver returns: the steps of
         each segment (arrays of times and states) and each restart (one row);
         ``linear_solver`` forces one of :data:`~shaftpad.fv.linsolve.LINEAR_SOLVERS`
-        (default: chosen by the number of cells)."""
+        (default: chosen by the number of cells); ``chunk`` is the most steps of one solver
+        call (default :func:`segment_step_limit`)."""
         self.params = params
         self.observer = observer
         self.model = model if model is not None else HybridModel(params)
@@ -134,7 +135,7 @@ class FVIntegrator:
             raise ValueError(f"linear_solver = {linear_solver!r}: must be one of "
                              f"{', '.join(LINEAR_SOLVERS)}")
         self.dae = ShaftPadDAE(params, self.mesh, self.model)
-        self.chunk = segment_step_limit(self.dae.layout.size)
+        self.chunk = chunk if chunk is not None else segment_step_limit(self.dae.layout.size)
         self._section_row = np.zeros(self.dae.layout.size)
         self._section_offset = 0.0
         self._section_active = False
@@ -205,7 +206,9 @@ class _Run:
         self.solver = integ._solver_for(until if isinstance(until, Hyperplane) else None)
         self.grid = output_times(self.params, start.t, t_end)
         # the grid and a few switch rows: the record's array seldom grows
-        self.record = RunRecord(self.params, self.dae.layout.size, self.grid.size + 32)
+        self.record = RunRecord(self.params, self.dae.layout.size, self.grid.size + 32,
+                                chatter_count=self.model.chatter_count,
+                                chatter_dwell=self.model.chatter_dwell)
         self.k = 1  # the next output time to fill
         self.start_state = start
         self.label = start.mode

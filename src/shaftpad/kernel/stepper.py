@@ -115,7 +115,8 @@ class KernelStepper:
         self.mode = Mode.SLIP_FORWARD
         self.label = Mode.SLIP_FORWARD
         self._cache: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray, float, float]] = {}
-        self.record = RunRecord(params)
+        self.record = RunRecord(params, chatter_count=self.model.chatter_count,
+                                chatter_dwell=self.model.chatter_dwell)
         #: the two-way switching functions whose root the next step starts on
         self.resting: set[str] = set()
         self.n_restarts = 0

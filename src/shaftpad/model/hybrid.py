@@ -62,7 +62,7 @@ from shaftpad.model.forcing import h_M
 from shaftpad.model.friction import FrictionLaw, friction_law
 from shaftpad.model.modes import Mode, slip_mode, slip_sign
 from shaftpad.model.parameters import Parameters
-from shaftpad.model.run import HybridState
+from shaftpad.model.run import CHATTER_COUNT, CHATTER_DWELL, HybridState
 
 __all__ = [
     "CONTACT_W_ROUNDOFF",
@@ -133,10 +133,15 @@ class Transition:
 class HybridModel:
     """The hybrid rules for one parameter set and its friction law (chosen once)."""
 
-    def __init__(self, params: Parameters, *, general_wear: bool = False) -> None:
+    def __init__(self, params: Parameters, *, general_wear: bool = False,
+                 chatter_count: int = CHATTER_COUNT,
+                 chatter_dwell: float = CHATTER_DWELL) -> None:
         """``general_wear`` evaluates the general law (4) even where it reduces to Archard's
-        (18), which otherwise takes the cheaper branch of :meth:`wear_speed`."""
+        (18), which otherwise takes the cheaper branch of :meth:`wear_speed`;
+        ``chatter_count`` and ``chatter_dwell`` set the dense-switching rule of
+        :class:`~shaftpad.model.run.SwitchBook` for the runs of this model."""
         self.params = params
+        self.chatter_count, self.chatter_dwell = chatter_count, chatter_dwell
         self.law: FrictionLaw = friction_law(params)
         #: the set-valued law has stick and slip modes; the regularised one a single contact mode
         self.set_valued = self.law.set_valued

@@ -132,9 +132,12 @@ class HybridState:
 class SwitchBook:
     """The switch table ``events`` [(τ, mode before, mode after)] and its bounds."""
 
-    def __init__(self, params: Parameters, events: list[tuple[float, int, int]]) -> None:
+    def __init__(self, params: Parameters, events: list[tuple[float, int, int]],
+                 chatter_count: int = CHATTER_COUNT,
+                 chatter_dwell: float = CHATTER_DWELL) -> None:
         self.params = params
         self.events = events
+        self.chatter_count, self.chatter_dwell = chatter_count, chatter_dwell
         self.short_dwells = 0
         self.last: float | None = None
 
@@ -149,16 +152,16 @@ class SwitchBook:
 
     def count_dwell(self, t: float) -> None:
         """The dense-switching rule, over every switch, relabel and same-mode restart."""
-        short = CHATTER_DWELL * max(1.0, self.params.t_end)
+        short = self.chatter_dwell * max(1.0, self.params.t_end)
         if self.last is not None and t - self.last < short:
             self.short_dwells += 1
         else:
             self.short_dwells = 0
         self.last = t
-        if self.short_dwells >= CHATTER_COUNT:
+        if self.short_dwells >= self.chatter_count:
             raise ChatteringError(
-                f"dense switching (Zeno-like) at τ = {t:.6g}: {CHATTER_COUNT} "
-                f"consecutive switches or restarts less than {CHATTER_DWELL:g}·max(1, "
+                f"dense switching (Zeno-like) at τ = {t:.6g}: {self.chatter_count} "
+                f"consecutive switches or restarts less than {self.chatter_dwell:g}·max(1, "
                 "t_end) apart")
 
 
@@ -215,13 +218,14 @@ class RunRecord:
     """
 
     def __init__(self, params: Parameters, row_size: int | None = None,
-                 expected_rows: int = 64) -> None:
+                 expected_rows: int = 64, *, chatter_count: int = CHATTER_COUNT,
+                 chatter_dwell: float = CHATTER_DWELL) -> None:
         self.params = params
         self.times: list[float] = []
         self.rows: list[Any] = []
         self.modes: list[int] = []
         self.events: list[tuple[float, int, int]] = []
-        self.book = SwitchBook(params, self.events)
+        self.book = SwitchBook(params, self.events, chatter_count, chatter_dwell)
         self.status = "completed"
         self.wall_time = 0.0
         self._buffer = (None if row_size is None
