@@ -444,7 +444,7 @@ def test_properties_default_profile(method):
     assert sum(tally.values()) >= PROFILES[PROFILE].max_examples
 
 
-@pytest.mark.slow  # many examples: 200 per method, 10–120 s each on a shared machine
+@pytest.mark.slow  # many examples: 200 per method (the kernel's took 116 s on a loaded machine)
 @pytest.mark.parametrize("method", METHODS)
 def test_properties_ci_profile(method):
     tally = _property_run(method, "ci")
