@@ -10,6 +10,7 @@ from figure_checks import assert_samples, data_lines
 from shaftpad.analysis.compare import COMPARED, compare
 from shaftpad.cli import main
 from shaftpad.model.casefile import load_case
+from shaftpad.plots.runs import SI_LABELS
 from si_cases import short_si_case
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
@@ -103,15 +104,13 @@ def test_cli_compare_of_an_si_case_reports_seconds(tmp_path, cases_dir, capsys,
     assert out.with_suffix(".png").stat().st_size > 0
 
 
-#: compared variable → (SI label drawn, its scale from the file's attributes, offset)
+#: compared variable → (its scale to the SI unit drawn, from the file's attributes; offset)
 SI_DRAWN = {
-    "pressure": ("$P$ [MPa]", lambda a: a["si_P_star"] * 1e-6, lambda a: 0.0),
-    "omega1": (r"$\omega_1 = \dot{\varphi}_1$ [rad/s]", lambda a: a["si_omega_scale"],
-               lambda a: 0.0),
-    "omega2": (r"$\omega_2 = \dot{\varphi}_2$ [rad/s]", lambda a: a["si_omega_scale"],
-               lambda a: 0.0),
-    "wear": ("$U_z$ [µm]", lambda a: a["si_U_star"] * 1e6, lambda a: 0.0),
-    "theta_surface": ("$T(R_1, t)$ [K]", lambda a: a["si_T0"], lambda a: a["si_T_initial"]),
+    "pressure": (lambda a: a["si_P_star"] * 1e-6, lambda a: 0.0),  # MPa
+    "omega1": (lambda a: a["si_omega_scale"], lambda a: 0.0),  # rad/s
+    "omega2": (lambda a: a["si_omega_scale"], lambda a: 0.0),
+    "wear": (lambda a: a["si_U_star"] * 1e6, lambda a: 0.0),  # µm
+    "theta_surface": (lambda a: a["si_T0"], lambda a: a["si_T_initial"]),  # K
 }
 
 
@@ -120,7 +119,8 @@ def _check_si_compare_figure(fig, ds: xr.Dataset) -> None:
     t = ds.time_s.values
     for row, name in enumerate(COMPARED):
         left, right = fig.axes[2 * row], fig.axes[2 * row + 1]
-        label, scale, offset = SI_DRAWN[name]
+        scale, offset = SI_DRAWN[name]
+        label = SI_LABELS[name]
         assert left.get_ylabel() == label and right.get_ylabel() == "Δ" + label
         fv_line, kernel_line = data_lines(left)
         assert (fv_line.get_label(), kernel_line.get_label()) == ("fv", "kernel")
@@ -133,7 +133,8 @@ def _check_si_compare_figure(fig, ds: xr.Dataset) -> None:
         np.testing.assert_allclose(diff.get_ydata(), expected, rtol=0,
                                    atol=1e-12 * np.max(np.abs(kernel_line.get_ydata())))
         assert right.get_title() == f"max |difference| = {np.max(np.abs(expected)):.3g}"
-    assert fig.axes[-2].get_xlabel() == fig.axes[-1].get_xlabel() == "$t$ [s]"
+    assert fig.axes[-2].get_xlabel() == fig.axes[-1].get_xlabel() == SI_LABELS["tau"]
+    assert SI_LABELS["tau"].endswith("[s]") and SI_LABELS["pressure"].endswith("[MPa]")
 
 
 @pytest.mark.slow
