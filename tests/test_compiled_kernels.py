@@ -19,7 +19,7 @@ from shaftpad.fv.compiled import kernels
 from shaftpad.fv.compiled.pack import N_ROOTS, pack, positions, set_mode, set_section
 from shaftpad.fv.dae import PHI2, UZ, ShaftPadDAE, W
 from shaftpad.model import formulas
-from shaftpad.model.hybrid import SLOTS
+from shaftpad.model.hybrid import SLOTS, HybridModel
 from shaftpad.model.modes import Mode
 from shaftpad.model.run import RUNAWAY_PRESSURE
 
@@ -307,3 +307,19 @@ def test_set_section_refuses_a_row_of_the_wrong_size():
     dae, system, data = build("hybrid", "archard", 20, "band", Mode.STICK)
     with pytest.raises(ValueError, match=r"section row has shape \(30,\), y has 28"):
         set_section(data, np.ones(system.size), 0.0, True)
+
+
+@pytest.mark.parametrize("general", [False, True])
+def test_kernels_take_the_models_wear_branch(general):
+    """pack reads the model's choice of wear branch (``general_wear`` forces the general
+    law (4) where it reduces to Archard's), and the residual is the DAE's either way."""
+    params = shaftpad.Parameters(n_cells=6)
+    dae = ShaftPadDAE(params, model=HybridModel(params, general_wear=general))
+    dae.mode = Mode.SLIP_FORWARD
+    data = pack(dae, Mode.SLIP_FORWARD)
+    assert data[kernels.ARCHARD] == float(not general)
+    y, yp = next(random_states(dae, Mode.SLIP_FORWARD, np.random.default_rng(4)))
+    got, expected = np.empty(y.size), np.empty(y.size)
+    kernels.residual(T, y, yp, got, data)
+    dae.residual(T, y, yp, expected)
+    assert_same_rows(got, expected, residual_terms(dae, y, yp))

@@ -130,7 +130,10 @@ class ShaftPadDAE:
     """
 
     def __init__(self, params: Parameters, mesh: RadialMesh | None = None,
-                 model: HybridModel | None = None, dense_product: bool | None = None) -> None:
+                 model: HybridModel | None = None, *,
+                 dense_product: bool | None = None) -> None:
+        """``dense_product`` forces the dense (True) or CSR (False) product of the heat
+        matrix in the residual (default: dense up to :data:`DENSE_PRODUCT_MAX_CELLS` cells)."""
         self.params = params
         self.model = model if model is not None else HybridModel(params)
         self.law = self.model.law

@@ -185,7 +185,9 @@ class HybridLoop:
         Raises :class:`SimulationError` (its ``partial`` the result so far)."""
         grid = output_times(self.params, start.t, self.t_end)
         # the grid and a few switch rows: a record's row array seldom grows
-        self.record = RunRecord(self.params, self.row_size, grid.size + 32)
+        self.record = RunRecord(self.params, self.row_size, grid.size + 32,
+                                chatter_count=self.model.chatter_count,
+                                chatter_dwell=self.model.chatter_dwell)
         self.output = OutputGrid(self.record, grid, start.mode)
         t0 = _time.perf_counter()
         integ = self.integ

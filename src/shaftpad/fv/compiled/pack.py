@@ -15,7 +15,6 @@ import numpy as np
 from shaftpad.fv.banded import BandedSystem
 from shaftpad.fv.compiled import kernels as k
 from shaftpad.fv.dae import OMEGA2, PHI1, PHI2, THETA0, UZ, ShaftPadDAE, W
-from shaftpad.model.formulas import is_archard
 from shaftpad.model.modes import Mode
 
 __all__ = ["N_ROOTS", "pack", "positions", "set_mode", "set_section"]
@@ -63,7 +62,7 @@ def pack(system: ShaftPadDAE | BandedSystem, mode: Mode | int,
     data[[k.THETA0, k.I_PHI1, k.I_PHI2, k.I_OMEGA2, k.I_W, k.I_UZ, k.I_TS, k.I_P, k.I_LAM]] = (
         pos[[THETA0, PHI1, PHI2, OMEGA2, W, UZ, lay.theta_s, lay.p, lay.lam]])
     data[k.SET_VALUED] = float(dae.model.set_valued)
-    data[k.ARCHARD] = float(is_archard(pr.wear_m, pr.wear_n, pr.wear_kappa))
+    data[k.ARCHARD] = float(dae.model.archard)
     data[[k.EPSILON, k.A_M, k.BI, k.GAMMA, k.H, k.DELTA, k.M0, k.K_Z, k.WEAR_M, k.WEAR_N,
           k.KAPPA, k.F0, k.ALPHA, k.BETA, k.EPS0]] = (
         pr.epsilon, pr.a_M, pr.Bi, pr.gamma, pr.h, pr.delta, pr.m0, pr.k_z, pr.wear_m,
