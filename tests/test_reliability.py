@@ -130,6 +130,36 @@ def test_sweep_refuses_its_figure_as_its_output(case, tmp_path, capsys, monkeypa
     assert not target.exists()
 
 
+COMPUTE_MAP = "shaftpad.analysis.stability_map.compute_map"
+
+
+@pytest.mark.parametrize("output", ["case.toml", "map.png"])
+def test_stability_map_refuses_its_case_file_or_its_own_figure(output, case, tmp_path,
+                                                               capsys, monkeypatch):
+    # --map case.toml would replace the case by HDF5; --map map.png would be written twice
+    monkeypatch.setattr(COMPUTE_MAP, no_work)
+    target = tmp_path / output
+    if not target.exists():
+        target.write_bytes(b"keep me")
+    before = digest(target)
+    code, _, err = cli(capsys, "stability", case, "--map", target, "--map-size", "3,3",
+                       "--workers", "1")
+    line = one_line(code, err, 2, str(target))
+    assert "it is the input" in line or "is the path of the map's figure" in line
+    assert digest(target) == before
+
+
+def test_plot_refuses_to_draw_over_its_result(case, tmp_path, capsys):
+    result = tmp_path / "r.nc"
+    assert cli(capsys, "run", case, "-q", "-o", result)[0] == 0
+    before = digest(result)
+    renamed = tmp_path / "r.png"
+    os.link(result, renamed)  # the result under a figure's name
+    code, _, err = cli(capsys, "plot", result, "-o", renamed)
+    one_line(code, err, 2, str(renamed), "it is the input")
+    assert digest(result) == before
+
+
 def test_sweep_refuses_an_existing_file_that_is_not_a_sweep(case, earlier, capsys):
     before = digest(earlier)
     code, _, err = cli(capsys, "sweep", case, "--grid", "k_z=0,0.1", "--workers", "1",

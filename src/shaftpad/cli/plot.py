@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from shaftpad.cli.common import load_result
+from shaftpad.io.files import check_outputs
 from shaftpad.model.parameters import ParameterError
 
 if TYPE_CHECKING:
@@ -128,6 +129,7 @@ def plot(args: argparse.Namespace) -> int:
         return _plot_paper(args)
     if args.output:
         figure_format(args.output)  # refuse a bad suffix before any work
+        check_outputs([args.output], args.results)  # a figure never replaces a result
     datasets = [load_result(path) for path in args.results]
     kinds = [ds.attrs.get("kind") for ds in datasets]
     if kinds[0] in ("branch", "bifurcation", "orbit"):  # limit-cycle figures

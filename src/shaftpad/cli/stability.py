@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import argparse
 import json
-from collections.abc import Callable
+import os
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -17,6 +18,7 @@ from shaftpad.cli.common import (
     CommandFailed,
     add_case_arguments,
     add_executor_arguments,
+    case_inputs,
     history,
     parameters_from_args,
 )
@@ -127,10 +129,12 @@ def parse_size(text: str) -> tuple[int, int]:
 
 def run_map(params: Parameters, out: Path, size: str = "41,41", checks: bool = False,
             history_line: Callable[[xr.Dataset], str] | None = None,
-            workers: int | None = None, scheduler: str | None = None) -> list[Path]:
+            workers: int | None = None, scheduler: str | None = None,
+            inputs: Sequence[str | os.PathLike[str]] = ()) -> list[Path]:
     """Compute the map over M0_RANGE × GAMMA_RANGE, write ``out`` (netCDF) and its PNG;
     ``history_line(ds)`` replaces the file's ``history`` (the command line); the rows run
-    on ``workers`` local processes (None: one per core) or at ``scheduler``."""
+    on ``workers`` local processes (None: one per core) or at ``scheduler``. Neither output
+    may be one of ``inputs`` (the case file) or the other output: checked before the work."""
     import numpy as np
 
     from shaftpad.analysis.stability_map import (
@@ -141,9 +145,16 @@ def run_map(params: Parameters, out: Path, size: str = "41,41", checks: bool = F
     )
     from shaftpad.analysis.sweep.executors import check_scheduler, check_workers
     from shaftpad.io.dataset import write_netcdf
+    from shaftpad.io.files import check_outputs
     from shaftpad.plots.stability_map import map_figure
 
     n_m, n_g = parse_size(size)
+    out = Path(out)
+    png = out.with_suffix(".png")
+    if png == out:
+        raise ParameterError(f"--map '{out}' is the path of the map's figure: give a .nc "
+                             "path (the figure is written beside it as NAME.png)")
+    check_outputs([out, png], inputs)  # fail before the map, not after it
     if scheduler is not None:
         check_scheduler(scheduler)
     else:
@@ -154,18 +165,16 @@ def run_map(params: Parameters, out: Path, size: str = "41,41", checks: bool = F
         ds = add_checks(ds, params, workers=workers, scheduler=scheduler)
     if history_line is not None:
         ds.attrs["history"] = history_line(ds)
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    nc = write_netcdf(ds, out)
-    png = map_figure(ds, out.with_suffix(".png"))
-    return [nc, png]
+    nc = write_netcdf(ds, out, inputs)
+    return [nc, map_figure(ds, png)]
 
 
 def run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     if args.map:
         for path in run_map(params, Path(args.map), args.map_size, args.map_checks,
-                            lambda ds: history(args, ds), args.workers, args.scheduler):
+                            lambda ds: history(args, ds), args.workers, args.scheduler,
+                            case_inputs(args)):
             print(f"written {path}")
         return 0
     from shaftpad.analysis.rootfinding import ContourError
