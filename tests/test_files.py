@@ -4,6 +4,8 @@ temporaries removed, a failed write leaves nothing behind."""
 from __future__ import annotations
 
 import os
+import signal
+import time
 from pathlib import Path
 
 import pytest
@@ -13,6 +15,7 @@ from shaftpad.io.files import (
     atomic_write,
     check_output_path,
     check_outputs,
+    deferred_signals,
     partial_path,
     remove_stale_temporaries,
 )
@@ -88,3 +91,25 @@ def test_failed_write_removes_its_temporary(tmp_path):
 
 def test_partial_path():
     assert partial_path("out/run.nc") == Path("out/run.partial.nc")
+
+
+def test_stale_temporary_folders_removed(tmp_path):
+    # a writer killed midway leaves its temporary folder with the half-written file
+    dead = tmp_path / f".r.nc.{DEAD_PID}-k2j.tmp"
+    dead.mkdir()
+    (dead / "r.nc").write_bytes(b"half")
+    live = tmp_path / f".r.nc.{os.getpid()}-x7q.tmp"
+    live.mkdir()
+    assert remove_stale_temporaries(tmp_path / "r.nc") == [dead]
+    assert not dead.exists() and live.is_dir()
+
+
+def test_a_signal_in_a_deferred_block_stops_after_it(tmp_path):
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        with deferred_signals() as pending:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.2)  # the handler holds it: the block goes on
+            done.append(list(pending))
+    assert done == [[signal.SIGINT]]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

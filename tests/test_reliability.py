@@ -314,7 +314,7 @@ def test_sweep_checkpoint_on_a_full_disk_keeps_the_results(case, tmp_path, capsy
     failures = {"left": 1}
 
     def full_once(ds, path, *args, **kwargs):
-        if failures["left"]:
+        if failures["left"] and Path(path) == out:  # not the warm-up's probe file
             failures["left"] -= 1
             raise OSError(errno.ENOSPC, "No space left on device", str(path))
         return real(ds, path, *args, **kwargs)

@@ -1,11 +1,17 @@
 """Writing files so that nothing a user has is lost: check the path first, write atomically.
 
 Every file shaftpad writes (netCDF results, figures, maps) goes through
-:func:`atomic_write`: the content is written to a temporary file ``.NAME.<pid>-<random>.tmp``
-in the target's folder and renamed over the target only when complete, so a failed or
-interrupted write leaves any existing file untouched. Before it writes, it removes the
-temporary files of the same target left by a process that no longer runs (killed during a
-write).
+:func:`atomic_write`: the content is written into a temporary folder
+``.NAME.<pid>-<random>.tmp`` in the target's folder and renamed over the target only when
+complete, so a failed or interrupted write leaves any existing file untouched. Before it
+writes, it removes the temporaries of the same target left by a process that no longer runs
+(killed during a write).
+
+A signal (SIGINT, SIGTERM, SIGHUP) never interrupts the writing library: the write runs in a
+thread while this one waits, so the signal's handler runs here, outside the library's locks.
+The write is then given :data:`WRITE_GRACE` seconds to end and is abandoned after that; in
+either case its temporary is removed and the old file stays. The rename and the clean-up
+run with the signals deferred (:func:`deferred_signals`).
 
 :func:`check_output_path` refuses, before any work, an output that is a folder or not a
 regular file, a read-only existing file, a missing or read-only folder, and an output that
@@ -15,18 +21,29 @@ symbolic link is written through: its target is replaced atomically, the link st
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
+import shutil
+import signal
 import stat
 import tempfile
-from collections.abc import Callable, Iterable, Sequence
+import threading
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 
-__all__ = ["OutputPathError", "atomic_write", "check_output_path", "check_outputs",
-           "partial_path", "remove_stale_temporaries"]
+__all__ = ["OutputPathError", "WRITE_GRACE", "atomic_write", "check_output_path",
+           "check_outputs", "deferred_signals", "partial_path", "remove_stale_temporaries"]
 
-#: the part between ``.NAME.`` and ``.tmp``: the writer's process id and mkstemp's letters
+#: the part between ``.NAME.`` and ``.tmp``: the writer's process id and mkdtemp's letters
 _OWNER = re.compile(r"^(?P<pid>[0-9]+)-[A-Za-z0-9_]+$")
+#: signals that stop a command; held back while a file is renamed into place
+DEFERRED_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP")
+                         if hasattr(signal, name))
+#: seconds an interrupted write may take to end before it is abandoned (its result is
+#: discarded either way; waiting lets a short write release the library's lock)
+WRITE_GRACE = 1.0
 
 
 class OutputPathError(OSError):
@@ -126,41 +143,119 @@ def remove_stale_temporaries(path: str | os.PathLike[str]) -> list[Path]:
         return removed
     for entry in entries:
         name = entry.name
-        if not (name.startswith(prefix) and name.endswith(".tmp")) or not entry.is_file(
-                follow_symlinks=False):
+        if not (name.startswith(prefix) and name.endswith(".tmp")) or entry.is_symlink():
             continue
         owner = _OWNER.match(name[len(prefix):-len(".tmp")])
         if owner and _alive(int(owner["pid"])):
             continue
         try:
-            os.unlink(entry.path)
+            if entry.is_dir():
+                shutil.rmtree(entry.path)
+            else:  # the temporary file of an older shaftpad
+                os.unlink(entry.path)
             removed.append(Path(entry.path))
         except OSError:  # gone already, or not ours to remove: leave it
             pass
     return removed
 
 
+@contextlib.contextmanager
+def deferred_signals() -> Iterator[list[int]]:
+    """Hold SIGINT, SIGTERM and SIGHUP back for the block, which gets the list of those that
+    arrived; the first is then handed to the handler that was in place (which stops the
+    command). Outside the main thread, where handlers cannot be set, the block just runs."""
+    pending: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield pending
+        return
+    previous = {s: signal.signal(s, lambda signum, frame: pending.append(signum))
+                for s in DEFERRED_SIGNALS}
+    try:
+        yield pending
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        if pending:
+            handler = previous[pending[0]]
+            if callable(handler):
+                handler(pending[0], None)
+            elif handler == signal.SIG_DFL:
+                signal.raise_signal(pending[0])
+
+
+def _remove(folder: str) -> None:
+    """Remove the temporary ``folder``; retried, as an abandoned writer may still be
+    creating its file there (once the folder is gone it cannot create anything)."""
+    for _ in range(100):
+        shutil.rmtree(folder, ignore_errors=True)
+        if not os.path.lexists(folder):
+            return
+        time.sleep(0.01)
+
+
+def _run_writer(write: Callable[[str], None], tmp: str) -> None:
+    """``write(tmp)`` in a thread, waited for here, where a signal's handler then runs; an
+    interrupted write gets :data:`WRITE_GRACE` seconds to end, then it is abandoned."""
+    if threading.current_thread() is not threading.main_thread():
+        write(tmp)  # no handler can run in this thread: nothing to keep the library from
+        return
+    failure: list[BaseException] = []
+
+    def target() -> None:
+        try:
+            write(tmp)
+        except BaseException as exc:  # handed to the waiting thread, never printed
+            failure.append(exc)
+
+    writer = threading.Thread(target=target, name="shaftpad-write", daemon=True)
+    writer.start()
+    try:
+        while writer.is_alive():
+            writer.join(0.05)
+    except BaseException:
+        with deferred_signals():
+            writer.join(WRITE_GRACE)
+        raise
+    if failure:
+        raise failure[0]
+
+
+def _user_error(exc: OSError, path: Path, folder: str) -> OSError | None:
+    """``exc`` naming the user's ``path`` if it names none or the temporary ``folder``."""
+    named = str(exc.filename) if exc.filename is not None else None
+    if named is not None and not named.startswith(folder):
+        return None
+    return OSError(exc.errno, exc.strerror or str(exc), str(path))
+
+
 def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None],
                  inputs: Iterable[str | os.PathLike[str]] = ()) -> Path:
-    """Call ``write(tmp)`` on a temporary file beside ``path``'s target, then rename it over
-    the target; returns ``path``. A symbolic link ``path`` stays, its target is replaced."""
+    """Call ``write(tmp)`` on a path in a temporary folder beside ``path``'s target, then
+    rename it over the target; returns ``path``. A symbolic link ``path`` stays, its target
+    is replaced. A signal during the write abandons it (see the module docstring); a write
+    that must be completed (a sweep's checkpoint) runs inside :func:`deferred_signals`."""
     path = Path(path)
     folder = check_output_path(path, inputs)
     target = _target(path)
     remove_stale_temporaries(target)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.{os.getpid()}-",
-                               suffix=".tmp")
-    os.close(fd)
+    tmp_folder = tempfile.mkdtemp(dir=folder, prefix=f".{target.name}.{os.getpid()}-",
+                                  suffix=".tmp")
+    tmp = os.path.join(tmp_folder, target.name)
     try:
-        write(tmp)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, target)
+        _run_writer(write, tmp)
+        with deferred_signals():
+            os.chmod(tmp, 0o644)
+            os.replace(tmp, target)
+            _remove(tmp_folder)
     except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        if exc.filename is None:  # a library's error without a path: name the user's
-            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
+        with deferred_signals():
+            _remove(tmp_folder)
+        mapped = _user_error(exc, path, tmp_folder)
+        if mapped is not None:  # a library's error without a path, or the temporary's
+            raise mapped from exc
         raise
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        with deferred_signals():
+            _remove(tmp_folder)
         raise
     return path

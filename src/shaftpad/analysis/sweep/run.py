@@ -3,8 +3,10 @@
 The output netCDF is rewritten atomically at checkpoints (at most every
 :data:`CHECKPOINT_INTERVAL` seconds and at the end, also on an interrupt), so it is never
 half-written; a checkpoint that cannot be written (a full disk) is reported and tried again
-at the next one, and the file keeps the earlier checkpoint. Running the same sweep again
-with the same output file resumes: stored runs (completed or failed) are not recomputed.
+at the next one, and the file keeps the earlier checkpoint. A signal during a checkpoint
+takes effect once it is written, so the file keeps every run computed before the signal.
+Running the same sweep again with the same output file resumes: stored runs (completed or
+failed) are not recomputed.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import functools
 import math
 import os
 import sys
+import tempfile
 import time as _time
 from collections.abc import Sequence
 from pathlib import Path
@@ -41,7 +44,7 @@ from shaftpad.analysis.sweep.metrics import (
 from shaftpad.analysis.sweep.progress import Progress
 from shaftpad.analysis.sweep.table import Table, grid_span, read_sweep_file, time_grid
 from shaftpad.io.dataset import write_netcdf
-from shaftpad.io.files import check_output_path
+from shaftpad.io.files import check_output_path, deferred_signals
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.work import DEFAULT_MAX_OUTPUT, check_size, output_rows, sweep_size
 from shaftpad.simulation import run_result
@@ -70,10 +73,23 @@ def check_sweep_size(base: Parameters, axes: Sequence[Axis], trajectories: bool,
                                                  if trajectories else ""), max_output)
 
 
+def _prepare_checkpoints() -> None:
+    """Load what writing netCDF loads (xarray imports dask and distributed at the first
+    write) by writing a tiny file, with the signals held back: a signal that stopped an
+    import midway left a module half-loaded, and every later checkpoint then failed."""
+    with deferred_signals(), tempfile.TemporaryDirectory() as folder:
+        try:
+            write_netcdf(xr.Dataset({"x": ("n", np.zeros(1))}), Path(folder) / "probe.nc")
+        except OSError:  # a full temporary folder: the modules are loaded all the same
+            pass
+
+
 def _checkpoint(table: Table, path: Path, bar: Progress) -> bool:
-    """Write the table; a failed write is reported on the bar's stream and returns False."""
+    """Write the table; a failed write is reported on the bar's stream and returns False.
+    A signal during the write waits for its end: the file holds the computed runs."""
     try:
-        write_netcdf(table.dataset(), path)
+        with deferred_signals():
+            write_netcdf(table.dataset(), path)
     except OSError as exc:
         bar.note(f"sweep: checkpoint of '{path}' not written ({exc.strerror or exc}); the "
                  "file keeps the earlier one; trying again at the next checkpoint")
@@ -166,6 +182,8 @@ def run_sweep(
         results = run_serial(tasks, job)
     else:
         results = run_pool(tasks, job, min(n_workers, len(tasks)))
+    if path is not None and tasks:
+        _prepare_checkpoints()
     last_write, write_cost, dirty = _time.perf_counter(), 0.0, False
     try:
         for index, outcome in results:
@@ -183,5 +201,6 @@ def run_sweep(
         results.close()
         bar.close()
         if path is not None and (dirty or not path.exists()):
-            write_netcdf(table.dataset(), path)
+            with deferred_signals():
+                write_netcdf(table.dataset(), path)
     return table.dataset()
