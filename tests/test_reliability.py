@@ -412,3 +412,33 @@ def test_sweep_whose_every_run_failed_exits_1(case, tmp_path, capsys):
                        "--workers", "1", "-q", "-o", out)
     one_line(code, err, 1, "every one of the 2 runs failed")
     assert (xr.load_dataset(out).status == "failed").all()
+
+
+# --- a resume never drops completed work ------------------------------------------------------
+
+
+def test_resume_with_a_smaller_grid_is_refused_and_the_file_kept(case, tmp_path, capsys):
+    out = tmp_path / "s.nc"
+    grids = ["--grid", "k_z=0,0.1,0.2", "--grid", "m0=0,0.5"]
+    assert cli(capsys, "sweep", case, *grids, "--workers", "1", "-q", "-o", out)[0] == 0
+    before = digest(out)
+    code, _, err = cli(capsys, "sweep", case, "--grid", "k_z=0.1", "--grid", "m0=0.5",
+                       "--workers", "1", "-q", "-o", out)
+    one_line(code, err, 2, str(out), "5 finished runs outside the new grid",
+             "first: k_z=0.0, m0=0.0")
+    assert digest(out) == before
+    # a larger grid resumes: the six stored runs are kept, two more computed
+    assert cli(capsys, "sweep", case, "--grid", "k_z=0,0.1,0.2,0.3", "--grid", "m0=0,0.5",
+               "--workers", "1", "-q", "-o", out)[0] == 0
+    assert (xr.load_dataset(out).status.values == "completed").sum() == 8
+
+
+def test_resume_asking_for_trajectories_is_refused_and_the_file_kept(case, tmp_path, capsys):
+    out = tmp_path / "s.nc"
+    assert cli(capsys, "sweep", case, "--grid", "k_z=0,0.1", "--workers", "1", "-q",
+               "-o", out)[0] == 0
+    before = digest(out)
+    code, _, err = cli(capsys, "sweep", case, "--grid", "k_z=0,0.1", "--trajectories",
+                       "--workers", "1", "-q", "-o", out)
+    one_line(code, err, 2, str(out), "2 finished runs without trajectories")
+    assert digest(out) == before

@@ -175,13 +175,18 @@ class Table:
                 raise ParameterError(
                     f"output '{path}' holds a sweep with {name} = {stored!r}, not {value!r}; "
                     "choose another -o PATH or remove it")
+        status = old["status"].values
+        finished = np.isin(status.astype(str), (COMPLETED, FAILED))
         with_traj = self.time_grid is not None
-        if with_traj and not (int(old.attrs.get("trajectories", 0)) and "tau" in old.coords
-                              and np.array_equal(old["tau"].values, self.time_grid)):
-            return 0  # the stored runs lack the requested time series: compute again
+        if with_traj and finished.any() and not (
+                int(old.attrs.get("trajectories", 0)) and "tau" in old.coords
+                and np.array_equal(old["tau"].values, self.time_grid)):
+            raise ParameterError(f"output '{path}' holds {int(finished.sum())} finished runs "
+                                 "without trajectories on this time grid: rewriting it would "
+                                 "drop them; choose another -o PATH")
+        self._check_contains(old, finished, path)
         where = [{v: i for i, v in enumerate(old[name].values.tolist())} for name in dims]
         keep = (COMPLETED,) if retry_failed else (COMPLETED, FAILED)
-        status = old["status"].values
         reused = 0
         for index in np.ndindex(*self.shape):
             key = [a.values[i] for a, i in zip(self.axes, index, strict=True)]
@@ -198,6 +203,23 @@ class Table:
                 self.traj[name][index] = old[name].values[old_index]
             reused += 1
         return reused
+
+
+    def _check_contains(self, old: xr.Dataset, finished: np.ndarray, path: Path) -> None:
+        """ParameterError unless every finished run of ``old`` is a point of this sweep: a
+        smaller grid would rewrite the file without them."""
+        ours = [set(a.values) for a in self.axes]
+        coords = [old[a.name].values.tolist() for a in self.axes]
+        outside = [index for index in zip(*np.nonzero(finished), strict=True)
+                   if any(c[i] not in values for c, i, values in zip(coords, index, ours,
+                                                                     strict=True))]
+        if outside:
+            first = ", ".join(f"{a.name}={c[i]}" for a, c, i in zip(self.axes, coords,
+                                                                    outside[0], strict=True))
+            raise ParameterError(
+                f"output '{path}' holds {len(outside)} finished runs outside the new grid "
+                f"(first: {first}): a resume never drops them; give a grid that contains "
+                "them, or another -o PATH")
 
 
 def point_parameters(ds: xr.Dataset, **point: Any) -> Parameters:
