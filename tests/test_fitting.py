@@ -20,11 +20,11 @@ from shaftpad.analysis.fitting import (
     Measurements,
     evaluate_model,
     fit,
-    fit_dataset,
     read_measurements,
     sampling,
 )
 from shaftpad.cli import main
+from shaftpad.io.fit_dataset import fit_dataset
 from shaftpad.model.casefile import load_physical
 from shaftpad.model.parameters import ParameterError
 

@@ -63,11 +63,11 @@ from shaftpad.analysis.sweep.executors import (
     run_pool,
     run_serial,
 )
-from shaftpad.io.dataset import VARIABLES
 from shaftpad.io.measurements import MEASURABLE, Measurements, read_measurements
 from shaftpad.model.errors import SimulationError
-from shaftpad.model.parameters import ParameterError, Parameters, parse_value
+from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.units import PhysicalParameters
+from shaftpad.model.work import DEFAULT_MAX_OUTPUT, check_output_size
 from shaftpad.simulation import run_result, simulate
 
 __all__ = [
@@ -81,11 +81,11 @@ __all__ = [
     "Measurements",
     "Profile",
     "evaluate_model",
+    "BOUND_MAGNITUDE",
+    "MULTISTART_RANGE",
+    "SIGMA_RANGE",
     "fit",
-    "fit_dataset",
-    "parse_bounds",
     "parse_free",
-    "parse_sigma",
     "read_measurements",
     "sampling",
 ]
@@ -105,6 +105,15 @@ POSITIVE_FLOOR = 1e-6
 #: points of a likelihood profile, and its half-width in standard errors of the estimate
 PROFILE_POINTS = 13
 PROFILE_SPAN = 3.0
+#: largest magnitude of a bound: the free parameters are dimensionless groups of order one,
+#: and the trust region's steps scale with the bounds' span, so a wider one only lets a
+#: start step into runs whose residuals or derivatives overflow
+BOUND_MAGNITUDE = 1e12
+#: allowed noise levels σ (dimensionless): outside, the weighted squared residuals (r/σ)² of
+#: records of order one over- or underflow double precision
+SIGMA_RANGE = (1e-100, 1e100)
+#: allowed number of starting points (each one a complete fit)
+MULTISTART_RANGE = (1, 1000)
 #: Δχ² of the 95 % likelihood interval of one parameter (χ² with 1 degree of freedom)
 CHI2_95 = 3.841458820694124
 #: singular values of J below this fraction of the largest count as zero
@@ -129,44 +138,6 @@ def parse_free(text: str | Sequence[str]) -> tuple[str, ...]:
     return tuple(names)
 
 
-def _assignment(text: str, option: str) -> tuple[str, str]:
-    name, sep, value = text.partition("=")
-    if not sep or not name.strip() or not value.strip():
-        raise ParameterError(f"{option} expects NAME=VALUE, got {text!r}")
-    return name.strip(), value.strip()
-
-
-def _number(text: str, option: str) -> float:
-    value = parse_value(text)
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ParameterError(f"{option}: {text!r} is not a finite number")
-    return float(value)
-
-
-def parse_sigma(items: Sequence[str]) -> dict[str, float]:
-    """``--sigma VAR=VALUE`` items → {variable: σ > 0} (dimensionless, as the model)."""
-    out = {}
-    for text in items:
-        name, raw = _assignment(text, "--sigma")
-        value = _number(raw, f"--sigma {name}")
-        if value <= 0:
-            raise ParameterError(f"--sigma {name} = {value!r} is out of range: must be > 0")
-        out[name] = value
-    return out
-
-
-def parse_bounds(items: Sequence[str]) -> dict[str, tuple[float, float]]:
-    """``--bounds NAME=LO:HI`` items → {name: (lo, hi)}."""
-    out = {}
-    for text in items:
-        name, raw = _assignment(text, "--bounds")
-        lo, sep, hi = raw.partition(":")
-        if not sep:
-            raise ParameterError(f"--bounds {name}={raw!r}: expects LO:HI, e.g. {name}=0.1:0.5")
-        out[name] = (_number(lo, f"--bounds {name}"), _number(hi, f"--bounds {name}"))
-    return out
-
-
 def _bounds(params: Parameters, free: Sequence[str],
             bounds: Mapping[str, tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
     """Lower and upper bounds of the free parameters: given, or the parameter's range."""
@@ -182,6 +153,10 @@ def _bounds(params: Parameters, free: Sequence[str],
             a, b = bounds[name]
             for v in (a, b):
                 Parameters.check_value(name, v, source=f"--bounds {name}")
+                if not abs(v) <= BOUND_MAGNITUDE:
+                    raise ParameterError(f"--bounds {name}={a!r}:{b!r} is out of range: each "
+                                         f"bound must lie in [-{BOUND_MAGNITUDE:g}, "
+                                         f"{BOUND_MAGNITUDE:g}]")
             if not a < b:
                 raise ParameterError(f"--bounds {name}={a!r}:{b!r}: LO must be < HI")
         else:
@@ -204,6 +179,13 @@ def _sigmas(data: Measurements, sigma: Mapping[str, float]) -> dict[str, float]:
     if missing:
         raise ParameterError(f"no noise level for {missing[0]!r}: give --sigma "
                              f"{missing[0]}=VALUE (its standard deviation, dimensionless)")
+    lo, hi = SIGMA_RANGE
+    for name in data.names:
+        value = sigma[name]
+        if isinstance(value, bool) or not isinstance(value, int | float) or not (
+                lo <= value <= hi):
+            raise ParameterError(f"--sigma {name} = {value!r} is out of range: must be in "
+                                 f"[{lo:g}, {hi:g}]")
     return {n: float(sigma[n]) for n in data.names}
 
 
@@ -223,10 +205,13 @@ def sampling(params: Parameters, data: Measurements) -> Parameters:
         raise ParameterError(f"{data.source}: times {t[0]!r} to {t[-1]!r} are outside the run "
                              f"[0, t_end = {params.t_end!r}]")
     gap = float(np.min(np.diff(t)))
-    k = t / gap
-    if np.max(np.abs(k - np.round(k))) <= 1e-6:
-        step = gap
-    else:  # one close pair of times must not make the whole grid fine
+    # the step from the last time, not the smallest gap: the rounding of one difference
+    # (1e-16 of the times) grows with the count of steps, the last time's does not
+    count = round(float(t[-1]) / gap)
+    step = float(t[-1]) / count if count >= 1 else gap
+    k = t / step
+    if np.max(np.abs(k - np.round(k))) > 1e-6:  # off a uniform grid: a fine one, but one
+        # close pair of times must not make the whole grid fine
         step = min(params.output_step, float(np.median(np.diff(t))) / OFF_GRID_REFINEMENT)
     return params.replace(t_end=float(t[-1]), output_step=step)
 
@@ -428,9 +413,17 @@ class _Objective:
         return jac
 
     def minimise(self, x0: np.ndarray) -> Any:
-        """``least_squares`` from ``x0`` (trust-region reflective, within the bounds)."""
-        return least_squares(self.residuals, x0, jac=self.jacobian,
-                             bounds=(self.lower, self.upper), x_scale="jac", method="trf")
+        """``least_squares`` from ``x0`` (trust-region reflective, within the bounds); a
+        start whose residuals or derivatives are not finite fails as FloatingPointError."""
+        try:
+            return least_squares(self.residuals, x0, jac=self.jacobian,
+                                 bounds=(self.lower, self.upper), x_scale="jac",
+                                 method="trf")
+        except ValueError as exc:  # scipy's "not finite" checks
+            if "finite" not in str(exc) and "infs or NaNs" not in str(exc):
+                raise
+            raise FloatingPointError(f"the fit from {x0.tolist()} met non-finite residuals "
+                                     f"or derivatives ({exc})") from None
 
 
 def _starts(x0: np.ndarray, lower: np.ndarray, upper: np.ndarray, k: int,
@@ -522,7 +515,7 @@ def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str]
         sigma: Mapping[str, float] | None = None, multistart: int = 1,
         workers: int | None = 1, seed: int = 0,
         physical: PhysicalParameters | None = None, profile: str | None = None,
-        scheduler: Any = None) -> FitResult:
+        scheduler: Any = None, max_output: float = DEFAULT_MAX_OUTPUT) -> FitResult:
     """Fit the ``free`` parameters of ``params`` to ``data`` (weighted least squares).
 
     Parameters
@@ -547,6 +540,9 @@ def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str]
     scheduler
         A ``distributed.Client`` or a dask scheduler address: the finite-difference runs
         go to that cluster instead (``workers`` is then ignored).
+    max_output
+        Limit in bytes of one model run's output at the data times' grid
+        (:func:`shaftpad.model.work.check_output_size`), checked before any run.
 
     Returns the :class:`FitResult` of the best start. The model is (9), (11), (14)–(16),
     (18), (22) solved by :func:`shaftpad.simulate`; see the module docstring for the
@@ -557,8 +553,17 @@ def fit(params: Parameters, data: Measurements | str | Path, free: Sequence[str]
         data = read_measurements(data, physical)
     free = parse_free(free)
     sig = _sigmas(data, sigma or {})
-    if isinstance(multistart, bool) or not isinstance(multistart, int) or multistart < 1:
-        raise ParameterError(f"--multistart = {multistart!r} must be an integer >= 1")
+    lo, hi = MULTISTART_RANGE
+    if isinstance(multistart, bool) or not isinstance(multistart, int) or not (
+            lo <= multistart <= hi):
+        raise ParameterError(f"--multistart = {multistart!r} is out of range: must be an "
+                             f"integer in [{lo}, {hi}]")
+    # every model run of the fit samples the data times: refused before the first one
+    try:
+        check_output_size(sampling(params, data), max_output, stresses=False)
+    except ParameterError as exc:
+        raise ParameterError(f"{data.source}: each model run of the fit needs its times as "
+                             f"rows: {exc}") from None
     if profile is not None and profile not in free:
         raise ParameterError(f"--profile {profile!r} is not a free parameter: free are "
                              + ", ".join(free))
@@ -582,7 +587,7 @@ def _fit(params: Parameters, data: Measurements, free: tuple[str, ...],
     for xs in _starts(x0, lower, upper, multistart, seed):
         try:
             sol = obj.minimise(xs)
-        except SimulationError as exc:
+        except (SimulationError, FloatingPointError) as exc:
             starts.append({"start": xs.tolist(), "cost": math.nan, "message": str(exc)})
             continue
         starts.append({"start": xs.tolist(), "cost": float(sol.cost),
@@ -623,87 +628,3 @@ def _fit(params: Parameters, data: Measurements, free: tuple[str, ...],
         model=record["samples"], params=params.replace(**values),
         straddled=straddled, starts=starts, profile=prof, trajectory=trajectory,
         wall_time=_time.perf_counter() - start_time)
-
-
-def fit_dataset(result: FitResult) -> xr.Dataset:
-    """The netCDF content of a fit: estimates, covariance, correlation, residual statistics,
-    the data with the fitted model at the data times, and the settings as attributes."""
-    p = list(result.free)
-    names = list(result.data.names)
-    one = {"units": "1"}
-    data_vars: dict[str, Any] = {
-        "estimate": ("parameter", [result.parameters[k] for k in p],
-                     {"long_name": "best-fit parameter value", **one}),
-        "standard_error": ("parameter", [result.standard_errors[k] for k in p],
-                           {"long_name": "standard error, sqrt(diag((J^T J)^-1))", **one}),
-        "initial": ("parameter", [result.initial[k] for k in p],
-                    {"long_name": "starting value (the case's)", **one}),
-        "lower_bound": ("parameter", [result.lower[k] for k in p],
-                        {"long_name": "lower bound", **one}),
-        "upper_bound": ("parameter", [result.upper[k] for k in p],
-                        {"long_name": "upper bound", **one}),
-        "determined": ("parameter", np.array([result.determined[k] for k in p], np.int8),
-                       {"long_name": "1 if the standard error is below the value",
-                        "flag_values": np.array([0, 1], np.int8),
-                        "flag_meanings": "not_determined determined"}),
-        "covariance": (("parameter", "parameter_2"), result.covariance,
-                       {"long_name": "covariance (J^T J)^-1, not scaled by reduced chi2",
-                        **one}),
-        "correlation": (("parameter", "parameter_2"), result.correlation,
-                        {"long_name": "correlation matrix", **one}),
-        "sigma": ("variable", [result.sigma[k] for k in names],
-                  {"long_name": "stated noise standard deviation", **one}),
-    }
-    for stat, long_name in (("rms", "root mean square residual"),
-                            ("mean", "mean residual"),
-                            ("max_abs", "largest absolute residual"),
-                            ("chi2", "sum of squared weighted residuals")):
-        data_vars[f"residual_{stat}"] = ("variable",
-                                         [result.residual_stats[k][stat] for k in names],
-                                         {"long_name": long_name, **one})
-    for name in names:
-        long_name, units, _ = VARIABLES[name]
-        data_vars[f"data_{name}"] = ("data_time", result.data.values[name],
-                                     {"long_name": f"measured {long_name}", "units": units})
-        data_vars[f"model_{name}"] = ("data_time", result.model[name],
-                                      {"long_name": f"fitted model {long_name}",
-                                       "units": units})
-        data_vars[f"residual_{name}"] = ("data_time", result.model[name]
-                                         - result.data.values[name],
-                                         {"long_name": f"model minus data, {long_name}",
-                                          "units": units})
-    if result.trajectory is not None:  # the fitted run on its own rows, switches included
-        for name in names:
-            long_name, units, _ = VARIABLES[name]
-            data_vars[f"trajectory_{name}"] = (
-                "trajectory_time", result.trajectory[name].values,
-                {"long_name": f"fitted model {long_name}, every row of the run",
-                 "units": units})
-    coords = {"parameter": ("parameter", p), "parameter_2": ("parameter_2", p),
-              "variable": ("variable", names),
-              "data_time": ("data_time", result.data.time,
-                            {"long_name": "dimensionless time of the data", "units": "1"})}
-    if result.trajectory is not None:
-        coords["trajectory_time"] = ("trajectory_time", result.trajectory["tau"].values,
-                                     {"long_name": "dimensionless time of the fitted run",
-                                      "units": "1"})
-    attrs = {"title": "shaftpad parameter fit", "Conventions": "CF-1.10",
-             "free_parameters": " ".join(p), "cost": result.cost, "chi2": result.chi2,
-             "reduced_chi2": result.reduced_chi2, "n_data": result.n_data,
-             "n_evaluations": result.n_evaluations, "status": result.status,
-             "message": result.message, "success": int(result.success),
-             "covariance_scaling": "none: the stated sigma are taken as the noise levels",
-             "fd_straddled": "; ".join(result.straddled), "n_starts": len(result.starts),
-             "wall_time": result.wall_time, "data_source": result.data.source}
-    attrs.update({f"fitted_{k}": v for k, v in result.parameters.items()})
-    for k, v in result.params.as_dict().items():
-        attrs[k] = v
-    if result.profile is not None:
-        pr = result.profile
-        data_vars["profile_value"] = ("profile", pr.values,
-                                      {"long_name": f"fixed value of {pr.name}", **one})
-        data_vars["profile_delta_chi2"] = ("profile", pr.delta_chi2,
-                                           {"long_name": "chi2 minus its minimum, the other "
-                                            "free parameters refitted", **one})
-        attrs.update(profile_parameter=pr.name, profile_interval_95=list(pr.interval))
-    return xr.Dataset(data_vars, coords, attrs)

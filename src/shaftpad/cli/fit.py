@@ -10,11 +10,12 @@ import json
 from shaftpad.cli.common import (
     add_case_arguments,
     add_executor_arguments,
+    add_max_output_argument,
     case_inputs,
     history,
+    max_output,
     parameters_from_args,
 )
-from shaftpad.model.parameters import ParameterError
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -38,7 +39,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="noise standard deviation of a measured variable, dimensionless "
                         "(repeatable; one for every variable in the data)")
     p.add_argument("--multistart", type=int, default=1, metavar="K",
-                   help="start from the case's values and K-1 random points (default 1)")
+                   help="start from the case's values and K-1 random points, K in "
+                        "[1, 1000] (default 1)")
     p.add_argument("--profile", metavar="NAME",
                    help="also compute the likelihood profile of free parameter NAME (the "
                         "others refitted at 13 values within 3 standard errors) and its "
@@ -56,19 +58,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: parameters, standard_errors, cost, "
                         "n_evaluations, status")
+    add_max_output_argument(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from shaftpad.analysis.fitting import (
-        fit,
-        fit_dataset,
-        parse_bounds,
-        parse_sigma,
-        read_measurements,
-    )
+    from shaftpad.analysis.fitting import fit, read_measurements
+    from shaftpad.cli.fit_options import parse_bounds, parse_sigma
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.io.files import check_outputs
+    from shaftpad.io.fit_dataset import fit_dataset
     from shaftpad.model.casefile import load_physical
     from shaftpad.plots.runs import figure_format, save_figure
 
@@ -79,12 +78,11 @@ def run(args: argparse.Namespace) -> int:
     if args.figure:
         figure_format(args.figure)  # refuse a bad suffix before any work
     check_outputs(outputs, inputs)  # fail before the fit, not after it
-    if args.multistart < 1:
-        raise ParameterError(f"--multistart = {args.multistart} must be an integer >= 1")
     data = read_measurements(args.data, physical)
     result = fit(params, data, free=args.free, bounds=parse_bounds(args.bounds),
                  sigma=parse_sigma(args.sigma), multistart=args.multistart,
-                 workers=args.workers, profile=args.profile, scheduler=args.scheduler)
+                 workers=args.workers, profile=args.profile, scheduler=args.scheduler,
+                 max_output=max_output(args))
     ds = fit_dataset(result)
     ds.attrs["history"] = history(args, ds)
     if args.output:

@@ -33,8 +33,11 @@ import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 
-__all__ = ["OutputPathError", "WRITE_GRACE", "atomic_write", "check_output_path",
-           "check_outputs", "deferred_signals", "partial_path", "remove_stale_temporaries"]
+from shaftpad.model.parameters import ParameterError
+
+__all__ = ["OutputPathError", "WRITE_GRACE", "atomic_write", "check_input_file",
+           "check_output_path", "check_outputs", "deferred_signals", "partial_path",
+           "remove_stale_temporaries"]
 
 #: the part between ``.NAME.`` and ``.tmp``: the writer's process id and mkdtemp's letters
 _OWNER = re.compile(r"^(?P<pid>[0-9]+)-[A-Za-z0-9_]+$")
@@ -64,6 +67,30 @@ def _same_file(a: Path, b: Path) -> bool:
         return False
 
 
+def _kind(mode: int) -> str:
+    """What a file that is not a regular file is, for a message."""
+    return ("a folder" if stat.S_ISDIR(mode) else "a FIFO (named pipe)" if stat.S_ISFIFO(mode)
+            else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else
+            "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
+
+
+def check_input_file(path: str | os.PathLike[str], what: str) -> Path:
+    """``path`` if it names an existing regular file; else a :class:`ParameterError` naming
+    ``what`` (e.g. ``"--restart-from"``): an empty path, a missing file, a folder or a FIFO
+    (whose open would block until someone writes to it)."""
+    if not os.fspath(path).strip():
+        raise ParameterError(f"{what} is an empty path: give a file")
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise ParameterError(f"{what} '{path}' does not exist") from None
+    except OSError as exc:
+        raise ParameterError(f"cannot read {what} '{path}': {exc.strerror or exc}") from None
+    if not stat.S_ISREG(mode):
+        raise ParameterError(f"{what} '{path}' is {_kind(mode)}: it must be a regular file")
+    return Path(path)
+
+
 def check_output_path(path: str | os.PathLike[str],
                       inputs: Iterable[str | os.PathLike[str]] = ()) -> Path:
     """The folder that a write to ``path`` writes in; else an :class:`OutputPathError`.
@@ -72,6 +99,8 @@ def check_output_path(path: str | os.PathLike[str],
     the same command): an output that is one of them is refused. Called before the work, so
     that a bad output path fails in milliseconds.
     """
+    if not os.fspath(path).strip():
+        raise OutputPathError("cannot write '': an empty output path; give a file name")
     path = Path(path)
     target = _target(path)
     folder = target.parent if str(target.parent) else Path(".")
@@ -86,7 +115,8 @@ def check_output_path(path: str | os.PathLike[str],
     if target.exists():
         mode = target.stat().st_mode
         if not stat.S_ISREG(mode):
-            raise OutputPathError(f"cannot write '{path}': it is not a regular file")
+            raise OutputPathError(f"cannot write '{path}': it is {_kind(mode)}, not a "
+                                  "regular file")
         # the write bits, not os.access: root may write anything, but a file made read-only
         # says that its owner wants it kept
         if not mode & 0o222 or not os.access(target, os.W_OK):

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import csv
 import re
+from array import array
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from shaftpad.io.files import check_input_file
 from shaftpad.model.parameters import ParameterError
 from shaftpad.model.units import DIMENSIONAL_VARIABLES, PhysicalParameters
 
@@ -33,6 +35,8 @@ MEASURABLE = ("phi1", "omega1", "phi2", "omega2", "slip_velocity", "pressure", "
 SI_UNITS = {source: (units, scale) for source, scale, units, _ in DIMENSIONAL_VARIABLES.values()}
 #: the names a column of dimensionless time τ may have (``time`` is the older name)
 TAU_COLUMNS = ("tau", "time")
+#: longest CSV cell read (characters): a number needs a few dozen
+MAX_FIELD = 1000
 #: a CSV header cell: ``NAME`` or ``NAME [UNITS]``
 _HEADER = re.compile(r"^\s*(?P<name>[A-Za-z_][A-Za-z0-9_]*)\s*(?:\[(?P<units>[^\]]*)\])?\s*$")
 
@@ -104,26 +108,59 @@ def _time_from(column: str, units: str | None, data: np.ndarray,
     return data / physical.scales().t_star
 
 
-def _read_csv(path: Path, physical: PhysicalParameters | None) -> Measurements:
-    where = f"data file '{path}'"
-    with open(path, newline="", encoding="utf-8") as f:
-        rows = [row for row in csv.reader(f) if row and not row[0].lstrip().startswith("#")]
-    if len(rows) < 2:
-        raise ParameterError(f"{where}: needs a header row and data rows")
+def _header(row: list[str], where: str) -> list[tuple[str, str | None]]:
+    """The (name, units) of each header cell; a repeated name is refused."""
     columns = []
-    for cell in rows[0]:
+    for cell in row:
         match = _HEADER.match(cell)
         if match is None:
             raise ParameterError(f"{where}: header cell {cell!r} is not NAME or NAME [UNITS]")
+        if any(match["name"] == name for name, _ in columns):
+            raise ParameterError(f"{where}: column {match['name']!r} is given twice in the "
+                                 "header")
         columns.append((match["name"], match["units"]))
+    return columns
+
+
+def _read_csv(path: Path, physical: PhysicalParameters | None) -> Measurements:
+    """The CSV records, read row by row into float arrays (8 bytes a value, whatever the
+    file's size); UTF-8 text, with or without a byte-order mark."""
+    where = f"data file '{path}'"
+    previous = csv.field_size_limit(MAX_FIELD)  # the module's limit is global: restored
+    columns: list[tuple[str, str | None]] | None = None
+    values: list[array] = []
+    line = 0
     try:
-        table = np.array([[float(c) for c in row] for row in rows[1:]], dtype=float)
+        with open(path, newline="", encoding="utf-8-sig") as f:
+            reader = csv.reader(f)
+            for row in reader:
+                line = reader.line_num
+                if not row or row[0].lstrip().startswith("#"):
+                    continue
+                if columns is None:
+                    columns = _header(row, where)
+                    values = [array("d") for _ in columns]
+                    continue
+                if len(row) != len(columns):
+                    raise ParameterError(f"{where}: line {line} has {len(row)} values for "
+                                         f"{len(columns)} header names")
+                for column, cell in zip(values, row, strict=True):
+                    column.append(float(cell))
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{where} is not UTF-8 text (byte {exc.object[exc.start]:#04x} "
+                             f"near line {line + 1}): save it as UTF-8 CSV") from None
+    except csv.Error as exc:
+        raise ParameterError(f"{where}: line {line + 1} is not CSV ({exc}; a cell may have "
+                             f"at most {MAX_FIELD} characters)") from None
     except ValueError as exc:
-        raise ParameterError(f"{where}: a value is not a number ({exc})") from None
-    if table.shape[1] != len(columns):
-        raise ParameterError(f"{where}: rows have {table.shape[1]} values for "
-                             f"{len(columns)} header names")
-    return _assemble(dict(zip([c for c, _ in columns], table.T, strict=True)),
+        raise ParameterError(f"{where}: line {line}: a value is not a number ({exc})"
+                             ) from None
+    finally:
+        csv.field_size_limit(previous)
+    if columns is None or not len(values[0]):
+        raise ParameterError(f"{where}: needs a header row and data rows")
+    return _assemble({name: np.frombuffer(v, dtype=float)
+                      for (name, _), v in zip(columns, values, strict=True)},
                      dict(columns), physical, where)
 
 
@@ -131,10 +168,18 @@ def _read_netcdf(path: Path, physical: PhysicalParameters | None) -> Measurement
     where = f"data file '{path}'"
     try:
         with xr.open_dataset(path) as ds:
+            kind = ds.attrs.get("kind")
+            if kind is not None:  # a sweep, branch, orbit, fit … file: no time series
+                raise ParameterError(f"{where} is a shaftpad {kind} file, not measured "
+                                     "records: give a CSV or netCDF file of time series")
             ds.load()
     except (OSError, ValueError) as exc:
         raise ParameterError(f"{where}: cannot be read as netCDF ({exc})") from None
     names = [str(n) for n in ds.variables if ds[n].ndim == 1]
+    for name in names:
+        if ds[name].dtype.kind not in "biuf":
+            raise ParameterError(f"{where}: variable {name!r} is not numeric "
+                                 f"({ds[name].dtype}): measured records are numbers")
     return _assemble({n: ds[n].values.astype(float) for n in names},
                      {n: ds[n].attrs.get("units") for n in names}, physical, where)
 
@@ -166,9 +211,7 @@ def read_measurements(path: str | Path, physical: PhysicalParameters | None = No
     SI units (those of the dimensional output, e.g. ``omega1 [rad s-1]``, ``time_s`` in s)
     need the case's ``physical`` parameters; unitless columns are taken as dimensionless.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise ParameterError(f"data file '{path}' does not exist")
+    path = check_input_file(path, "data file")
     if path.suffix.lower() == ".csv":
         return _read_csv(path, physical)
     if path.suffix.lower() in (".nc", ".nc4", ".netcdf"):

@@ -1,5 +1,5 @@
 """The figure of a parameter fit: the measured records with the fitted model, and the
-residuals, from the Dataset of :func:`shaftpad.analysis.fitting.fit_dataset` (read from the
+residuals, from the Dataset of :func:`shaftpad.io.fit_dataset.fit_dataset` (read from the
 netCDF file of ``shaftpad fit -o``). Nothing here imports a solver or pyplot.
 """
 
