@@ -21,6 +21,7 @@ __version__ = "0.2.0"
 #: public name → the module that defines it
 _EXPORTS: dict[str, str] = {
     "write_netcdf": "shaftpad.io.dataset",
+    "join_results": "shaftpad.io.join",
     "load_case": "shaftpad.model.casefile",
     "ChatteringError": "shaftpad.model.errors",
     "NumericalOverflowError": "shaftpad.model.errors",
@@ -56,6 +57,7 @@ __all__ = [
     "TooManyEventsError",
     "TooManyStepsError",
     "integrate",
+    "join_results",
     "load_case",
     "simulate",
     "state_from_dataset",
@@ -64,6 +66,7 @@ __all__ = [
 
 if TYPE_CHECKING:  # the eager imports, for type checkers and IDEs
     from shaftpad.io.dataset import write_netcdf
+    from shaftpad.io.join import join_results
     from shaftpad.model.casefile import load_case
     from shaftpad.model.errors import (
         ChatteringError,

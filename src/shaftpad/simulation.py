@@ -154,9 +154,14 @@ def state_from_dataset(ds: xr.Dataset, params: Parameters, index: int = -1) -> H
     band |w| < ε0 of its one contact mode, any label but ``separated`` is contact.
     """
     ds = upgrade_time_coordinate(ds)
-    for name in ("phi1", "phi2", "omega2", "slip_velocity", "wear", "theta", "mode"):
+    scalars = ("phi1", "phi2", "omega2", "slip_velocity", "wear", "mode")
+    for name in (*scalars, "theta"):
         if name not in ds.variables:
             raise ParameterError(f"the result has no variable '{name}': not a shaftpad result")
+    for name, dims in (*((n, ("tau",)) for n in scalars), ("theta", ("tau", "r"))):
+        if ds[name].dims != dims:
+            raise ParameterError(f"the result's '{name}' has dimensions {ds[name].dims}: "
+                                 f"must be {dims}")
     if ds.sizes.get("tau", 0) == 0:
         raise ParameterError("the result has no rows to restart from")
     row = ds.isel(tau=index)
@@ -165,9 +170,17 @@ def state_from_dataset(ds: xr.Dataset, params: Parameters, index: int = -1) -> H
         raise ParameterError(
             f"parameter 'n_cells' = {params.n_cells} does not match the {theta.size} cells "
             "of the result to restart from")
-    label = int(row["mode"].values)
-    if label not in {int(m) for m in Mode}:
-        raise ParameterError(f"the result's 'mode' = {label} is not a contact mode (0-3)")
+    for name in (*scalars, "tau"):
+        if not np.isfinite(float(row[name].values)):
+            raise ParameterError(f"the result's last '{name}' is {float(row[name].values)}: "
+                                 "a run cannot restart from a non-finite state")
+    if not np.isfinite(theta).all():
+        raise ParameterError("the result's last 'theta' has non-finite values: a run cannot "
+                             "restart from a non-finite state")
+    value = float(row["mode"].values)
+    if value not in {int(m) for m in Mode}:
+        raise ParameterError(f"the result's 'mode' = {value:g} is not a contact mode (0-3)")
+    label = int(value)
     mode = HybridModel(params).mode_of_label(Mode(label))
     return HybridState(float(row["tau"].values), mode, float(row["phi1"].values),
                        float(row["phi2"].values), float(row["omega2"].values),

@@ -21,6 +21,7 @@ from pathlib import Path
 
 from shaftpad import __version__
 from shaftpad.cli.common import CommandFailed
+from shaftpad.cli.paths import check_path_arguments
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError
 
@@ -28,7 +29,7 @@ __all__ = ["main", "COMMANDS"]
 
 #: sub-command modules of this package, each with ``add_parser(subparsers)``
 COMMANDS = ("run", "compare", "stability", "plot", "groups", "sweep", "params", "cycles",
-            "fit")
+            "fit", "join")
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
@@ -73,6 +74,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     in_main_thread = threading.current_thread() is threading.main_thread()
     previous = {s: signal.signal(s, _stop) for s in STOP_SIGNALS} if in_main_thread else {}
     try:
+        check_path_arguments(args)
         return int(args.func(args) or EXIT_OK)
     except (ParameterError, OSError) as exc:
         print(f"shaftpad {args.command}: error: {_one_line(exc)}", file=sys.stderr)

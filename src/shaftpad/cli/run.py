@@ -13,8 +13,9 @@ The heavy modules (xarray, the solvers) are imported inside :func:`run`, so that
 from __future__ import annotations
 
 import argparse
+from collections.abc import Iterable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from shaftpad.cli.common import (
     add_case_arguments,
@@ -27,7 +28,7 @@ from shaftpad.cli.common import (
     load_result,
     max_output,
 )
-from shaftpad.io.files import check_output_path, partial_path
+from shaftpad.io.files import check_input_file, check_output_path, partial_path
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
@@ -114,14 +115,42 @@ def _si_state_lines(ds: xr.Dataset, peak: int) -> list[str]:
     ]
 
 
-def restart_state(path: str, params: Parameters) -> HybridState:
-    """The last row of the result ``path`` as the start state; ParameterError naming
-    ``--restart-from`` unless it is a shaftpad run of ``params.n_cells`` cells that ends
-    before ``params.t_end``."""
+def restart_changes(ds: xr.Dataset, params: Parameters, deliberate: Iterable[str]
+                    ) -> dict[str, tuple[Any, Any]]:
+    """The parameters in which the run ``params`` differs from the result ``ds`` that it
+    continues, {name: (the result's, the run's)}: only ``t_end`` and the names in
+    ``deliberate`` (given with ``--set``) may differ; any other difference is a
+    ParameterError naming the first one (another case's result)."""
+    from shaftpad.io.dataset import netcdf_attr
+
+    free = {"t_end", *deliberate}
+    changes = {}
+    for name, value in params.as_dict().items():
+        if name not in ds.attrs:  # a file of an older version, without this parameter
+            continue
+        stored = ds.attrs[name]
+        stored = stored.item() if hasattr(stored, "item") else stored
+        if stored == netcdf_attr(value):
+            continue
+        if name not in free:
+            raise ParameterError(
+                f"--restart-from is the result of {name} = {stored!r}, this run has "
+                f"{name} = {value!r}: restart the same case, or change it on purpose with "
+                f"--set {name}={value!r}")
+        changes[name] = (stored, value)
+    return changes
+
+
+def restart_state(path: str, params: Parameters, deliberate: Iterable[str] = ()
+                  ) -> tuple[HybridState, dict[str, tuple[Any, Any]]]:
+    """The last row of the result ``path`` as the start state and the parameters changed
+    from it (:func:`restart_changes`); ParameterError naming ``--restart-from`` unless it
+    is a shaftpad run of the same parameters and ``params.n_cells`` cells that ends before
+    ``params.t_end``."""
     from shaftpad.simulation import state_from_dataset
 
     where = f"--restart-from '{path}'"
-    ds = load_result(path)
+    ds = load_result(check_input_file(path, "--restart-from"))
     if ds.attrs.get("method") not in METHODS or ds.attrs.get("kind") == "sweep":
         raise ParameterError(f"{where} is not the result of a shaftpad run (no run 'method' "
                              "attribute)")
@@ -130,37 +159,56 @@ def restart_state(path: str, params: Parameters) -> HybridState:
         raise ParameterError(f"{where} has n_cells = {n_cells}: must match parameter "
                              f"'n_cells' = {params.n_cells} of the run")
     try:
+        changes = restart_changes(ds, params, deliberate)
         state = state_from_dataset(ds, params)
     except ParameterError as exc:
-        raise ParameterError(f"{where}: {exc}") from None
+        raise ParameterError(f"{where}: {str(exc).removeprefix('--restart-from ')}"
+                             ) from None
     if not state.t < params.t_end:
         raise ParameterError(f"{where} ends at time {state.t:g}: must end before t_end = "
                              f"{params.t_end:g} (raise t_end, e.g. --set t_end=...)")
-    return state
+    return state, changes
+
+
+def deliberate_changes(args: argparse.Namespace, params: Parameters) -> list[str]:
+    """The parameters that the ``--set`` options change from the case file (an SI input
+    changes the groups derived from it)."""
+    if not args.overrides:
+        return []
+    unset = argparse.Namespace(**{**vars(args), "overrides": []})
+    case = case_from_args(unset)[0].as_dict()
+    return [name for name, value in params.as_dict().items() if case[name] != value]
 
 
 def run(args: argparse.Namespace) -> int:
     from shaftpad.io.dataset import write_netcdf
+    from shaftpad.io.join import restart_attrs
     from shaftpad.model.units import add_dimensional
     from shaftpad.simulation import simulate
 
     params, physical = case_from_args(args)
-    if args.restart_from and args.method != "fv":
+    if args.restart_from is not None and args.method != "fv":
         raise ParameterError(f"--restart-from needs --method fv, got --method {args.method}")
     # a [physical] table adds a dimensional copy of the variables, θ(r) included
     check_output_size(params, max_output(args), copies=1 if physical is None else 2,
                       stresses=not args.no_stresses)
     path = default_output(args, ".nc", "" if args.method == "fv" else f"_{args.method}")
-    inputs = case_inputs(args) + ([Path(args.restart_from)] if args.restart_from else [])
+    inputs = case_inputs(args) + ([Path(args.restart_from)] if args.restart_from is not None
+                                  else [])
     check_output_path(path, inputs)  # fail before the run, not after it
     keep = path.exists() and not args.force
     if keep:
         check_output_path(partial_path(path), [*inputs, path])
-    start = restart_state(args.restart_from, params) if args.restart_from else None
+    start, changes = None, {}
+    if args.restart_from is not None:
+        start, changes = restart_state(args.restart_from, params,
+                                       deliberate_changes(args, params))
 
     def finished(ds: xr.Dataset) -> xr.Dataset:
         ds = add_dimensional(ds, physical)
         ds.attrs["history"] = history(args, ds)
+        if start is not None:  # what this piece continues, for join_results and readers
+            ds.attrs.update(restart_attrs(args.restart_from, start.t, changes))
         return ds
 
     try:
