@@ -15,6 +15,7 @@ import stat
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 
@@ -442,3 +443,42 @@ def test_resume_asking_for_trajectories_is_refused_and_the_file_kept(case, tmp_p
                        "--workers", "1", "-q", "-o", out)
     one_line(code, err, 2, str(out), "2 finished runs without trajectories")
     assert digest(out) == before
+
+
+# --- overflow: nothing silently infinite, one line for the [physical] inputs ------------------
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the huge speed is the point
+def test_float32_keeps_double_precision_for_values_beyond_its_range(case, tmp_path, capsys):
+    out = tmp_path / "r.nc"
+    code, _, err = cli(capsys, "run", case, "--float32", "--set", "omega1_0=1e100", "-q",
+                       "-o", out)
+    assert code == 0, err
+    ds = xr.open_dataset(out)
+    try:
+        for name in ("omega1", "phi1"):  # beyond 3.4e38: stored as double, finite
+            assert ds[name].encoding["dtype"] == "float64"
+            assert np.isfinite(ds[name].values).all() and abs(ds[name].values).max() > 1e38
+        assert ds["pressure"].encoding["dtype"] == "float32"  # the rest is single
+    finally:
+        ds.close()
+
+
+@pytest.mark.parametrize(("command", "settings", "group"), [
+    ("run", {"R1": "1e200", "R2": "2e200"}, "epsilon = 2π R1² P* t*² / B2"),
+    ("groups", {"R1": "1e200", "R2": "2e200"}, "epsilon = 2π R1² P* t*² / B2"),
+    ("run", {"t_forcing": "1e-300"}, "delta = (t* / t_forcing)²"),
+    ("run", {"B2": "1e-300", "k2": "1e300"}, "t* = sqrt(B2 / k2) / R2"),
+])
+def test_physical_inputs_beyond_double_precision_give_one_line(command, settings, group,
+                                                               cases_dir, tmp_path, capsys):
+    text = (cases_dir / "steel_shaft_bronze_bush.toml").read_text(encoding="utf-8")
+    lines = [f"{line.split('=')[0].strip()} = {settings[line.split('=')[0].strip()]}"
+             if line.split("=")[0].strip() in settings else line
+             for line in text.splitlines()]
+    si = tmp_path / "si.toml"
+    si.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    extra = ["-o", tmp_path / "x.nc"] if command == "run" else []
+    code, _, err = cli(capsys, command, si, *extra)
+    one_line(code, err, 2, group, "outside double precision")
+    assert not (tmp_path / "x.nc").exists()

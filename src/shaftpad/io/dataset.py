@@ -298,7 +298,8 @@ def netcdf_encoding(ds: xr.Dataset, float32: bool = False) -> dict[str, dict[str
 
     ``float32`` stores the float data variables in single precision (about 7 significant
     digits: enough for figures and for runs at the default rtol = 1e-6); coordinates, cell
-    bounds and the event times stay float64, since they locate samples and switches.
+    bounds and the event times stay float64, since they locate samples and switches, and so
+    does a variable with a finite value beyond float32's range (it would be stored as inf).
     """
     bounds = {str(v.attrs["bounds"]) for v in ds.variables.values() if "bounds" in v.attrs}
     encoding: dict[str, dict[str, Any]] = {}
@@ -311,10 +312,16 @@ def netcdf_encoding(ds: xr.Dataset, float32: bool = False) -> dict[str, dict[str
             enc["_FillValue"] = None
             exact = (name in ds.coords or name in bounds
                      or str(name).startswith(FLOAT64_PREFIXES))
-            if float32 and not exact:
+            if float32 and not exact and not _beyond_float32(ds[name].values):
                 enc["dtype"] = "float32"
         encoding[str(name)] = enc
     return encoding
+
+
+def _beyond_float32(values: np.ndarray) -> bool:
+    """Whether finite ``values`` would overflow single precision (they stay float64)."""
+    finite = np.abs(values[np.isfinite(values)])
+    return bool(finite.size) and float(finite.max()) > float(np.finfo(np.float32).max)
 
 
 def write_netcdf(ds: xr.Dataset, path: str | os.PathLike[str],

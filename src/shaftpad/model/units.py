@@ -98,6 +98,19 @@ def _si(check: Callable[[str, Any], Any], units: str, doc: str, default: Any = d
     return field(default=default, metadata={"check": check, "units": units, "doc": doc})
 
 
+def _derived(name: str, formula: str, value: Callable[[], float]) -> float:
+    """``value()``, a quantity derived from the SI inputs; a ParameterError naming it if
+    it over- or underflows double precision (an infinite, NaN or vanishing scale)."""
+    try:
+        result = value()
+    except (OverflowError, ZeroDivisionError):
+        result = math.inf
+    if not math.isfinite(result) or (name.endswith("*") and result == 0.0):
+        raise ParameterError(f"the physical parameters give {name} = {formula} = {result}, "
+                             "outside double precision: check the SI values and their units")
+    return result
+
+
 @dataclass(frozen=True, slots=True)
 class PhysicalParameters:
     """The SI parameters of the dimensional model, eqs. (5)–(14); every value is validated.
@@ -186,40 +199,52 @@ class PhysicalParameters:
 
     # --- scales and groups -----------------------------------------------------------------
     def scales(self) -> Scales:
-        """t*, U*, P* and the derived conversion factors (see the module docstring)."""
-        t_star = math.sqrt(self.B2 / self.k2) / self.R2
-        P_star = 2.0 * self.E1 * self.alpha1 * self.T0 / (1.0 - 2.0 * self.nu)
-        U_star = 2.0 * self.alpha1 * self.T0 * (1.0 + self.nu) * self.R1
+        """t*, U*, P* and the derived conversion factors (see the module docstring); a
+        ParameterError naming the scale if the SI values put it outside double precision."""
+        t_star = _derived("t*", "sqrt(B2 / k2) / R2",
+                          lambda: math.sqrt(self.B2 / self.k2) / self.R2)
+        P_star = _derived("P*", "2 E1 α1 T0 / (1 − 2ν)",
+                          lambda: 2.0 * self.E1 * self.alpha1 * self.T0 / (1.0 - 2.0 * self.nu))
+        U_star = _derived("U*", "2 α1 T0 (1 + ν) R1",
+                          lambda: 2.0 * self.alpha1 * self.T0 * (1.0 + self.nu) * self.R1)
         return Scales(t_star=t_star, U_star=U_star, P_star=P_star, T0=self.T0, R1=self.R1)
 
     def groups(self, wear_m: float = 1.0, wear_n: float = 1.0) -> dict[str, float]:
         """The dimensionless physical parameters of :class:`Parameters` (keys:
         :data:`PHYSICAL_GROUPS`), derived from eqs. (5)–(14); k_z for the wear law (4) with
-        exponents ``wear_m``, ``wear_n``: K_z t* (R1/t*)^m (P*)^n / U*."""
+        exponents ``wear_m``, ``wear_n``: K_z t* (R1/t*)^m (P*)^n / U*. A group that the SI
+        values put outside double precision is a ParameterError naming it and its formula."""
         s = self.scales()
         t, R1 = s.t_star, self.R1
-        contact = 2.0 * math.pi * R1**2 * s.P_star  # moment scale of M_t
-        v = R1 / t  # velocity scale of V_w
-        return {
-            "epsilon": contact * t**2 / self.B2,
-            "a_M": contact * t**2 / self.B1,
-            "Bi": self.alpha_T * R1 / self.lambda1,
-            "gamma": 2.0 * self.E1 * self.alpha1 * R1**2
+
+        def contact() -> float:  # moment scale of M_t
+            return 2.0 * math.pi * R1**2 * s.P_star
+
+        def v() -> float:  # velocity scale of V_w
+            return R1 / t
+
+        formulas: dict[str, Callable[[], float]] = {
+            "epsilon": lambda: contact() * t**2 / self.B2,
+            "a_M": lambda: contact() * t**2 / self.B1,
+            "Bi": lambda: self.alpha_T * R1 / self.lambda1,
+            "gamma": lambda: 2.0 * self.E1 * self.alpha1 * R1**2
             / (self.lambda1 * (1.0 - 2.0 * self.nu) * t),
-            "h": self.c * self.R2**2 * t / (2.0 * self.B2),
-            "omega_tilde": self.a1 * t / R1**2,
-            "delta": (t / self.t_forcing) ** 2,
-            "m0": self.M0 / contact,
-            "k_z": self.K_z * R1 * s.P_star / s.U_star * v ** (wear_m - 1.0)
+            "h": lambda: self.c * self.R2**2 * t / (2.0 * self.B2),
+            "omega_tilde": lambda: self.a1 * t / R1**2,
+            "delta": lambda: (t / self.t_forcing) ** 2,
+            "m0": lambda: self.M0 / contact(),
+            "k_z": lambda: self.K_z * R1 * s.P_star / s.U_star * v() ** (wear_m - 1.0)
             * s.P_star ** (wear_n - 1.0),
-            "F0": self.f0,
-            "alpha": self.f_alpha * v,
-            "beta": self.f_beta * v**3,
-            "phi1_0": self.phi1_0,
-            "omega1_0": t * self.omega1_0,
-            "t_end": self.t_end / t,
-            "nu": self.nu,
+            "F0": lambda: self.f0,
+            "alpha": lambda: self.f_alpha * v(),
+            "beta": lambda: self.f_beta * v()**3,
+            "phi1_0": lambda: self.phi1_0,
+            "omega1_0": lambda: t * self.omega1_0,
+            "t_end": lambda: self.t_end / t,
+            "nu": lambda: self.nu,
         }
+        return {name: _derived(name, GROUP_FORMULAS.get(name, name), formula)
+                for name, formula in formulas.items()}
 
     def derive(self, **numerical: Any) -> Derived:
         """The dimensionless :class:`Parameters` (groups plus ``numerical`` settings such as
