@@ -482,3 +482,46 @@ def test_physical_inputs_beyond_double_precision_give_one_line(command, settings
     code, _, err = cli(capsys, command, si, *extra)
     one_line(code, err, 2, group, "outside double precision")
     assert not (tmp_path / "x.nc").exists()
+
+
+# --- SUNDIALS stays off stdout; a continuation that stops early says so ----------------------
+
+
+def _bi_1e30(tmp_path, capfd, max_steps: int) -> tuple[int, str, str]:
+    # Bi = 1e30: SUNDIALS' logger warns at the first step (at the file-descriptor level) and,
+    # after some 1e4 steps, IDA's corrector fails and scikit-sundae prints its error line
+    case = tmp_path / "c.toml"
+    case.write_text(f"t_end = 0.5\nn_cells = 8\nBi = 1e30\nmax_steps = {max_steps}\n",
+                    encoding="utf-8")
+    code = main(["run", str(case), "-q", "-o", str(tmp_path / "r.nc")])
+    out, err = capfd.readouterr()
+    assert out == f"partial result written to {tmp_path / 'r.nc'}\n"  # nothing of SUNDIALS
+    return code, out, err
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_sundials_warnings_never_reach_stdout(tmp_path, capfd):
+    code, _, err = _bi_1e30(tmp_path, capfd, 200)
+    one_line(code, err, 1, "more than max_steps = 200 IDA steps")
+
+
+@pytest.mark.slow(reason="IDA takes 15-50 s to fail on this case")
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_sundials_error_lines_never_reach_stdout(tmp_path, capfd):
+    code, _, err = _bi_1e30(tmp_path, capfd, 1_000_000)
+    one_line(code, err, 1, "IDA failed", "Convergence tests failed")
+
+
+def test_a_continuation_that_stops_early_says_why_and_exits_1(tmp_path, capsys, monkeypatch):
+    import shaftpad.analysis.continuation as continuation
+
+    # no corrector step converges (as for --param m0=0.5:1e308): one point, then stuck
+    monkeypatch.setattr(continuation, "_correct", lambda *args: None)
+    case = tmp_path / "cycle.toml"
+    case.write_text("m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\noutput_step = 0.05\n",
+                    encoding="utf-8")
+    out = tmp_path / "b.nc"
+    code, printed, err = cli(capsys, "continue", case, "--param", "m0=0.5:0.55", "-o", out)
+    one_line(code, err, 1, "the branch stopped at m0 = 0.5", "before the end m0 = 0.55",
+             f"1 points written to {out}")
+    assert xr.load_dataset(out).sizes["point"] == 1 and f"written {out}" in printed

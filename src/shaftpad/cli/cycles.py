@@ -24,6 +24,7 @@ import dataclasses
 import json
 
 from shaftpad.cli.common import (
+    CommandFailed,
     add_case_arguments,
     add_executor_arguments,
     case_inputs,
@@ -272,6 +273,13 @@ def run_branch(args: argparse.Namespace, params: Parameters) -> int:
     write_netcdf(ds, path, inputs)
     print(branch_table(ds))
     print(f"written {path}")
+    # neither at the end, nor back past the start (a fold), nor at --max-points: stuck
+    last, toward = points[-1].value, stop - start
+    short = (last - start) * toward >= 0 and (stop - last) * toward > 0
+    if short and len(points) < args.max_points:
+        raise CommandFailed(f"the branch stopped at {name} = {last:.6g}, before the end "
+                            f"{name} = {stop:g}: no orbit converged at the smallest step "
+                            f"({len(points)} points written to {path})")
     return 0
 
 

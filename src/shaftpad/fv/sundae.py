@@ -14,11 +14,21 @@ caller's root functions, the solver adds one of its own: the **step budget**, +1
 segment's steps last and −1 after ``budget`` steps, or after :data:`MAX_STALLED_STEPS`
 steps in a row that do not advance τ (IDA accepts such steps: a NaN residual passes its
 tests, and the step shrinks below round-off).
+
+SUNDIALS' own messages never reach stdout, which carries a command's results: its logger's
+warnings go to the null device (unless ``SUNLOGGER_WARNING_FILENAME`` says otherwise), and
+the error lines that scikit-sundae prints are dropped (:func:`_quiet`); every failure is
+reported by the SimulationError that this module raises.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import contextlib
+import io
+import os
+import sys
+import threading
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -45,6 +55,27 @@ MAX_STALLED_STEPS = 10
 #: the private attributes of scikit-sundae's events function that hold a call's roots
 _ROOT_LISTS = ("_i", "_t", "_y", "_yp")
 _ROOT_COUNT = "_i_cnt"
+
+os.environ.setdefault("SUNLOGGER_WARNING_FILENAME", os.devnull)  # read by each new solver
+_QUIET_LOCK = threading.Lock()
+_quiet_state: list[Any] = [0, None]  # solver calls under way, and the stdout they replaced
+
+
+@contextlib.contextmanager
+def _quiet() -> Iterator[None]:
+    """stdout replaced while a solver call runs (scikit-sundae prints IDA's errors there);
+    counted, so that calls in several threads restore the stream once, at the last end."""
+    with _QUIET_LOCK:
+        if _quiet_state[0] == 0:
+            _quiet_state[1], sys.stdout = sys.stdout, io.StringIO()
+        _quiet_state[0] += 1
+    try:
+        yield
+    finally:
+        with _QUIET_LOCK:
+            _quiet_state[0] -= 1
+            if _quiet_state[0] == 0:
+                sys.stdout = _quiet_state[1]
 
 
 def _same(rows: np.ndarray) -> np.ndarray:
@@ -134,7 +165,8 @@ class SegmentSolver:
         if system is not None:
             y0, yp0 = system.to_z(y0, yp0)
         try:
-            res = self.solver.solve(np.array([t0, t1]), y0, yp0)
+            with _quiet():
+                res = self.solver.solve(np.array([t0, t1]), y0, yp0)
         except KeyError as exc:  # scikit-sundae has no message for this IDA flag
             raise SimulationError(f"IDA failed at τ = {t0:.6g} in {where}: flag {exc}") from None
         fn = self._eventsfn
@@ -166,7 +198,8 @@ def solve_plain(residual: Callable, times: np.ndarray, y0: np.ndarray, yp0: np.n
     solver = IDA(residual, rtol=rtol, atol=atol, algebraic_idx=list(algebraic),
                  calc_initcond=None, linsolver="dense", jacfn=jacobian,
                  max_num_steps=100_000)
-    res = solver.solve(np.asarray(times, dtype=float), y0, yp0)
+    with _quiet():
+        res = solver.solve(np.asarray(times, dtype=float), y0, yp0)
     if not res.success:
         raise SimulationError(f"IDA failed: {res.message}")
     return np.asarray(res.t), np.asarray(res.y)
