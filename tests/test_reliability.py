@@ -525,3 +525,62 @@ def test_a_continuation_that_stops_early_says_why_and_exits_1(tmp_path, capsys, 
     one_line(code, err, 1, "the branch stopped at m0 = 0.5", "before the end m0 = 0.55",
              f"1 points written to {out}")
     assert xr.load_dataset(out).sizes["point"] == 1 and f"written {out}" in printed
+
+
+# --- the small things: closed pipes, missing files, near names, empty results, --units ------
+
+
+@pytest.mark.parametrize("argv", [["params", "--markdown"], ["params"]])
+def test_a_closed_pipe_on_stdout_ends_quietly(argv):
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "shaftpad.cli", *argv],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.read(10)  # as `| head -c 10` does, then the reader goes away
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 128 + signal.SIGPIPE and err == ""
+
+
+def test_plot_of_a_missing_file_says_it_does_not_exist(tmp_path, capsys):
+    code, _, err = cli(capsys, "plot", tmp_path / "nope.nc")
+    one_line(code, err, 2, f"result file '{tmp_path / 'nope.nc'}' does not exist")
+
+
+@pytest.mark.parametrize(("argv", "fragments"), [
+    (["run", "CASE", "--set", "kz=0.1"], ["'kz' in --set", "did you mean 'k_z'?"]),
+    (["sweep", "CASE", "--grid", "Omega1_0=0,1"], ["'Omega1_0' in --grid",
+                                                   "did you mean 'omega1_0'?"]),
+    (["run", "CASE", "--set", "xyz=1"], ["unknown parameter 'xyz' in --set; known"]),
+])
+def test_a_near_parameter_name_is_suggested(argv, fragments, case, tmp_path, capsys,
+                                            monkeypatch):
+    monkeypatch.setattr(SIMULATE, no_work)
+    monkeypatch.setattr(RUN_SWEEP, no_work)
+    argv = [case if a == "CASE" else a for a in argv]
+    code, _, err = cli(capsys, *argv, "-o", tmp_path / "x.nc")
+    one_line(code, err, 2, *fragments)
+
+
+def test_plot_of_a_result_without_rows_is_refused(case, tmp_path, capsys):
+    result = tmp_path / "r.nc"
+    assert cli(capsys, "run", case, "-q", "-o", result)[0] == 0
+    empty = tmp_path / "empty.nc"
+    xr.load_dataset(result).isel(tau=slice(0, 0)).to_netcdf(empty)
+    code, _, err = cli(capsys, "plot", empty, "-o", tmp_path / "e.png")
+    one_line(code, err, 2, f"'{empty}' has no rows", "nothing to draw")
+    assert not (tmp_path / "e.png").exists()
+
+
+def test_units_si_where_it_cannot_apply_is_said(case, tmp_path, capsys):
+    result, sweep = tmp_path / "r.nc", tmp_path / "s.nc"
+    assert cli(capsys, "run", case, "-q", "-o", result)[0] == 0
+    assert cli(capsys, "sweep", case, "--grid", "k_z=0,0.1", "--workers", "1", "-q",
+               "-o", sweep)[0] == 0
+    for path, what in ((sweep, "it is a sweep file"),
+                       (result, "it is not the result of a [physical] case")):
+        code, _, err = cli(capsys, "plot", path, "--units", "si", "-o", tmp_path / "f.png")
+        one_line(code, err, 2, f"--units si cannot apply to '{path}'", what)
+    assert not (tmp_path / "f.png").exists()

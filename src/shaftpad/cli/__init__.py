@@ -5,13 +5,15 @@ stopped early — the partial result is still written — a comparison worse tha
 tolerance, a sweep whose every run failed, or no memory left); 2 bad input (usage, case
 file, parameter value, output path, an output that cannot be written), with a one-line
 message and no traceback; 128 + N after signal N: SIGINT, SIGTERM and SIGHUP all stop a
-command the same way (a sweep writes its final checkpoint, temporary files are removed).
+command the same way (a sweep writes its final checkpoint, temporary files are removed);
+141 (128 + SIGPIPE), silently, when the reader of stdout goes away (``| head``).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import re
 import signal
 import sys
@@ -75,7 +77,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = {s: signal.signal(s, _stop) for s in STOP_SIGNALS} if in_main_thread else {}
     try:
         check_path_arguments(args)
-        return int(args.func(args) or EXIT_OK)
+        code = int(args.func(args) or EXIT_OK)
+        sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
+        return code
+    except BrokenPipeError:  # the reader of stdout went away (`| head`): stop quietly
+        _drop_stdout()
+        return 128 + EPIPE_SIGNAL
     except (ParameterError, OSError) as exc:
         print(f"shaftpad {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_USAGE
@@ -94,6 +101,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+
+
+#: the signal a write to a closed pipe raises (Python ignores it and raises BrokenPipeError)
+EPIPE_SIGNAL = getattr(signal, "SIGPIPE", 13)
+
+
+def _drop_stdout() -> None:
+    """Point stdout at the null device, so that the interpreter's last flush of what the
+    closed pipe did not take fails no more."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # no file descriptor (a captured stream)
+        pass
 
 
 #: the temporary file that :func:`shaftpad.io.dataset.write_netcdf` writes beside NAME

@@ -80,12 +80,15 @@ def history(args: argparse.Namespace, ds: xr.Dataset | None = None) -> str:
 
 
 def load_result(path: str | Path) -> xr.Dataset:
-    """The netCDF file ``path`` loaded into memory; ParameterError naming it if it is not
-    netCDF (a missing or unreadable file stays an OSError, reported with its path)."""
+    """The netCDF file ``path`` loaded into memory; ParameterError naming it if it is
+    missing, not a regular file or not netCDF (an unreadable file stays an OSError,
+    reported with its path)."""
     import xarray as xr
 
     from shaftpad.io.dataset import upgrade_time_coordinate
+    from shaftpad.io.files import check_input_file
 
+    check_input_file(path, "result file")  # missing, a folder or a FIFO: said as such
     try:
         return upgrade_time_coordinate(xr.load_dataset(path))
     except (FileNotFoundError, PermissionError, IsADirectoryError):

@@ -132,6 +132,12 @@ def plot(args: argparse.Namespace) -> int:
         check_outputs([args.output], args.results)  # a figure never replaces a result
     datasets = [load_result(path) for path in args.results]
     kinds = [ds.attrs.get("kind") for ds in datasets]
+    if args.units == "si":  # said, not silently ignored, where it cannot apply
+        for path, ds, kind in zip(args.results, datasets, kinds, strict=True):
+            if kind is not None or not is_si(ds):
+                what = f"a {kind} file" if kind else "not the result of a [physical] case"
+                raise ParameterError(f"--units si cannot apply to '{path}': it is {what}, "
+                                     "drawn in the dimensionless variables")
     if kinds[0] in ("branch", "bifurcation", "orbit"):  # limit-cycle figures
         return _plot_cycles(args, datasets, kinds, save_figure)
     is_sweep = datasets[0].attrs.get("kind") == "sweep"
@@ -143,6 +149,9 @@ def plot(args: argparse.Namespace) -> int:
     if not is_sweep:
         for path, ds in zip(args.results, datasets, strict=True):
             check_result(ds, f"'{path}'")
+            if not ds.sizes.get("tau", 0):
+                raise ParameterError(f"'{path}' has no rows (its run stopped at the start): "
+                                     "nothing to draw")
     if kind == "sweep":
         if len(datasets) != 1:
             raise ParameterError(f"--kind sweep draws one sweep file, got {len(datasets)}")

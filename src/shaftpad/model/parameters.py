@@ -11,6 +11,7 @@ h = 0.05, ω̃ = 0.1, δ = 10, F0 = α = β = 0.3, ε0 = 1e-4, and the accelerat
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import numbers
 import sys
@@ -257,14 +258,24 @@ class Parameters:
         return {f.name: f.metadata["doc"] for f in dataclasses.fields(cls)}[name]
 
     @classmethod
+    def unknown(cls, name: str, source: str) -> ParameterError:
+        """The error for ``name``, which is no parameter: the nearest name as a suggestion
+        (the same letters without case or underscores, else the closest spelling), then
+        every known name."""
+        names = cls.names()
+        plain = {n.lower().replace("_", ""): n for n in names}
+        near = plain.get(name.lower().replace("_", "")) or next(
+            iter(difflib.get_close_matches(name, names, n=1, cutoff=0.6)), None)
+        hint = f" (did you mean {near!r}?)" if near else ""
+        return ParameterError(f"unknown parameter {name!r} in {source}{hint}; known "
+                              "parameters: " + ", ".join(names))
+
+    @classmethod
     def from_mapping(cls, values: Mapping[str, Any], source: str = "arguments") -> Parameters:
         """Build from a mapping, refusing unknown keys by name."""
         unknown = sorted(set(values) - set(cls.names()))
         if unknown:
-            raise ParameterError(
-                f"unknown parameter {unknown[0]!r} in {source}; known parameters: "
-                + ", ".join(cls.names())
-            )
+            raise cls.unknown(unknown[0], source)
         return cls(**values)
 
     @classmethod
@@ -272,10 +283,7 @@ class Parameters:
         """The cleaned ``value`` of parameter ``name`` alone (no cross-field checks)."""
         checks = {f.name: f.metadata["check"] for f in dataclasses.fields(cls)}
         if name not in checks:
-            raise ParameterError(
-                f"unknown parameter {name!r} in {source}; known parameters: "
-                + ", ".join(cls.names())
-            )
+            raise cls.unknown(name, source)
         try:
             return checks[name](name, value)
         except ParameterError as exc:

@@ -41,8 +41,7 @@ class Axis:
 
     def __post_init__(self) -> None:
         if self.name not in Parameters.names():
-            raise ParameterError(f"--grid: unknown parameter {self.name!r}; known parameters: "
-                                 + ", ".join(Parameters.names()))
+            raise Parameters.unknown(self.name, "--grid")
         if not self.values:
             raise ParameterError(f"--grid {self.name}: no values")
         if len(set(self.values)) != len(self.values):
