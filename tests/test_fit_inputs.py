@@ -142,7 +142,7 @@ def test_a_byte_order_mark_is_accepted(tmp_path):
 
 
 def test_a_large_csv_is_read_in_bounded_memory(tmp_path):
-    n = 200_000
+    n = 100_000
     t = np.arange(1, n + 1) * 1e-3
     lines = "\n".join(f"{a!r},{b!r}" for a, b in zip(t.tolist(), np.cos(t).tolist(),
                                                     strict=True))

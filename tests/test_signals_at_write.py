@@ -86,7 +86,7 @@ def test_sigterm_during_the_netcdf_write_of_a_run(tmp_path):
     assert digest(old) == before and not temporaries(tmp_path)
 
 
-@pytest.mark.slow  # a sweep whose checkpoint is made slow, about 15 s
+@pytest.mark.slow(reason="two sweeps in Python processes, a checkpoint slowed: 15 s")
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGHUP])
 def test_signal_during_a_sweep_checkpoint_keeps_the_computed_points(signum, tmp_path):
     # write 1 loads the writer's modules (the warm-up), write 2 is the first checkpoint,
@@ -102,3 +102,21 @@ def test_signal_during_a_sweep_checkpoint_keeps_the_computed_points(signum, tmp_
     status = ds.status.values
     assert (status == "completed").sum() >= 1 and set(status) <= {"completed", "pending"}
     assert not temporaries(tmp_path)
+
+
+@pytest.mark.slow(reason="a run of 2e5 rows and its real, compressed write: about 8 s")
+def test_sigterm_during_a_large_real_write(tmp_path):
+    # no write is slowed (write 0 never comes): the signal lands in the netCDF library's
+    # own compression and writing, whose thread is abandoned at the process's exit
+    (tmp_path / "case.toml").write_text(
+        "m0 = 0.0\nomega1_0 = 4.0\nt_end = 2.0\nn_cells = 40\noutput_step = 1e-5\n",
+        encoding="utf-8")
+    old = tmp_path / "r.nc"
+    old.write_bytes(b"CDF\x01 an earlier result that must survive\n")
+    before = digest(old)
+    code, err, seconds = signal_at_write(tmp_path, signal.SIGTERM, 0, 0.0, "run",
+                                         "case.toml", "-q", "-o", "r.nc")
+    assert code == 128 + signal.SIGTERM, err
+    assert err.strip() == "shaftpad run: interrupted (SIGTERM)"
+    assert seconds < END_TIMEOUT
+    assert digest(old) == before and not temporaries(tmp_path)
