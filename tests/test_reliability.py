@@ -15,6 +15,7 @@ import stat
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 
@@ -128,6 +129,36 @@ def test_sweep_refuses_its_figure_as_its_output(case, tmp_path, capsys, monkeypa
                        "--figure", target)
     one_line(code, err, 2, str(target), "also the output")
     assert not target.exists()
+
+
+COMPUTE_MAP = "shaftpad.analysis.stability.stability_map.compute_map"
+
+
+@pytest.mark.parametrize("output", ["case.toml", "map.png"])
+def test_stability_map_refuses_its_case_file_or_its_own_figure(output, case, tmp_path,
+                                                               capsys, monkeypatch):
+    # --map case.toml would replace the case by HDF5; --map map.png would be written twice
+    monkeypatch.setattr(COMPUTE_MAP, no_work)
+    target = tmp_path / output
+    if not target.exists():
+        target.write_bytes(b"keep me")
+    before = digest(target)
+    code, _, err = cli(capsys, "stability", case, "--map", target, "--map-size", "3,3",
+                       "--workers", "1")
+    line = one_line(code, err, 2, str(target))
+    assert "it is the input" in line or "is the path of the map's figure" in line
+    assert digest(target) == before
+
+
+def test_plot_refuses_to_draw_over_its_result(case, tmp_path, capsys):
+    result = tmp_path / "r.nc"
+    assert cli(capsys, "run", case, "-q", "-o", result)[0] == 0
+    before = digest(result)
+    renamed = tmp_path / "r.png"
+    os.link(result, renamed)  # the result under a figure's name
+    code, _, err = cli(capsys, "plot", result, "-o", renamed)
+    one_line(code, err, 2, str(renamed), "it is the input")
+    assert digest(result) == before
 
 
 def test_sweep_refuses_an_existing_file_that_is_not_a_sweep(case, earlier, capsys):
@@ -284,7 +315,7 @@ def test_sweep_checkpoint_on_a_full_disk_keeps_the_results(case, tmp_path, capsy
     failures = {"left": 1}
 
     def full_once(ds, path, *args, **kwargs):
-        if failures["left"]:
+        if failures["left"] and Path(path) == out:  # not the warm-up's probe file
             failures["left"] -= 1
             raise OSError(errno.ENOSPC, "No space left on device", str(path))
         return real(ds, path, *args, **kwargs)
@@ -381,3 +412,174 @@ def test_sweep_whose_every_run_failed_exits_1(case, tmp_path, capsys):
                        "--workers", "1", "-q", "-o", out)
     one_line(code, err, 1, "every one of the 2 runs failed")
     assert (xr.load_dataset(out).status == "failed").all()
+
+
+# --- a resume never drops completed work ------------------------------------------------------
+
+
+def test_resume_with_a_smaller_grid_is_refused_and_the_file_kept(case, tmp_path, capsys):
+    out = tmp_path / "s.nc"
+    grids = ["--grid", "k_z=0,0.1,0.2", "--grid", "m0=0,0.5"]
+    assert cli(capsys, "sweep", case, *grids, "--workers", "1", "-q", "-o", out)[0] == 0
+    before = digest(out)
+    code, _, err = cli(capsys, "sweep", case, "--grid", "k_z=0.1", "--grid", "m0=0.5",
+                       "--workers", "1", "-q", "-o", out)
+    one_line(code, err, 2, str(out), "5 finished runs outside the new grid",
+             "first: k_z=0.0, m0=0.0")
+    assert digest(out) == before
+    # a larger grid resumes: the six stored runs are kept, two more computed
+    assert cli(capsys, "sweep", case, "--grid", "k_z=0,0.1,0.2,0.3", "--grid", "m0=0,0.5",
+               "--workers", "1", "-q", "-o", out)[0] == 0
+    assert (xr.load_dataset(out).status.values == "completed").sum() == 8
+
+
+def test_resume_asking_for_trajectories_is_refused_and_the_file_kept(case, tmp_path, capsys):
+    out = tmp_path / "s.nc"
+    assert cli(capsys, "sweep", case, "--grid", "k_z=0,0.1", "--workers", "1", "-q",
+               "-o", out)[0] == 0
+    before = digest(out)
+    code, _, err = cli(capsys, "sweep", case, "--grid", "k_z=0,0.1", "--trajectories",
+                       "--workers", "1", "-q", "-o", out)
+    one_line(code, err, 2, str(out), "2 finished runs without trajectories")
+    assert digest(out) == before
+
+
+# --- overflow: nothing silently infinite, one line for the [physical] inputs ------------------
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the huge speed is the point
+def test_float32_keeps_double_precision_for_values_beyond_its_range(case, tmp_path, capsys):
+    out = tmp_path / "r.nc"
+    code, _, err = cli(capsys, "run", case, "--float32", "--set", "omega1_0=1e100", "-q",
+                       "-o", out)
+    assert code == 0, err
+    ds = xr.open_dataset(out)
+    try:
+        for name in ("omega1", "phi1"):  # beyond 3.4e38: stored as double, finite
+            assert ds[name].encoding["dtype"] == "float64"
+            assert np.isfinite(ds[name].values).all() and abs(ds[name].values).max() > 1e38
+        assert ds["pressure"].encoding["dtype"] == "float32"  # the rest is single
+    finally:
+        ds.close()
+
+
+@pytest.mark.parametrize(("command", "settings", "group"), [
+    ("run", {"R1": "1e200", "R2": "2e200"}, "epsilon = 2π R1² P* t*² / B2"),
+    ("groups", {"R1": "1e200", "R2": "2e200"}, "epsilon = 2π R1² P* t*² / B2"),
+    ("run", {"t_forcing": "1e-300"}, "delta = (t* / t_forcing)²"),
+    ("run", {"B2": "1e-300", "k2": "1e300"}, "t* = sqrt(B2 / k2) / R2"),
+])
+def test_physical_inputs_beyond_double_precision_give_one_line(command, settings, group,
+                                                               cases_dir, tmp_path, capsys):
+    text = (cases_dir / "steel_shaft_bronze_bush.toml").read_text(encoding="utf-8")
+    lines = [f"{line.split('=')[0].strip()} = {settings[line.split('=')[0].strip()]}"
+             if line.split("=")[0].strip() in settings else line
+             for line in text.splitlines()]
+    si = tmp_path / "si.toml"
+    si.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    extra = ["-o", tmp_path / "x.nc"] if command == "run" else []
+    code, _, err = cli(capsys, command, si, *extra)
+    one_line(code, err, 2, group, "outside double precision")
+    assert not (tmp_path / "x.nc").exists()
+
+
+# --- SUNDIALS stays off stdout; a continuation that stops early says so ----------------------
+
+
+def _bi_1e30(tmp_path, capfd, max_steps: int) -> tuple[int, str, str]:
+    # Bi = 1e30: SUNDIALS' logger warns at the first step (at the file-descriptor level) and,
+    # after some 1e4 steps, IDA's corrector fails and scikit-sundae prints its error line
+    case = tmp_path / "c.toml"
+    case.write_text(f"t_end = 0.5\nn_cells = 8\nBi = 1e30\nmax_steps = {max_steps}\n",
+                    encoding="utf-8")
+    code = main(["run", str(case), "-q", "-o", str(tmp_path / "r.nc")])
+    out, err = capfd.readouterr()
+    assert out == f"partial result written to {tmp_path / 'r.nc'}\n"  # nothing of SUNDIALS
+    return code, out, err
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_sundials_warnings_never_reach_stdout(tmp_path, capfd):
+    code, _, err = _bi_1e30(tmp_path, capfd, 200)
+    one_line(code, err, 1, "more than max_steps = 200 IDA steps")
+
+
+@pytest.mark.slow(reason="IDA takes 15-50 s to fail on this case")
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_sundials_error_lines_never_reach_stdout(tmp_path, capfd):
+    code, _, err = _bi_1e30(tmp_path, capfd, 1_000_000)
+    one_line(code, err, 1, "IDA failed", "Convergence tests failed")
+
+
+def test_a_continuation_that_stops_early_says_why_and_exits_1(tmp_path, capsys, monkeypatch):
+    import shaftpad.analysis.continuation as continuation
+
+    # no corrector step converges (as for --param m0=0.5:1e308): one point, then stuck
+    monkeypatch.setattr(continuation, "_correct", lambda *args: None)
+    case = tmp_path / "cycle.toml"
+    case.write_text("m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\noutput_step = 0.05\n",
+                    encoding="utf-8")
+    out = tmp_path / "b.nc"
+    code, printed, err = cli(capsys, "continue", case, "--param", "m0=0.5:0.55", "-o", out)
+    one_line(code, err, 1, "the branch stopped at m0 = 0.5", "before the end m0 = 0.55",
+             f"1 points written to {out}")
+    assert xr.load_dataset(out).sizes["point"] == 1 and f"written {out}" in printed
+
+
+# --- the small things: closed pipes, missing files, near names, empty results, --units ------
+
+
+@pytest.mark.parametrize("argv", [["params", "--markdown"], ["params"]])
+def test_a_closed_pipe_on_stdout_ends_quietly(argv):
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "shaftpad.cli", *argv],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.read(10)  # as `| head -c 10` does, then the reader goes away
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 128 + signal.SIGPIPE and err == ""
+
+
+def test_plot_of_a_missing_file_says_it_does_not_exist(tmp_path, capsys):
+    code, _, err = cli(capsys, "plot", tmp_path / "nope.nc")
+    one_line(code, err, 2, f"result file '{tmp_path / 'nope.nc'}' does not exist")
+
+
+@pytest.mark.parametrize(("argv", "fragments"), [
+    (["run", "CASE", "--set", "kz=0.1"], ["'kz' in --set", "did you mean 'k_z'?"]),
+    (["sweep", "CASE", "--grid", "Omega1_0=0,1"], ["'Omega1_0' in --grid",
+                                                   "did you mean 'omega1_0'?"]),
+    (["run", "CASE", "--set", "xyz=1"], ["unknown parameter 'xyz' in --set; known"]),
+])
+def test_a_near_parameter_name_is_suggested(argv, fragments, case, tmp_path, capsys,
+                                            monkeypatch):
+    monkeypatch.setattr(SIMULATE, no_work)
+    monkeypatch.setattr(RUN_SWEEP, no_work)
+    argv = [case if a == "CASE" else a for a in argv]
+    code, _, err = cli(capsys, *argv, "-o", tmp_path / "x.nc")
+    one_line(code, err, 2, *fragments)
+
+
+def test_plot_of_a_result_without_rows_is_refused(case, tmp_path, capsys):
+    result = tmp_path / "r.nc"
+    assert cli(capsys, "run", case, "-q", "-o", result)[0] == 0
+    empty = tmp_path / "empty.nc"
+    xr.load_dataset(result).isel(tau=slice(0, 0)).to_netcdf(empty)
+    code, _, err = cli(capsys, "plot", empty, "-o", tmp_path / "e.png")
+    one_line(code, err, 2, f"'{empty}' has no rows", "nothing to draw")
+    assert not (tmp_path / "e.png").exists()
+
+
+def test_units_si_where_it_cannot_apply_is_said(case, tmp_path, capsys):
+    result, sweep = tmp_path / "r.nc", tmp_path / "s.nc"
+    assert cli(capsys, "run", case, "-q", "-o", result)[0] == 0
+    assert cli(capsys, "sweep", case, "--grid", "k_z=0,0.1", "--workers", "1", "-q",
+               "-o", sweep)[0] == 0
+    for path, what in ((sweep, "it is a sweep file"),
+                       (result, "it is not the result of a [physical] case")):
+        code, _, err = cli(capsys, "plot", path, "--units", "si", "-o", tmp_path / "f.png")
+        one_line(code, err, 2, f"--units si cannot apply to '{path}'", what)
+    assert not (tmp_path / "f.png").exists()
