@@ -1,20 +1,36 @@
 # The two set-up commands of the README: `make run` and `make test`.
-# Each creates .venv and installs the package with what it needs.
+# Each creates .venv and installs the package with what it needs: `make run` the package
+# alone, `make test` adds the test tools, `make docs` the documentation tools.
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
-STAMP  := $(VENV)/.installed-stamp
+RUN_STAMP  := $(VENV)/.run-stamp
+STAMP      := $(VENV)/.installed-stamp
+DOCS_STAMP := $(VENV)/.docs-stamp
 CASES  := acceleration acceleration_wear braking braking_wear
 
 .PHONY: run test test-slow lint bench docs sweep clean
 
-$(STAMP): pyproject.toml
+$(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
-	touch $(STAMP)
 
-run: $(STAMP)
+# the package and its run-time dependencies only
+$(RUN_STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet -e .
+	touch $@
+
+# the package with its test tools
+$(STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $@
+
+# the package with its documentation tools
+$(DOCS_STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet -e '.[docs]'
+	touch $@
+
+run: $(RUN_STAMP)
 	@mkdir -p output
 	@for c in $(CASES); do $(VENV)/bin/shaftpad run cases/$$c.toml -o output/$$c.nc || exit 1; done
 	$(VENV)/bin/shaftpad plot output --kind paper -o output
@@ -35,15 +51,17 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_solvers.py
 
 # the wear / contact-loss sweep (about a minute on 2 cores; not part of `make run`)
-sweep: $(STAMP)
+sweep: $(RUN_STAMP)
 	@mkdir -p output
 	$(VENV)/bin/shaftpad sweep cases/sweep_wear_contact_loss.toml -o output/sweep_wear_contact_loss.nc --figure output/sweep_wear_contact_loss.png
 
-# regenerate docs/: the paper's figures shown in the README (from the results of `make run`)
-# and the pages written from the code (docs/cli/*.md, docs/parameters.md)
-docs: run
-	$(VENV)/bin/shaftpad plot output --kind paper -o docs
+# the documentation site (Sphinx, warnings as errors): the generated pages (docs/cli/*.md,
+# docs/parameters.md), the gallery (every figure of the docs, each made by its script in
+# docs/gallery/ from shipped inputs) and the API reference, into docs/_build/html
+docs: $(DOCS_STAMP)
 	$(PY) docs/generate.py
+	$(PY) docs/check_figures.py
+	$(PY) -m sphinx -W --keep-going -b html docs docs/_build/html
 
 clean:
-	rm -rf $(VENV) build src/*.egg-info
+	rm -rf $(VENV) build src/*.egg-info docs/_build docs/auto_gallery

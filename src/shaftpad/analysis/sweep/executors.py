@@ -106,9 +106,12 @@ def _worker_start(main_pid: int) -> None:
 def _context() -> multiprocessing.context.BaseContext:
     """``fork`` on Linux when this process runs no other thread: a worker then starts in
     milliseconds with every module already imported; else ``forkserver``, whose children fork
-    from a clean server (no inherited threads or locks) that imports shaftpad once."""
+    from a clean server (no inherited threads or locks) that imports shaftpad once; ``spawn``
+    where there is no ``forkserver`` (Windows), each worker importing shaftpad itself."""
     if sys.platform.startswith("linux") and threading.active_count() == 1:
         return multiprocessing.get_context("fork")
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
     ctx = multiprocessing.get_context("forkserver")
     ctx.set_forkserver_preload(["shaftpad.analysis.sweep"])
     return ctx
@@ -221,7 +224,11 @@ def check_scheduler(scheduler: Any) -> Any:
     ``[PROTOCOL://]HOST:PORT``; else :class:`ParameterError` naming ``--scheduler``."""
     if not isinstance(scheduler, str):
         return scheduler
-    from distributed.comm.addressing import parse_address, parse_host_port
+    try:
+        from distributed.comm.addressing import parse_address, parse_host_port
+    except ModuleNotFoundError:  # an optional dependency: say how to get it, no traceback
+        raise ParameterError(f"--scheduler = {scheduler!r} needs dask.distributed, which is "
+                             "not installed: pip install 'shaftpad[dask]'") from None
     try:
         protocol, location = parse_address(scheduler.strip())
         if protocol in ("tcp", "tls", "ws", "wss", "ucx"):
@@ -237,12 +244,13 @@ def check_scheduler(scheduler: Any) -> Any:
 def connect(scheduler: Any) -> Any:
     """A ``distributed.Client`` for ``scheduler`` (itself if it is one); a scheduler that
     does not answer is a :class:`ParameterError` naming ``--scheduler``."""
+    scheduler = check_scheduler(scheduler)  # first: it names the missing extra
     from distributed import Client  # only when a cluster is asked for
 
     if isinstance(scheduler, Client):
         return scheduler
     try:
-        return Client(check_scheduler(scheduler), timeout=CONNECT_TIMEOUT)
+        return Client(scheduler, timeout=CONNECT_TIMEOUT)
     except (OSError, TimeoutError, ValueError) as exc:
         raise ParameterError(f"--scheduler = {scheduler!r}: no scheduler answered within "
                              f"{CONNECT_TIMEOUT:g} s ({type(exc).__name__})") from None
