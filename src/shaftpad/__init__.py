@@ -21,6 +21,7 @@ __version__ = "0.2.0"
 #: public name → the module that defines it
 _EXPORTS: dict[str, str] = {
     "write_netcdf": "shaftpad.io.dataset",
+    "open_result": "shaftpad.io.reading",
     "load_case": "shaftpad.model.casefile",
     "ChatteringError": "shaftpad.model.errors",
     "NumericalOverflowError": "shaftpad.model.errors",
@@ -57,6 +58,7 @@ __all__ = [
     "TooManyStepsError",
     "integrate",
     "load_case",
+    "open_result",
     "simulate",
     "state_from_dataset",
     "write_netcdf",
@@ -64,6 +66,7 @@ __all__ = [
 
 if TYPE_CHECKING:  # the eager imports, for type checkers and IDEs
     from shaftpad.io.dataset import write_netcdf
+    from shaftpad.io.reading import open_result
     from shaftpad.model.casefile import load_case
     from shaftpad.model.errors import (
         ChatteringError,

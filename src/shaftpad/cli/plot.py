@@ -6,8 +6,10 @@ results and writes the paper's Figs. 2–4 (``fig2.png`` … ``fig4.png``) into 
 folder (default: the same folder). A sweep result (global attribute ``kind = "sweep"``) is
 drawn by ``shaftpad.plots.sweep.plot_sweep``; a branch table (``kind = "branch"``), a
 brute-force diagram (``"bifurcation"``, with any branch files after it overlaid) or one
-orbit (``"orbit"``) by :mod:`shaftpad.plots.branch`. The results of a case with a [physical] table
-are drawn in SI units (``--units si``, :func:`shaftpad.plots.runs.si_view`) unless
+orbit (``"orbit"``) by :mod:`shaftpad.plots.branch`; a stability map, a fit and a comparison
+file (:func:`shaftpad.plots.files.file_kind`) by the figures their commands draw.
+``--kind stresses`` draws the thermal stress field of one run. The results of a case with a
+[physical] table are drawn in SI units (``--units si``, :func:`shaftpad.plots.runs.si_view`) unless
 ``--units dimensionless`` is given.
 """
 
@@ -31,8 +33,8 @@ KINDS = ("velocities", "pressure", "wear", "temperature", "friction", "phase", "
 DPI_RANGE = (20, 1200)
 UNITS = ("dimensionless", "si")
 
-#: every ``--kind``: the figure kinds, the paper's Figs. 2–4, and sweep maps
-CHOICES = (*KINDS, "paper", "sweep")
+#: every ``--kind``: the figure kinds, the stress field, the paper's Figs. 2–4, and sweep maps
+CHOICES = (*KINDS, "stresses", "paper", "sweep")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -47,7 +49,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "folder holding acceleration.nc, acceleration_wear.nc, braking.nc, "
                         "braking_wear.nc")
     p.add_argument("--kind", choices=CHOICES, default=None,
-                   help="what to draw (compare: FV.nc KERNEL.nc)")
+                   help="what to draw (compare: FV.nc KERNEL.nc, or one file of "
+                        "`shaftpad compare`; stresses: the stress field of one run)")
     p.add_argument("-o", "--output", metavar="FIGURE",
                    help="figure file, .png, .pdf or .svg (default: next to the first result, "
                         "<name>_<kind>.png); for --kind paper a folder")
@@ -128,11 +131,15 @@ def plot(args: argparse.Namespace) -> int:
         return _plot_paper(args)
     if args.output:
         figure_format(args.output)  # refuse a bad suffix before any work
+    from shaftpad.plots.files import file_kind
+
     datasets = [load_result(path) for path in args.results]
-    kinds = [ds.attrs.get("kind") for ds in datasets]
+    kinds = [file_kind(ds) for ds in datasets]
     if kinds[0] in ("branch", "bifurcation", "orbit"):  # limit-cycle figures
         return _plot_cycles(args, datasets, kinds, save_figure)
-    is_sweep = datasets[0].attrs.get("kind") == "sweep"
+    if kinds[0] in ("stability_map", "fit", "compare"):
+        return _plot_analysis(args, datasets[0], kinds, save_figure)
+    is_sweep = kinds[0] == "sweep"
     kind = args.kind or ("sweep" if is_sweep else "overview" if len(datasets) == 1
                          else "velocities")
     if is_sweep != (kind == "sweep"):
@@ -145,11 +152,47 @@ def plot(args: argparse.Namespace) -> int:
         if len(datasets) != 1:
             raise ParameterError(f"--kind sweep draws one sweep file, got {len(datasets)}")
         fig = _plot_sweep(datasets[0])
+    elif kind == "stresses":
+        from shaftpad.plots.stresses import stress_figure
+
+        if len(datasets) != 1:
+            raise ParameterError(f"--kind stresses draws one run, got {len(datasets)} files")
+        fig = stress_figure(datasets[0])
     else:
         units = args.units or ("si" if all(is_si(ds) for ds in datasets) else "dimensionless")
         fig = figure_for_kind(kind, datasets, units)
     first = Path(args.results[0])
     out = Path(args.output) if args.output else first.with_name(f"{first.stem}_{kind}.png")
     save_figure(fig, out, dpi=args.dpi)
+    print(f"written {out}")
+    return 0
+
+
+def _plot_analysis(args: argparse.Namespace, ds: xr.Dataset, kinds: list, save_figure) -> int:
+    """A stability map, a fit or a comparison file: the figure its own command draws."""
+    kind = kinds[0]
+    if len(kinds) != 1:
+        raise ParameterError(f"a {kind.replace('_', ' ')} file is drawn alone, got "
+                             f"{len(kinds)} files")
+    if args.kind not in ((None, "compare") if kind == "compare" else (None,)):
+        raise ParameterError(f"'{args.results[0]}' is a {kind.replace('_', ' ')} file: "
+                             f"cannot draw --kind {args.kind}")
+    first = Path(args.results[0])
+    out = Path(args.output) if args.output else first.with_suffix(".png")
+    if kind == "stability_map":
+        from shaftpad.plots.stability_map import map_figure
+
+        out = map_figure(ds, out)
+    else:
+        if kind == "fit":
+            from shaftpad.plots.fit import fit_figure
+
+            fig = fit_figure(ds)
+        else:
+            from shaftpad.plots.files import compare_runs
+            from shaftpad.plots.runs import compare_figure
+
+            fig = compare_figure(*compare_runs(ds))
+        save_figure(fig, out, dpi=args.dpi)
     print(f"written {out}")
     return 0

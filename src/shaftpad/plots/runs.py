@@ -44,6 +44,7 @@ __all__ = [
     "LABELS",
     "OKABE_ITO",
     "SI_LABELS",
+    "SI_PARAMETERS",
     "UNITS",
     "PARAMETER_SYMBOLS",
     "MODE_COLOURS",
@@ -298,9 +299,25 @@ PARAMETER_SYMBOLS: dict[str, str] = {
 }
 
 
+#: parameter → (its SI attribute, symbol, unit): what an SI figure shows instead of the
+#: dimensionless value
+SI_PARAMETERS: dict[str, tuple[str, str, str]] = {
+    "k_z": ("si_K_z", r"$K_z$", r"Pa$^{-1}$"), "m0": ("si_M0", r"$M_0$", "N m/m"),
+    "omega1_0": ("si_omega1_0", r"$\dot{\varphi}_1(0)$", "rad/s"),
+}
+
+
+def _parameter_text(ds: xr.Dataset, name: str) -> str:
+    """``symbol = value``: in SI (:data:`SI_PARAMETERS`) on an :func:`si_view`, else the
+    dimensionless parameter."""
+    si = SI_PARAMETERS.get(name)
+    if ds.attrs.get("plot_units") == "si" and si is not None and si[0] in ds.attrs:
+        return f"{si[1]} = {_fmt(ds.attrs[si[0]])} {si[2]}"
+    return f"{PARAMETER_SYMBOLS.get(name, name)} = {_fmt(ds.attrs[name])}"
+
+
 def _describe(ds: xr.Dataset, names: Sequence[str]) -> str:
-    parts = [f"{PARAMETER_SYMBOLS.get(n, n)} = {_fmt(ds.attrs[n])}" for n in names
-             if n in ds.attrs]
+    parts = [_parameter_text(ds, n) for n in names if n in ds.attrs]
     return ", ".join(parts) if parts else str(ds.attrs.get("method", "run"))
 
 
@@ -492,7 +509,9 @@ def _plot_friction(ax: Axes, ds: xr.Dataset) -> None:
     F0 = float(ds.attrs.get("F0", np.nan))
     t = ds["tau"]
     labels = _labels(ds)
-    ax.plot(t, ds["friction_force"], color="k", lw=1.1, label=labels["friction_force"])
+    # λ is F(w) p only in slip: in stick it is the reaction that holds w = 0
+    ax.plot(t, ds["friction_force"], color="k", lw=1.1,
+            label=f"{labels['friction_force']} in slip, the reaction in stick")
     env = ds["stick_bound"] if "stick_bound" in ds.variables else F0 * ds["pressure"]
     ax.plot(t, env, color=BOUND_COLOUR, ls="--", lw=1.0,
             label=rf"{labels['stick_bound']} ($F_0$ = {F0:g})")
@@ -590,8 +609,7 @@ def _as_list(datasets: xr.Dataset | Sequence[xr.Dataset]) -> list[xr.Dataset]:
 def _title(fig: Figure, datasets: Sequence[xr.Dataset], what: str) -> None:
     d = datasets[0]
     if "m0" in d.attrs and "omega1_0" in d.attrs:
-        what += (rf" ($m_0$ = {_fmt(d.attrs['m0'])}, "
-                 rf"$\dot{{\varphi}}_1(0)$ = {_fmt(d.attrs['omega1_0'])})")
+        what += f" ({_parameter_text(d, 'm0')}, {_parameter_text(d, 'omega1_0')})"
     fig.suptitle(what, fontsize=FONT_SIZE)
 
 

@@ -8,11 +8,14 @@ from pathlib import Path
 import xarray as xr
 
 from shaftpad.io.files import atomic_write
+from shaftpad.plots.runs import OKABE_ITO
 
 __all__ = ["map_figure"]
 
 #: one colour per case 0–4 of the map's ``case`` flags
-_CASE_COLOURS = ["#d9d9d9", "#a6cee3", "#fdbf6f", "#b2df8a", "#fb9a99"]
+#: the cases' colours: grey and four of the Okabe–Ito palette, told apart with any colour vision
+_CASE_COLOURS = ["#d9d9d9", OKABE_ITO["sky_blue"], OKABE_ITO["orange"],
+                 OKABE_ITO["bluish_green"], OKABE_ITO["reddish_purple"]]
 _CASE_LABELS = ["0: no stationary state", "1: one sliding, F'>0", "2: three states",
                 "3: stick only", "4: one sliding, F'<0"]
 
@@ -39,9 +42,17 @@ def map_figure(ds: xr.Dataset, path: str | Path) -> Path:
         ax.contour(g, m, ds.stick_slip_expected.values, levels=[0.5], colors="k",
                    linewidths=1.0)
     if "check" in ds.dims:
+        from matplotlib.lines import Line2D
+
         for gm, mm, ok in zip(ds.check_gamma.values, ds.check_m0.values,
                               ds.check_agrees.values, strict=True):
             ax.plot(gm, mm, "o" if ok else "x", color="k", mfc="none", ms=8)
+        keys = [Line2D([], [], marker="o", ls="none", color="k", mfc="none",
+                       label="run from rest agrees with the map"),
+                Line2D([], [], marker="x", ls="none", color="k",
+                       label="run from rest disagrees")]
+        ax.legend(handles=keys, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncols=2,
+                  frameon=False)
     ax.set_xlabel("thermomechanical parameter γ")
     ax.set_ylabel("applied moment m0")
     ax.set_title(f"stationary states and stability, Bi = {ds.attrs['Bi']:g} "

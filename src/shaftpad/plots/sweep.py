@@ -22,10 +22,15 @@ from matplotlib.patches import Patch
 from shaftpad.model.parameters import ParameterError
 from shaftpad.plots.runs import COLUMN_WIDTH, FONT_SIZE, OKABE_ITO
 
-__all__ = ["DEFAULT_METRICS", "plot_sweep"]
+__all__ = ["CANDIDATE_METRICS", "DEFAULT_METRICS", "plot_sweep", "varying_metrics"]
 
-#: the metrics drawn by default (the paper's claim: wear causes contact loss)
+#: the metrics drawn first when they vary (the paper's claim: wear causes contact loss)
 DEFAULT_METRICS = ("final_wear", "contact_loss_time")
+#: the metrics a default figure chooses from, in this order: those that vary over the sweep
+CANDIDATE_METRICS = (*DEFAULT_METRICS, "p_max", "n_stick", "stick_time", "first_stick_start",
+                     "final_omega1", "n_events")
+#: panels of a default figure (two a row)
+_MAX_DEFAULT_PANELS = 4
 
 #: what an empty cell (NaN) means, per metric
 _EMPTY = {
@@ -170,9 +175,26 @@ def _line_panel(ax, ds: xr.Dataset, metric: str, x: str) -> None:
     ax.grid(alpha=0.3)
 
 
+def varying_metrics(ds: xr.Dataset, limit: int = _MAX_DEFAULT_PANELS) -> tuple[str, ...]:
+    """The first ``limit`` of :data:`CANDIDATE_METRICS` that take more than one value over the
+    completed runs (NaN, e.g. "no contact loss", counts as a value); the first candidate
+    present if none varies, so that the figure still says what every run gave."""
+    present = [m for m in CANDIDATE_METRICS if m in ds.data_vars]
+    varying = []
+    for m in present:
+        values = ds[m]
+        if "status" in ds:  # a failed run's NaN is not a value of the metric
+            values, status = xr.broadcast(values, ds["status"])
+            values = values.values[status.values == "completed"]
+        values = np.nan_to_num(np.asarray(values, dtype=float).ravel(), nan=np.inf)
+        if np.unique(values).size > 1:
+            varying.append(m)
+    return tuple(varying[:limit]) or tuple(present[:1])
+
+
 def plot_sweep(
     ds: xr.Dataset,
-    metrics: Sequence[str] = DEFAULT_METRICS,
+    metrics: Sequence[str] | None = None,
     x: str | None = None,
     y: str | None = None,
     select: Mapping[str, Any] | None = None,
@@ -184,14 +206,18 @@ def plot_sweep(
     ds
         A sweep Dataset (``kind = "sweep"``).
     metrics
-        Numeric metric names of :data:`shaftpad.analysis.sweep.METRICS` (default: final wear and
-        contact-loss time).
+        Numeric metric names of :data:`shaftpad.analysis.sweep.METRICS` (default: those of
+        :data:`CANDIDATE_METRICS` that vary over the sweep, :func:`varying_metrics`; a grid
+        convergence sweep over ``n_cells`` then shows p_max and the stick times, not an
+        empty wear panel).
     x, y
         The swept parameters on the axes (default: the first two, in sweep order).
     select
         Values of the other swept parameters (default: their first values).
     """
     swept = _swept(ds)
+    if metrics is None:
+        metrics = varying_metrics(ds)
     for name in metrics:
         if name not in ds.data_vars or ds[name].dtype.kind not in "fiu" or (
                 set(ds[name].dims) - set(swept)):
