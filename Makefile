@@ -61,7 +61,9 @@ sweep: $(RUN_STAMP)
 docs: $(DOCS_STAMP)
 	$(PY) docs/generate.py
 	$(PY) docs/check_figures.py
+	@mkdir -p docs/_build && touch docs/_build/.gallery-start
 	$(PY) -m sphinx -W --keep-going -b html docs docs/_build/html
+	$(PY) docs/check_figures.py --made-after docs/_build/.gallery-start
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info docs/_build docs/auto_gallery

@@ -162,3 +162,13 @@ def test_no_references_outside_the_repository():
             for k, line in enumerate(p.read_text(encoding="utf-8").splitlines())
             if _OUTSIDE.search(line)]
     assert not hits, hits
+
+
+def test_every_figure_shown_is_made_by_a_gallery_script():
+    spec = importlib.util.spec_from_file_location("check_figures",
+                                                  ROOT / "docs" / "check_figures.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.problems() == []
+    # and the check can fail: a figure outside docs/figures/ is reported
+    assert "docs/figures/fig2.png" in {str(p.relative_to(ROOT)) for p in module.shown()}

@@ -1,4 +1,4 @@
-"""``shaftpad plot RESULT.nc [RESULT.nc ...] [--kind KIND] [-o FIGURE]``.
+"""The ``shaftpad plot`` command: figures of result files (``RESULT.nc``, ``--kind``, ``-o``).
 
 Draws the figures of :mod:`shaftpad.plots.runs` from netCDF results; the format (PNG, PDF, SVG)
 is the output file's suffix. ``--kind paper`` takes one folder holding the four paper

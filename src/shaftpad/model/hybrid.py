@@ -16,16 +16,16 @@ Switching functions, one slot each, every one positive while armed and firing wh
 through 0 (the band crossings fire both ways); a slot not used by the current mode holds a
 positive constant:
 
-=================  ==========================  ===========================================
-slot               mode                        value
-=================  ==========================  ===========================================
-``slip_end``       slip of direction s = ±1    s·w + :data:`SLIP_END_ATOLS` · atol
-``stick_forward``  stick                       F0 p − λ
-``stick_backward`` stick                       F0 p + λ
-``contact``        in contact / separated      p / −(Σ V_i θ_i − u_z) (the *gap*)
-``band_up``        regularised contact         w − ε0 (either direction)
-``band_down``      regularised contact         w + ε0 (either direction)
-=================  ==========================  ===========================================
+==================  ==========================  ===========================================
+slot                mode                        value
+==================  ==========================  ===========================================
+``slip_end``        slip of direction s = ±1    s·w + :data:`SLIP_END_ATOLS` · atol
+``stick_forward``   stick                       F0 p − λ
+``stick_backward``  stick                       F0 p + λ
+``contact``         in contact / separated      p / −(Σ V_i θ_i − u_z) (the *gap*)
+``band_up``         regularised contact         w − ε0 (either direction)
+``band_down``       regularised contact         w + ε0 (either direction)
+==================  ==========================  ===========================================
 
 The slip end is armed a margin past w = 0, below what the integrator resolves of w: a slip
 that starts from w = 0 exactly would otherwise start its function at 0 (a root no
