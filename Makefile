@@ -61,6 +61,7 @@ sweep: $(RUN_STAMP)
 docs: $(DOCS_STAMP)
 	$(PY) docs/generate.py
 	$(PY) docs/check_figures.py
+	rm -rf docs/auto_gallery  # every gallery script runs: the figures are this build's
 	@mkdir -p docs/_build && touch docs/_build/.gallery-start
 	$(PY) -m sphinx -W --keep-going -b html docs docs/_build/html
 	$(PY) docs/check_figures.py --made-after docs/_build/.gallery-start

@@ -8,6 +8,7 @@ that the pages show into ``docs/figures/``.
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
@@ -33,13 +34,14 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "cli/index.md", "gallery/README.rst",
+exclude_patterns = ["_build", "_templates", "cli/index.md", "gallery/README.rst",
                     "auto_gallery/*.ipynb", "auto_gallery/*.py", "auto_gallery/*.zip"]
 myst_heading_anchors = 3
 myst_enable_extensions = ["dollarmath"]
 # links to repository files outside docs/; autodoc on type aliases (Rect = tuple[...]), which
 # have no signature to show
 suppress_warnings = ["myst.xref_missing", "autodoc"]
+templates_path = ["_templates"]
 
 autosummary_generate = True
 autosummary_imported_members = False
@@ -66,10 +68,15 @@ html_static_path: list[str] = []
 
 
 def _escape_bars(app, what, name, obj, options, lines: list[str]) -> None:
-    """|x| in a docstring is an absolute value, not a reStructuredText substitution."""
+    """|x| in a docstring is an absolute value, not a reStructuredText substitution, and the
+    "[ARG]... " of a usage line is not the end of a sentence (autosummary would cut the
+    summary there, inside its literal). Grid-table rows and line blocks ("| ...") stay."""
     for k, line in enumerate(lines):
-        if "|" in line and not line.lstrip().startswith(("|", "+")):
-            lines[k] = line.replace("|", r"\|")
+        if "|" in line and not re.match(r"\s*(\+|\|\s)", line):
+            line = line.replace("|", r"\|")
+        if not line.lstrip().startswith((">>>", "...")):  # doctest prompts stay
+            line = re.sub(r"\.\.\.(?=\s|\]|,|$)", "…", line)
+        lines[k] = line
 
 
 def setup(app) -> None:

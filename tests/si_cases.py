@@ -10,8 +10,8 @@ def short_si_case(folder: Path, cases_dir: Path, t_end: float,
     """``cases/steel_shaft_bronze_bush.toml`` with ``t_end`` [s] (and ``n_cells``) replaced,
     written to ``folder/si.toml`` (the shaft first seizes at 0.1295 s)."""
     text = (cases_dir / "steel_shaft_bronze_bush.toml").read_text(encoding="utf-8")
-    assert "\nt_end = 10.0 " in text and "\nn_cells = 320\n" in text
-    text = text.replace("\nt_end = 10.0 ", f"\nt_end = {t_end!r} ")
+    assert "\nt_end = 3.0 " in text and "\nn_cells = 320\n" in text
+    text = text.replace("\nt_end = 3.0 ", f"\nt_end = {t_end!r} ")
     if n_cells is not None:
         text = text.replace("\nn_cells = 320\n", f"\nn_cells = {n_cells}\n")
     path = folder / "si.toml"

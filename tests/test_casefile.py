@@ -173,7 +173,7 @@ def test_one_read_gives_both_parameter_sets(cases_dir):
     path = cases_dir / "steel_shaft_bronze_bush.toml"
     params, physical = load_case_and_physical(path)
     assert physical is not None
-    assert params == physical.derive(n_cells=320, output_step=2.0).params
+    assert params == physical.derive(n_cells=320, output_step=0.5).params
     assert load_case_and_physical(cases_dir / "braking.toml")[1] is None
 
 

@@ -97,7 +97,8 @@ def test_cli_compare_of_an_si_case_reports_seconds(tmp_path, cases_dir, capsys):
 
 @pytest.mark.slow
 def test_shipped_si_case_is_resolved():
-    """Slow (the kernel takes ~13 s over the 10 s horizon, 3.5e5 steps): the SI example at its
+    """Slow (measured over the earlier 10 s horizon: the kernel took ~13 s, 3.5e5 steps; the
+    case now stops at 3 s, after three switches): the SI example at its
     own grid matches the Green's-function solution, i.e. its 320 cells resolve the surface
     layer a 39 ms slip heats. Every switch time within 3e-5 relative (measured ≤ 1e-5; the
     FV's own grid error there is ~1e-5, 320 against 1280 cells; 40 cells miss by 7e-4),
@@ -105,7 +106,7 @@ def test_shipped_si_case_is_resolved():
     4.8e-4, 4.3e-3)."""
     result = compare(load_case(CASES / "steel_shaft_bronze_bush.toml"))
     fv, kernel = result.fv, result.kernel
-    assert fv.sizes["event"] == kernel.sizes["event"] == 5
+    assert fv.sizes["event"] == kernel.sizes["event"] == 3
     np.testing.assert_array_equal(kernel.event_mode_after.values, fv.event_mode_after.values)
     np.testing.assert_allclose(fv.event_time.values, kernel.event_time.values, rtol=3e-5)
     for name in ("pressure", "wear", "theta_surface"):

@@ -102,3 +102,29 @@ def test_sweep_figure_draws_the_metrics_that_vary(convergence_sweep):
     assert "p_max" in chosen  # the peak pressure changes with the grid
     for name in chosen:
         assert np.unique(ds[name].values).size > 1, name
+
+
+def test_every_figure_function_draws_in_the_one_style():
+    """Each public function of shaftpad.plots that makes a figure is wrapped by
+    shaftpad.plots.style.styled, and the style's colour cycle is the Okabe–Ito run palette."""
+    import importlib
+    import inspect
+
+    import matplotlib as mpl
+
+    from shaftpad.plots.style import RUN_COLOURS, STYLE, styled
+
+    unstyled = []
+    for module in ("runs", "sweep", "fit", "stresses", "stability_map", "paper"):
+        mod = importlib.import_module(f"shaftpad.plots.{module}")
+        for name in getattr(mod, "__all__", []):
+            obj = getattr(mod, name)
+            if inspect.isfunction(obj) and name != "save_figure" and (
+                    name.endswith("_figure") or name == "plot_sweep"
+                                            or name == "paper_figures"):
+                if not getattr(obj, "shaftpad_styled", False):
+                    unstyled.append(f"{module}.{name}")
+    assert not unstyled, unstyled
+    seen = styled(lambda: mpl.rcParams["axes.prop_cycle"].by_key()["color"])()
+    assert seen == list(RUN_COLOURS) == STYLE["axes.prop_cycle"].by_key()["color"]
+    assert mpl.rcParams["axes.prop_cycle"].by_key()["color"] != seen  # global rc untouched

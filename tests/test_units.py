@@ -302,7 +302,7 @@ def test_example_case_loads(cases_dir):
     path = cases_dir / "steel_shaft_bronze_bush.toml"
     physical = load_physical(path)
     assert physical is not None
-    assert shaftpad.load_case(path) == physical.derive(n_cells=320, output_step=2.0).params
+    assert shaftpad.load_case(path) == physical.derive(n_cells=320, output_step=0.5).params
 
 
 def test_run_writes_dimensional_companions(tmp_path, capsys):

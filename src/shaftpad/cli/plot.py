@@ -101,11 +101,14 @@ def _plot_cycles(args: argparse.Namespace, datasets: list, kinds: list, save_fig
         if b.attrs.get("parameter") != diagrams[0].attrs.get("parameter"):
             raise ParameterError(f"a branch in {b.attrs.get('parameter')!r} cannot overlay a "
                                  f"diagram in {diagrams[0].attrs.get('parameter')!r}")
+    from shaftpad.plots.style import styled
+
     if kinds[0] == "orbit" and len(datasets) == 1:
-        fig = orbit_figure(datasets[0])
+        fig = styled(orbit_figure)(datasets[0])
     elif len(diagrams) + len(branches) == len(datasets) and len(diagrams) <= 1 and (
             diagrams or len(branches) == 1):
-        fig = diagram_figure(diagrams[0], branches) if diagrams else branch_figure(branches[0])
+        fig = (styled(diagram_figure)(diagrams[0], branches) if diagrams
+               else styled(branch_figure)(branches[0]))
     else:
         raise ParameterError(f"cannot draw {kinds} together: give one orbit file, one branch "
                              "file, or one bifurcation diagram with any branch files")

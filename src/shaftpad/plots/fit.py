@@ -10,6 +10,7 @@ from matplotlib.figure import Figure
 
 from shaftpad.model.parameters import ParameterError
 from shaftpad.plots.runs import COLUMN_WIDTH, FONT_SIZE, LABELS, OKABE_ITO
+from shaftpad.plots.style import styled
 
 __all__ = ["fit_figure"]
 
@@ -25,6 +26,7 @@ def _measured(ds: xr.Dataset) -> list[str]:
     return names
 
 
+@styled
 def fit_figure(ds: xr.Dataset) -> Figure:
     """For each measured variable: the data (dots) with the fitted model (line; the run's
     own rows when stored, else the model at the data times), and below it the residuals

@@ -34,6 +34,7 @@ from shaftpad.plots.runs import (
     run_labels,
     save_figure,
 )
+from shaftpad.plots.style import styled
 
 __all__ = ["PAPER_CASES", "PAPER_FIGURES", "load_paper_results", "paper_figures",
            "write_paper_figures"]
@@ -81,6 +82,7 @@ def load_paper_results(folder: str | os.PathLike[str]) -> dict[str, list[xr.Data
     return results
 
 
+@styled
 def paper_figures(acceleration: Sequence[xr.Dataset],
                   braking: Sequence[xr.Dataset]) -> dict[str, Figure]:
     """Figs. 2–4 as {"fig2": Figure, "fig3": ..., "fig4": ...}.

@@ -35,6 +35,16 @@ from shaftpad.io.files import atomic_write
 from shaftpad.model.modes import FLAG_VALUES, Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.units import temperature
+from shaftpad.plots.style import (
+    BOUND_COLOUR,
+    COLUMN_WIDTH,
+    DOUBLE_WIDTH,
+    FONT_SIZE,
+    MODE_COLOURS,
+    OKABE_ITO,
+    RUN_COLOURS,
+    styled,
+)
 
 __all__ = [
     "COLUMN_WIDTH",
@@ -122,28 +132,6 @@ _SI_DRAWN: dict[str, tuple[str, float]] = {
     "wear": ("wear_si", 1e6), "friction_force": ("friction_moment", 1.0),
 }
 
-#: the colour-blind-safe palette of Okabe and Ito ("Color Universal Design", 2008)
-OKABE_ITO: dict[str, str] = {
-    "black": "#000000", "orange": "#E69F00", "sky_blue": "#56B4E9",
-    "bluish_green": "#009E73", "yellow": "#F0E442", "blue": "#0072B2",
-    "vermillion": "#D55E00", "reddish_purple": "#CC79A7",
-}
-
-#: one colour per contact mode (bands and bars); separation is a neutral grey
-MODE_COLOURS: dict[Mode, str] = {
-    Mode.SEPARATED: "#BBBBBB",
-    Mode.STICK: OKABE_ITO["orange"],
-    Mode.SLIP_FORWARD: OKABE_ITO["blue"],
-    Mode.SLIP_BACKWARD: OKABE_ITO["reddish_purple"],
-}
-
-#: the stick bound ±F0 p, in a colour no mode uses
-BOUND_COLOUR = OKABE_ITO["bluish_green"]
-
-#: one colour per file (curve 1, 2, ... of the paper)
-RUN_COLOURS = tuple(OKABE_ITO[c] for c in ("blue", "vermillion", "bluish_green",
-                                             "reddish_purple", "orange", "sky_blue"))
-
 #: figure file formats, chosen by the output file's suffix
 FIGURE_FORMATS = ("png", "pdf", "svg")
 
@@ -160,9 +148,6 @@ COMPARED = ("pressure", "omega1", "omega2", "wear", "theta_surface")
 #: the resolutions ``save_figure`` accepts (dots per inch)
 DPI_RANGE = (20, 1200)
 
-FONT_SIZE = 8  # points: labels; ticks and legends one point less, never below 7
-COLUMN_WIDTH = 3.5  # inches: one journal column
-DOUBLE_WIDTH = 7.0  # inches: two columns, for the many-panel figures
 _STRIP_ROW = 0.07  # height of one stick-bar row above a panel, as a fraction of the panel
 _LEGEND_ROW = 0.075  # the height of one legend row, as a fraction of a single-column panel
 #: wear curves whose final values differ by more than this factor get a log axis
@@ -440,8 +425,25 @@ def plot_velocities(ax: Axes, datasets: Sequence[xr.Dataset],
         key.append(_stick_key())
         key_text.append(_stick_key().get_label())
     handles, texts = handles + key + [h for h, _ in loss], texts + key_text + [t for _, t in loss]
-    _headroom(ax, (len(handles) + 1) // 2)
-    _legend(ax, handles, texts, ncols=2)
+    # one column in the corner away from the speeds' peak: two columns span the panel
+    # and cover a slip start's spike
+    _headroom(ax, len(handles))
+    _legend(ax, handles, texts, loc=_clear_corner(datasets, ("omega1", "omega2")))
+
+
+def _clear_corner(datasets: Sequence[xr.Dataset], names: Sequence[str]) -> str:
+    """``"upper right"`` when the curves peak in the left half of the time axis (a slip
+    start's spike), else ``"upper left"``: the legend goes where the curves stay low."""
+    t_peak, peak = 0.0, -np.inf
+    lo = min(float(ds["tau"].values[0]) for ds in datasets)
+    hi = max(float(ds["tau"].values[-1]) for ds in datasets)
+    for ds in datasets:
+        for name in names:
+            values = ds[name].values
+            if values.size and np.nanmax(values) > peak:
+                peak, t_peak = float(np.nanmax(values)), float(ds["tau"].values[
+                    int(np.nanargmax(values))])
+    return "upper right" if t_peak < 0.5 * (lo + hi) else "upper left"
 
 
 def _plot_series(ax: Axes, datasets: Sequence[xr.Dataset], name: str,
@@ -621,24 +623,28 @@ def _one_panel_figure(draw, datasets, labels, title: str) -> Figure:
     return fig
 
 
+@styled
 def velocities_figure(datasets: xr.Dataset | Sequence[xr.Dataset],
                       labels: Sequence[str] | None = None) -> Figure:
     """Like Fig. 2: ω1 (dashed) and ω2 (solid) against τ, one colour per run."""
     return _one_panel_figure(plot_velocities, datasets, labels, "angular speeds")
 
 
+@styled
 def pressure_figure(datasets: xr.Dataset | Sequence[xr.Dataset],
                     labels: Sequence[str] | None = None) -> Figure:
     """Like Fig. 3: the contact pressure p(τ), one colour per run."""
     return _one_panel_figure(plot_pressure, datasets, labels, "contact pressure")
 
 
+@styled
 def wear_figure(datasets: xr.Dataset | Sequence[xr.Dataset],
                 labels: Sequence[str] | None = None) -> Figure:
     """Like Fig. 4: the wear u_z(τ), one colour per run."""
     return _one_panel_figure(plot_wear, datasets, labels, "wear")
 
 
+@styled
 def temperature_figure(ds: xr.Dataset) -> Figure:
     """θ(r, τ) of eq. (9) as a heat map (r up, log τ across) with θ(1, τ) of (11) below.
 
@@ -659,6 +665,7 @@ def temperature_figure(ds: xr.Dataset) -> Figure:
     return fig
 
 
+@styled
 def friction_figure(ds: xr.Dataset) -> Figure:
     """The friction force λ = F(w) p of (15)–(16), (22) with the stick bound ±F0 p, and modes.
 
@@ -674,6 +681,7 @@ def friction_figure(ds: xr.Dataset) -> Figure:
     return fig
 
 
+@styled
 def phase_figure(datasets: xr.Dataset | Sequence[xr.Dataset],
                  labels: Sequence[str] | None = None) -> Figure:
     """The pad's phase portrait (φ2, ω2) and the slip velocity w = φ̇1 − φ̇2 against τ."""
@@ -687,6 +695,7 @@ def phase_figure(datasets: xr.Dataset | Sequence[xr.Dataset],
     return fig
 
 
+@styled
 def overview_figure(ds: xr.Dataset) -> Figure:
     """One page for one run: speeds, pressure, wear, friction, phase portrait and θ(r, τ).
 
@@ -719,6 +728,7 @@ def overview_figure(ds: xr.Dataset) -> Figure:
     return fig
 
 
+@styled
 def compare_figure(fv: xr.Dataset, kernel: xr.Dataset) -> Figure:
     """FV against kernel: p, ω1, ω2, u_z and θ(1, τ) overlaid, and their difference.
 

@@ -9,6 +9,7 @@ import xarray as xr
 
 from shaftpad.io.files import atomic_write
 from shaftpad.plots.runs import OKABE_ITO
+from shaftpad.plots.style import styled
 
 __all__ = ["map_figure"]
 
@@ -20,6 +21,7 @@ _CASE_LABELS = ["0: no stationary state", "1: one sliding, F'>0", "2: three stat
                 "3: stick only", "4: one sliding, F'<0"]
 
 
+@styled
 def map_figure(ds: xr.Dataset, path: str | Path) -> Path:
     """Draw the map (cases as colours, hatched where stick–slip is expected, check runs as
     markers: ○ agrees, × disagrees) and save it atomically as PNG."""

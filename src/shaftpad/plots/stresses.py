@@ -24,6 +24,7 @@ from shaftpad.plots.runs import (
     _require,
     _style,
 )
+from shaftpad.plots.style import styled
 
 __all__ = ["STRESS_LABELS", "peak_row", "stress_figure"]
 
@@ -54,6 +55,7 @@ def peak_row(ds: xr.Dataset) -> int:
     return int(np.nanargmax(ds["von_mises_max"].values))
 
 
+@styled
 def stress_figure(ds: xr.Dataset) -> Figure:
     """σ_vM(r, τ), the stress profiles at its peak and the peak over time, for one run."""
     _require_stresses(ds, [*STRESS_LABELS, "von_mises_max", "von_mises_max_r"])

@@ -21,6 +21,7 @@ from matplotlib.patches import Patch
 
 from shaftpad.model.parameters import ParameterError
 from shaftpad.plots.runs import COLUMN_WIDTH, FONT_SIZE, OKABE_ITO
+from shaftpad.plots.style import styled
 
 __all__ = ["CANDIDATE_METRICS", "DEFAULT_METRICS", "plot_sweep", "varying_metrics"]
 
@@ -192,6 +193,7 @@ def varying_metrics(ds: xr.Dataset, limit: int = _MAX_DEFAULT_PANELS) -> tuple[s
     return tuple(varying[:limit]) or tuple(present[:1])
 
 
+@styled
 def plot_sweep(
     ds: xr.Dataset,
     metrics: Sequence[str] | None = None,
