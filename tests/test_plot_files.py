@@ -128,3 +128,23 @@ def test_every_figure_function_draws_in_the_one_style():
     seen = styled(lambda: mpl.rcParams["axes.prop_cycle"].by_key()["color"])()
     assert seen == list(RUN_COLOURS) == STYLE["axes.prop_cycle"].by_key()["color"]
     assert mpl.rcParams["axes.prop_cycle"].by_key()["color"] != seen  # global rc untouched
+
+
+def test_compare_event_table_stays_aligned_past_ten_thousand():
+    """The event rows of the comparison table keep their columns for switch times from
+    below 1 to above 1e4 (a long run's late switches)."""
+    import dataclasses as dc
+
+
+    result = compare(SHORT)
+    late = [dc.replace(ev, t_fv=ev.t_fv + 12345.0, t_kernel=ev.t_kernel + 12345.0)
+            for ev in result.events]
+    rows = [line for line in dc.replace(result, events=result.events + late).table()
+            .splitlines() if " -> " in line and "DISAGREE" not in line]
+    assert len(rows) == 2 * len(result.events) >= 2
+    events = result.events + late
+    # the relative-difference column starts at one place in every row
+    starts = {row.index(f"{ev.relative:9.2e}") for row, ev in zip(rows, events, strict=True)}
+    assert len(starts) == 1, rows
+    for row, ev in zip(rows[len(result.events):], late, strict=True):
+        assert f"{ev.t_fv:.8g}" in row

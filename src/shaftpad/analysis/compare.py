@@ -136,7 +136,8 @@ class Comparison:
         lines.append(f"{f'pressure, τ ≤ {EARLY_WINDOW:g}':<16}{self.early_pressure:>28.3e}"
                      "   (relative to max p)")
         seconds = f"  {'fv [s]':>11}  {'kernel [s]':>11}" if time_scale else ""
-        lines.append(f"{'event':>5}  {'fv':>10}  {'kernel':>10}{seconds}  {'rel. diff':>9}  "
+        # 8 significant digits in 12 columns: aligned from τ = 1e-3 to beyond 1e4
+        lines.append(f"{'event':>5}  {'fv':>12}  {'kernel':>12}{seconds}  {'rel. diff':>9}  "
                      "transition")
         for ev in self.events:
             a, b = Mode(ev.fv[0]).label, Mode(ev.fv[1]).label
@@ -144,7 +145,7 @@ class Comparison:
                                           f" -> {Mode(ev.kernel[1]).label}")
             seconds = (f"  {ev.t_fv * time_scale:11.5g}  {ev.t_kernel * time_scale:11.5g}"
                        if time_scale else "")
-            lines.append(f"{ev.index:5d}  {ev.t_fv:10.5f}  {ev.t_kernel:10.5f}{seconds}  "
+            lines.append(f"{ev.index:5d}  {ev.t_fv:12.8g}  {ev.t_kernel:12.8g}{seconds}  "
                          f"{ev.relative:9.2e}  {a} -> {b}{mark}")
         failures = self.failures()
         verdict = (f"AGREE within tolerance {self.tolerance:g} (events, early pressure "
