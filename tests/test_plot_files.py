@@ -148,3 +148,22 @@ def test_compare_event_table_stays_aligned_past_ten_thousand():
     assert len(starts) == 1, rows
     for row, ev in zip(rows[len(result.events):], late, strict=True):
         assert f"{ev.t_fv:.8g}" in row
+
+
+def test_saved_figures_resolve_cycle_colours_in_the_style(tmp_path):
+    """A colour given as "C0" is resolved when the figure is drawn: save_figure draws under
+    the style, so the file shows the Okabe–Ito blue, not Matplotlib's default."""
+    import matplotlib.image
+    from matplotlib.figure import Figure
+
+    from shaftpad.plots import save_figure
+    from shaftpad.plots.style import OKABE_ITO
+
+    fig = Figure(figsize=(1, 1))
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.axis("off")
+    ax.fill_between([0, 1], 0, 1, color="C0", lw=0)
+    pixels = matplotlib.image.imread(save_figure(fig, tmp_path / "c.png", dpi=20))
+    centre = pixels[10, 10, :3]
+    blue = np.array([int(OKABE_ITO["blue"][k:k + 2], 16) for k in (1, 3, 5)]) / 255
+    assert np.allclose(centre, blue, atol=2 / 255), centre

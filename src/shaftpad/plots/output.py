@@ -5,11 +5,13 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import matplotlib as mpl
 import numpy as np
 from matplotlib.figure import Figure
 
 from shaftpad.io.files import atomic_write
 from shaftpad.model.parameters import ParameterError
+from shaftpad.plots.style import STYLE
 
 __all__ = ["DPI_RANGE", "FIGURE_FORMATS", "check_dpi", "figure_format", "save_figure"]
 
@@ -45,7 +47,14 @@ def save_figure(fig: Figure, path: str | os.PathLike[str], dpi: int = 150) -> Pa
     """Write ``fig`` to ``path`` atomically (temporary file in the same folder, renamed).
 
     The format is the suffix's (.png, .pdf, .svg); ``dpi`` must lie in :data:`DPI_RANGE`.
+    Drawn under :data:`shaftpad.plots.style.STYLE`: a colour given as "C3" is resolved at
+    drawing time, so it takes the style's palette here too.
     """
     fmt = figure_format(path)
     dpi = check_dpi(dpi)
-    return atomic_write(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi))
+
+    def write(tmp: str) -> None:
+        with mpl.rc_context(STYLE):
+            fig.savefig(tmp, format=fmt, dpi=dpi)
+
+    return atomic_write(path, write)

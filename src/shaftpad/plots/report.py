@@ -17,12 +17,14 @@ import io
 from collections.abc import Sequence
 from typing import Any
 
+import matplotlib as mpl
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
 from shaftpad.io.provenance import REFERENCES, source
 from shaftpad.model.parameters import Parameters
+from shaftpad.plots.style import STYLE
 
 __all__ = ["SECTIONS", "figure_uri", "report_html"]
 
@@ -61,7 +63,8 @@ def figure_uri(fig: Figure, dpi: int = 110) -> str:
 
     FigureCanvasAgg(fig)  # a Figure made without pyplot has no canvas yet
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi)
+    with mpl.rc_context(STYLE):  # "CN" colours resolve when drawn
+        fig.savefig(buffer, format="png", dpi=dpi)
     return "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
 
 
