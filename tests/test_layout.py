@@ -22,6 +22,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("analysis",),
     ("plots",),
     ("cli",),
+    ("__main__",),  # python -m shaftpad: the command line
 )
 #: lower units a unit does not import all the same: a figure runs no solver
 ALSO_FORBIDDEN = {"plots": {"fv", "kernel", "simulation"}}

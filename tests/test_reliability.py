@@ -534,11 +534,16 @@ def test_a_closed_pipe_on_stdout_ends_quietly(argv):
     import subprocess
     import sys
 
+    import os
+
+    # the reader is gone before the first write, as `| head -c 0` leaves it: a closed pipe
+    # whatever the timing (with a live reader, a short output fits the pipe's buffer)
+    read_end, write_end = os.pipe()
+    os.close(read_end)
     proc = subprocess.Popen([sys.executable, "-m", "shaftpad.cli", *argv],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    assert proc.stdout is not None and proc.stderr is not None
-    proc.stdout.read(10)  # as `| head -c 10` does, then the reader goes away
-    proc.stdout.close()
+                            stdout=write_end, stderr=subprocess.PIPE)
+    os.close(write_end)
+    assert proc.stderr is not None
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=60) == 128 + signal.SIGPIPE and err == ""
 

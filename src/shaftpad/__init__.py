@@ -22,6 +22,7 @@ from shaftpad._version import __version__
 _EXPORTS: dict[str, str] = {
     "write_netcdf": "shaftpad.io.dataset",
     "join_results": "shaftpad.io.join",
+    "open_result": "shaftpad.io.reading",
     "load_case": "shaftpad.model.casefile",
     "ChatteringError": "shaftpad.model.errors",
     "NumericalOverflowError": "shaftpad.model.errors",
@@ -59,6 +60,7 @@ __all__ = [
     "integrate",
     "join_results",
     "load_case",
+    "open_result",
     "simulate",
     "state_from_dataset",
     "write_netcdf",
@@ -67,6 +69,7 @@ __all__ = [
 if TYPE_CHECKING:  # the eager imports, for type checkers and IDEs
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.io.join import join_results
+    from shaftpad.io.reading import open_result
     from shaftpad.model.casefile import load_case
     from shaftpad.model.errors import (
         ChatteringError,
