@@ -531,10 +531,9 @@ def test_a_continuation_that_stops_early_says_why_and_exits_1(tmp_path, capsys, 
 
 @pytest.mark.parametrize("argv", [["params", "--markdown"], ["params"]])
 def test_a_closed_pipe_on_stdout_ends_quietly(argv):
+    import os
     import subprocess
     import sys
-
-    import os
 
     # the reader is gone before the first write, as `| head -c 0` leaves it: a closed pipe
     # whatever the timing (with a live reader, a short output fits the pipe's buffer)
