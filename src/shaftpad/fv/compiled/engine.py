@@ -1,0 +1,279 @@
+"""IDA driven from compiled code: one SUNDIALS IDA object per solver, compiled callbacks, and a
+compiled step loop that collects every step's (τ, y, ẏ).
+
+:class:`CompiledSegmentSolver` mirrors :class:`shaftpad.fv.sundae.SegmentSolver`: one
+``solve`` per segment returns a :class:`~shaftpad.fv.sundae.Segment` (every step, the roots
+found, how it ended), with the same rules:
+
+* the IDA object is created once and re-initialised (``IDAReInit``) at every segment, with
+  the end time as IDA's stop time;
+* IDA runs in ``IDA_ONE_STEP`` mode inside :func:`step_loop`, compiled by numba, which
+  calls ``IDASolve`` through its address: no Python runs during a segment;
+* a root of a non-terminal function is recorded and the loop goes on; a terminal one ends
+  the segment with status ``IDA_ROOT_RETURN``, its state the segment's last row;
+* ``budget`` steps, or more than :data:`~shaftpad.fv.sundae.MAX_STALLED_STEPS` steps in a
+  row that do not advance τ, end the segment with status ``IDA_ROOT_RETURN`` and no
+  terminal root, as the step-budget root function of the Python route does.
+
+The problem is a :class:`Problem`: the addresses of its compiled residual, root and
+Jacobian callbacks (numba ``cfunc``\\ s with IDA's C signatures, whose user data is the
+header of :mod:`shaftpad.fv.compiled.native`) and its data buffer.
+"""
+
+from __future__ import annotations
+
+import weakref
+from collections.abc import Callable, Sequence
+from ctypes import byref, c_long, c_void_p
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, types
+
+from shaftpad.fv.compiled import native
+from shaftpad.fv.compiled.native import ida_solve, int_call
+from shaftpad.fv.compiled.sundials import load
+from shaftpad.fv.sundae import MAX_STALLED_STEPS, Segment
+from shaftpad.model.errors import SimulationError
+
+__all__ = ["JAC_SIGNATURE", "RES_SIGNATURE", "ROOT_SIGNATURE", "CompiledSegmentSolver",
+           "Problem", "step_loop"]
+
+#: IDA's C signatures: IDAResFn, IDARootFn, IDALsJacFn
+RES_SIGNATURE = types.intc(types.double, types.voidptr, types.voidptr, types.voidptr,
+                           types.voidptr)
+ROOT_SIGNATURE = types.intc(types.double, types.voidptr, types.voidptr,
+                            types.CPointer(types.double), types.voidptr)
+JAC_SIGNATURE = types.intc(types.double, types.double, *(types.voidptr,) * 8)
+
+#: IDA's return codes and task (sundials/ida.h)
+IDA_SUCCESS, IDA_TSTOP_RETURN, IDA_ROOT_RETURN, IDA_WARNING = 0, 1, 2, 99
+IDA_ONE_STEP = 2
+
+#: the slots of the loop's addresses: IDASolve, IDAGetRootInfo, the IDA object, the output
+#: N_Vectors y and ẏ (whose data are the loop's ``y`` and ``yp``), the returned time, the
+#: root flags
+A_SOLVE, A_ROOT_INFO, A_MEM, A_Y, A_YP, A_TRET, A_ROOTS = range(7)
+#: the slots of the loop's counters: rows and roots written, steps taken, steps in a row
+#: without progress, the status, the budget spent, stalled
+S_ROWS, S_ROOTS, S_STEPS, S_STILL, S_STATUS, S_SPENT, S_STALLED = range(7)
+#: the loop's return codes: the segment ended, the row arrays are full, the root arrays are
+LOOP_DONE, LOOP_ROWS_FULL, LOOP_ROOTS_FULL = 0, 1, 2
+#: the root arrays' first capacity (doubled when full)
+ROOT_CAPACITY = 16
+
+
+@njit(cache=True)
+def step_loop(addr, t1, y, yp, flags, terminal, budget, clock, state, out_t, out_y, out_yp,
+              root_t, root_y, root_yp, root_flags):
+    """IDA's steps toward t1, each appended to ``out_*``, until the segment ends (returns
+    :data:`LOOP_DONE`) or an output array is full (:data:`LOOP_ROWS_FULL`,
+    :data:`LOOP_ROOTS_FULL`: call again with room, the counters in ``state`` carry on).
+
+    ``y``, ``yp``, ``flags`` are the arrays behind IDA's output vectors and root flags
+    (addresses ``addr``); ``clock`` = [the returned time, the furthest time reached]."""
+    rows, n_roots, steps, still = state[S_ROWS], state[S_ROOTS], state[S_STEPS], state[S_STILL]
+    code = LOOP_DONE
+    while True:
+        if rows >= out_t.size:
+            code = LOOP_ROWS_FULL
+            break
+        if n_roots >= root_t.size:
+            code = LOOP_ROOTS_FULL
+            break
+        flag = ida_solve(addr[A_SOLVE], addr[A_MEM], t1, addr[A_TRET], addr[A_Y], addr[A_YP],
+                         IDA_ONE_STEP)
+        t = clock[0]
+        if flag == IDA_ROOT_RETURN:
+            int_call(addr[A_ROOT_INFO], addr[A_MEM], addr[A_ROOTS])
+            root_t[n_roots] = t
+            root_y[n_roots] = y
+            root_yp[n_roots] = yp
+            root_flags[n_roots] = flags
+            n_roots += 1
+            ends = False
+            for i in range(terminal.size):
+                ends = ends or (flags[i] != 0 and terminal[i])
+            if not ends:  # a non-terminal root lies inside the step: go on
+                continue
+        out_t[rows] = t
+        out_y[rows] = y
+        out_yp[rows] = yp
+        rows += 1
+        if flag != IDA_SUCCESS and flag != IDA_WARNING:  # the stop time, a root, a failure
+            state[S_STATUS] = flag
+            break
+        steps += 1
+        if t > clock[1]:
+            clock[1] = t
+            still = 0
+        else:
+            still += 1
+        if still > MAX_STALLED_STEPS:
+            state[S_STATUS], state[S_STALLED] = IDA_ROOT_RETURN, 1
+            break
+        if steps >= budget:
+            state[S_STATUS], state[S_SPENT] = IDA_ROOT_RETURN, 1
+            break
+    state[S_ROWS], state[S_ROOTS], state[S_STEPS], state[S_STILL] = rows, n_roots, steps, still
+    return code
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A DAE in compiled form: the addresses of its callbacks (``jacobian`` for the layout
+    asked for: dense or band) and the data buffer they read."""
+
+    residual: int
+    roots: int
+    jacobian: int
+    data: np.ndarray
+    n_roots: int
+
+
+def _ida_messages() -> dict[int, str]:
+    try:
+        from sksundae._cy_ida import IDAMESSAGES
+    except ImportError:  # only the messages' text is lost
+        return {}
+    return dict(IDAMESSAGES)
+
+
+def _check(flag: int, call: str) -> None:
+    if flag is not None and flag < 0:
+        raise RuntimeError(f"{call} failed with flag {flag}")
+
+
+class CompiledSegmentSolver:
+    """One IDA object, called once per segment from compiled code.
+
+    ``size`` unknowns (those IDA integrates: ``to_z`` maps the caller's (y, ẏ) to them and
+    ``to_y`` rows back), ``algebraic`` their algebraic indices, ``atol`` a scalar or one per
+    unknown; ``band`` = (mu, ml) for the band LU, None for the dense LU. ``before_solve``,
+    if given, runs before each segment (to write the mode into the data buffer).
+    """
+
+    def __init__(self, problem: Problem, size: int, *, rtol: float, atol: float | np.ndarray,
+                 algebraic: Sequence[int], directions: Sequence[int],
+                 terminal: Sequence[bool], band: tuple[int, int] | None = None,
+                 to_z: Callable | None = None, to_y: Callable | None = None,
+                 before_solve: Callable[[], None] | None = None) -> None:
+        lib = load()
+        self.lib, self.problem, self.size = lib, problem, size
+        self.n_roots = len(directions)
+        if self.n_roots != problem.n_roots or len(terminal) != self.n_roots:
+            raise ValueError(f"{self.n_roots} root directions for {problem.n_roots} roots")
+        self.to_z, self.to_y, self.before_solve = to_z, to_y, before_solve
+        self.messages = _ida_messages()
+        self.budget = 0
+        # every array C reads or writes is owned here, for the life of the IDA object
+        self.y, self.yp = np.zeros(size), np.zeros(size)
+        self.id = np.ones(size)
+        self.id[list(algebraic)] = 0.0
+        self.atol = np.broadcast_to(np.asarray(atol, dtype=float), (size,)).copy()
+        self.flags = np.zeros(self.n_roots, dtype=np.int32)
+        self.directions = np.asarray(directions, dtype=np.int32)
+        self.terminal = np.asarray(terminal, dtype=np.bool_)
+        self.tret = np.zeros(2)  # [IDASolve's returned time, the furthest time reached]
+        self.state = np.zeros(7, dtype=np.int64)
+
+        ctx = c_void_p()
+        _check(lib.SUNContext_Create(0, byref(ctx)), "SUNContext_Create")
+        self._ctx = ctx
+        lib.SUNContext_ClearErrHandlers(ctx)  # IDA's failures come back as flags, unprinted
+        vec = [lib.N_VMake_Serial(size, a.ctypes.data, ctx)
+               for a in (self.y, self.yp, self.id, self.atol)]
+        self._vectors = vec
+        if band is None:
+            matrix = lib.SUNDenseMatrix(size, size, ctx)
+            solver = lib.SUNLinSol_Dense(vec[0], matrix, ctx)
+            data_fn, smu, ldim = "SUNDenseMatrix_Data", 0, 0
+        else:
+            mu, ml = band
+            matrix = lib.SUNBandMatrix(size, mu, ml, ctx)
+            solver = lib.SUNLinSol_Band(vec[0], matrix, ctx)
+            data_fn = "SUNBandMatrix_Data"
+            smu = min(size - 1, mu + ml)  # SUNBandMatrix's storage upper bandwidth
+            ldim = smu + ml + 1
+        self._matrix, self._linsol = matrix, solver
+        self.header = np.zeros(native.HEADER, dtype=np.int64)
+        self.header[[native.H_GET_ARRAY, native.H_MATRIX_DATA, native.H_DATA, native.H_N_DATA,
+                     native.H_SIZE, native.H_ROOTS, native.H_SMU, native.H_LDIM]] = [
+            lib.address("N_VGetArrayPointer"), lib.address(data_fn),
+            problem.data.ctypes.data, problem.data.size, size, self.n_roots, smu, ldim]
+        mem = c_void_p(lib.IDACreate(ctx))
+        self._mem = mem
+        _check(lib.IDASetUserData(mem, self.header.ctypes.data), "IDASetUserData")
+        _check(lib.IDAInit(mem, problem.residual, 0.0, vec[0], vec[1]), "IDAInit")
+        _check(lib.IDASVtolerances(mem, rtol, vec[3]), "IDASVtolerances")
+        _check(lib.IDASetLinearSolver(mem, solver, matrix), "IDASetLinearSolver")
+        _check(lib.IDASetJacFn(mem, problem.jacobian), "IDASetJacFn")
+        _check(lib.IDARootInit(mem, self.n_roots, problem.roots), "IDARootInit")
+        _check(lib.IDASetRootDirection(mem, self.directions.ctypes.data), "IDASetRootDirection")
+        _check(lib.IDASetNoInactiveRootWarn(mem), "IDASetNoInactiveRootWarn")
+        _check(lib.IDASetId(mem, vec[2]), "IDASetId")
+        self.addr = np.array([lib.address("IDASolve"), lib.address("IDAGetRootInfo"),
+                              mem.value, vec[0], vec[1],
+                              self.tret.ctypes.data, self.flags.ctypes.data], dtype=np.int64)
+        self._free = weakref.finalize(self, _free, lib, mem, solver, matrix, vec, ctx,
+                                      self.header, problem.data)
+
+    def solve(self, t0: float, t1: float, y0: np.ndarray, yp0: np.ndarray, budget: int,
+              where: str) -> Segment:
+        """Integrate from (t0, y0, ẏ0) (consistent) to t1, a terminal root, or ``budget``
+        steps; ``where`` describes the mode for error messages."""
+        lib, mem, n = self.lib, self._mem, self.size
+        t0, t1, budget = float(t0), float(t1), int(budget)  # one compiled signature
+        if self.before_solve is not None:
+            self.before_solve()
+        if self.to_z is not None:
+            y0, yp0 = self.to_z(y0, yp0)
+        self.y[:], self.yp[:] = y0, yp0
+        _check(lib.IDAReInit(mem, t0, self._vectors[0], self._vectors[1]), "IDAReInit")
+        _check(lib.IDASetStopTime(mem, t1), "IDASetStopTime")
+        self.budget = budget
+        capacity = budget + 2  # the start, the steps, a terminal root
+        out_t, out_y, out_yp = np.empty(capacity), np.empty((capacity, n)), np.empty((capacity, n))
+        out_t[0], out_y[0], out_yp[0] = t0, y0, yp0
+        roots = (np.empty(ROOT_CAPACITY), np.empty((ROOT_CAPACITY, n)),
+                 np.empty((ROOT_CAPACITY, n)), np.empty((ROOT_CAPACITY, self.n_roots), np.int32))
+        state = self.state
+        state[:] = 0
+        state[S_ROWS] = 1  # one row: the start
+        self.tret[:] = t0
+        while True:
+            code = step_loop(self.addr, t1, self.y, self.yp, self.flags, self.terminal, budget,
+                             self.tret, state, out_t, out_y, out_yp, *roots)
+            if code == LOOP_DONE:
+                break
+            if code == LOOP_ROOTS_FULL:
+                roots = tuple(np.concatenate([a, np.empty_like(a)]) for a in roots)
+            else:  # (cannot happen: the rows hold every step of the budget)
+                raise SimulationError(f"IDA took more steps than its budget in {where}")
+        rows, n_roots = int(state[S_ROWS]), int(state[S_ROOTS])
+        to_y = self.to_y
+        found = []
+        for t, y, yp, info in zip(*(a[:n_roots] for a in roots), strict=True):
+            if to_y is not None:
+                y, yp = to_y(y), to_y(yp)
+            found.append((float(t), y, yp, info))
+        status = int(state[S_STATUS])
+        nfev, njev = c_long(), c_long()
+        lib.IDAGetNumResEvals(mem, byref(nfev))
+        lib.IDAGetNumJacEvals(mem, byref(njev))
+        message = self.messages.get(status, f"IDA flag {status}")
+        return Segment(out_t[:rows], out_y[:rows], out_yp[:rows], status, message, found,
+                       bool(state[S_SPENT]), bool(state[S_STALLED]), nfev.value, njev.value,
+                       *(() if to_y is None else (to_y,)))
+
+
+def _free(lib, mem, solver, matrix, vectors, ctx, *owned) -> None:
+    """Release one solver's SUNDIALS objects (``owned``: the arrays C read, kept alive
+    until here)."""
+    lib.IDAFree(byref(mem))
+    lib.SUNLinSolFree(solver)
+    lib.SUNMatDestroy(matrix)
+    for v in vectors:
+        lib.N_VDestroy(v)
+    lib.SUNContext_Free(byref(ctx))
+

@@ -1,0 +1,123 @@
+"""Calls into C from numba-compiled code, by address: the few numba intrinsics that the
+compiled callbacks and step loop need.
+
+A C function is called through its address passed at run time, never a ctypes object
+captured by the compiled code: a captured object (or address constant) would be frozen into
+the machine code, which numba then refuses to cache, and addresses differ between processes.
+The user data that IDA hands to every callback is a :data:`HEADER`-long int64 array of
+addresses and sizes (:func:`header`), so the compiled code depends on neither the problem's
+size nor its parameters.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from llvmlite import ir
+from numba import carray, njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+__all__ = ["H_DATA", "H_GET_ARRAY", "H_MATRIX_DATA", "H_N_DATA", "H_ROOTS", "H_SIZE",
+           "H_SMU", "HEADER", "data_of", "header_of", "ida_solve", "int_call",
+           "matrix_of", "roots_of", "vector_of"]
+
+#: the slots of the callbacks' user data (int64): N_VGetArrayPointer's address, the matrix
+#: data accessor's (SUNDenseMatrix_Data or SUNBandMatrix_Data), the data buffer and its
+#: length, the unknowns, the root functions, the band storage's upper bandwidth and column
+#: length (0 for dense)
+H_GET_ARRAY, H_MATRIX_DATA, H_DATA, H_N_DATA, H_SIZE, H_ROOTS, H_SMU, H_LDIM = range(8)
+HEADER = 8
+
+_void_p = cgutils.voidptr_t
+
+
+@intrinsic
+def _pointer_call(typingctx, function, argument):
+    """``void *function(void *argument)``, the function given by its address (int64)."""
+    sig = types.CPointer(types.float64)(types.int64, types.voidptr)
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(_void_p, [_void_p])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        result = builder.call(fn, [args[1]])
+        return builder.bitcast(result, context.get_value_type(signature.return_type))
+
+    return sig, codegen
+
+
+@intrinsic
+def _as_pointer(typingctx, address):
+    """The float64 pointer at an int64 address."""
+    sig = types.CPointer(types.float64)(types.int64)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(signature.return_type))
+
+    return sig, codegen
+
+
+@intrinsic
+def int_call(typingctx, function, a, b):
+    """``int function(void *a, void *b)``, all three given as int64 addresses."""
+    sig = types.int32(types.int64, types.int64, types.int64)
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(ir.IntType(32), [_void_p, _void_p])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        return builder.call(fn, [builder.inttoptr(args[1], _void_p),
+                                 builder.inttoptr(args[2], _void_p)])
+
+    return sig, codegen
+
+
+@intrinsic
+def ida_solve(typingctx, function, mem, tout, tret, yret, ypret, itask):
+    """``IDASolve(mem, tout, tret, yret, ypret, itask)`` at the address ``function``; the
+    pointers given as int64 addresses."""
+    sig = types.int32(types.int64, types.int64, types.float64, types.int64, types.int64,
+                      types.int64, types.int32)
+
+    def codegen(context, builder, signature, args):
+        double = ir.DoubleType()
+        fnty = ir.FunctionType(ir.IntType(32), [_void_p, double, double.as_pointer(),
+                                                _void_p, _void_p, ir.IntType(32)])
+        fn = builder.inttoptr(args[0], fnty.as_pointer())
+        f, mem_, tout_, tret_, y_, yp_, itask_ = args
+        return builder.call(fn, [builder.inttoptr(mem_, _void_p), tout_,
+                                 builder.inttoptr(tret_, double.as_pointer()),
+                                 builder.inttoptr(y_, _void_p), builder.inttoptr(yp_, _void_p),
+                                 itask_])
+
+    return sig, codegen
+
+
+@njit(cache=True, inline="always")
+def header_of(user_data):
+    """The user data's int64 slots."""
+    return carray(user_data, HEADER, np.int64)
+
+
+@njit(cache=True, inline="always")
+def vector_of(head, vector):
+    """The float64 entries of an N_Vector (through N_VGetArrayPointer)."""
+    return carray(_pointer_call(head[H_GET_ARRAY], vector), head[H_SIZE])
+
+
+@njit(cache=True, inline="always")
+def roots_of(head, gout):
+    """IDA's array of root function values."""
+    return carray(gout, head[H_ROOTS])
+
+
+@njit(cache=True, inline="always")
+def data_of(head):
+    """The problem's data buffer."""
+    return carray(_as_pointer(head[H_DATA]), head[H_N_DATA])
+
+
+@njit(cache=True, inline="always")
+def matrix_of(head, matrix):
+    """A SUNMatrix's storage as (columns, column length): J[j, i] is element (i, j) of a
+    dense matrix, B[j, i − j + smu] of a band one (SUNDIALS stores by columns)."""
+    n, ldim = head[H_SIZE], head[H_LDIM]
+    return carray(_pointer_call(head[H_MATRIX_DATA], matrix), (n, ldim if ldim > 0 else n))
