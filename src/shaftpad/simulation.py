@@ -8,6 +8,7 @@ from typing import Literal
 import numpy as np
 import xarray as xr
 
+from shaftpad.fv.compiled.backend import requested, unavailable
 from shaftpad.fv.driver import FVIntegrator, integrate_fv
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.io.dataset import result_dataset, upgrade_time_coordinate
@@ -19,7 +20,8 @@ from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import HybridState, Hyperplane, RunResult
 from shaftpad.model.work import DEFAULT_MAX_OUTPUT, check_output_size
 
-__all__ = ["METHODS", "integrate", "run_result", "simulate", "state_from_dataset"]
+__all__ = ["METHODS", "check_backend", "integrate", "run_result", "simulate",
+           "state_from_dataset"]
 
 METHODS = ("fv", "kernel")
 
@@ -31,6 +33,7 @@ def simulate(
     start: HybridState | None = None,
     max_output: float = DEFAULT_MAX_OUTPUT,
     stresses: bool = True,
+    backend: Literal["auto", "compiled", "python"] | None = None,
     **overrides,
 ) -> xr.Dataset:
     """Simulate the shaft–pad model from rest over [0, ``t_end``] (or from ``start`` to
@@ -56,6 +59,13 @@ def simulate(
         ``sigma_z``, ``von_mises``, ``von_mises_max``, ``von_mises_max_r``; from θ and p by
         (8), (10), (14)); ``False`` leaves out those six variables, the rest of the schema
         unchanged, and saves their cost (nearly half of a run at 1280 cells).
+    backend
+        How IDA is driven for ``method="fv"``: ``"compiled"`` (numba-compiled residual,
+        roots, Jacobian and step loop, through ctypes), ``"python"`` (scikit-sundae with
+        numpy callbacks) or ``"auto"``, the compiled one where it wins end to end
+        (:mod:`shaftpad.fv.compiled.backend`); None: the process default, ``"auto"``
+        unless ``$SHAFTPAD_BACKEND`` says otherwise. The Dataset's ``backend`` attribute
+        names the one that ran.
     **overrides
         Parameter values replacing those of ``params``.
 
@@ -73,7 +83,8 @@ def simulate(
     check_output_size(params, max_output, option="max_output", stresses=stresses)
     mesh = RadialMesh.graded(params.n_cells)
     try:
-        result = run_result(params, method, start=start, max_output=max_output)
+        result = run_result(params, method, start=start, max_output=max_output,
+                            backend=backend)
     except SimulationError as exc:
         if isinstance(exc.partial, RunResult):
             exc.dataset = result_dataset(exc.partial, params, mesh.centres, mesh.faces,
@@ -88,6 +99,7 @@ def run_result(
     *,
     start: HybridState | None = None,
     max_output: float = DEFAULT_MAX_OUTPUT,
+    backend: Literal["auto", "compiled", "python"] | None = None,
 ) -> RunResult:
     """The run of :func:`simulate` as a :class:`~shaftpad.model.run.RunResult`: its rows,
     switch table and final state, without the Dataset (no stresses, no metadata), for
@@ -101,13 +113,14 @@ def run_result(
     if start is not None and method != "fv":
         raise ParameterError(f"method = {method!r} cannot start from a given state: use 'fv'")
     check_output_size(params, max_output, option="max_output", stresses=False)  # θ alone
+    backend = check_backend(backend)
     mesh = RadialMesh.graded(params.n_cells)
     if method == "kernel":
         return integrate_kernel(params, mesh.centres, DEFAULT_MODES, DEFAULT_STEP)
     if start is None:
-        return integrate_fv(params, mesh)
+        return integrate_fv(params, mesh, backend=backend)
     _check_start(params, start)
-    return FVIntegrator(params, mesh).run(start)
+    return FVIntegrator(params, mesh, backend=backend).run(start)
 
 
 def integrate(
@@ -115,6 +128,7 @@ def integrate(
     state: HybridState,
     t_end: float | None = None,
     until: str | Hyperplane | None = None,
+    backend: Literal["auto", "compiled", "python"] | None = None,
 ) -> RunResult:
     """Integrate the hybrid system (finite volumes and IDA) from a full ``state`` at
     ``state.t`` to ``t_end`` (default ``params.t_end``), or until ``until``: ``"stick"``
@@ -125,9 +139,22 @@ def integrate(
     ``state.t`` and at every switch, the switch table, ``final`` (the state where it
     stopped) and ``info["stop"]`` (``"t_end"``, ``"stick"`` or ``"section"``). The forcing
     h_M, h_T is evaluated at the true time, so a start at τ0 > 0 continues a run.
+    ``backend``: as for :func:`simulate`.
     """
     _check_start(params, state, params.t_end if t_end is None else t_end)
-    return FVIntegrator(params).run(state, t_end, until)
+    return FVIntegrator(params, backend=check_backend(backend)).run(state, t_end, until)
+
+
+def check_backend(backend: str | None) -> str:
+    """The backend asked for (None: the process default), or ParameterError in one line if
+    it is unknown, or ``"compiled"`` where that cannot run."""
+    try:
+        backend = requested(backend)
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None
+    if backend == "compiled" and unavailable() is not None:
+        raise ParameterError(f"backend = 'compiled' cannot run here: {unavailable()}")
+    return backend
 
 
 def _check_start(params: Parameters, state: HybridState, t_end: float | None = None) -> None:

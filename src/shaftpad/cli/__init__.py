@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from shaftpad import __version__
-from shaftpad.cli.common import CommandFailed
+from shaftpad.cli.common import CommandFailed, backend_environment
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError
 
@@ -73,7 +73,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     in_main_thread = threading.current_thread() is threading.main_thread()
     previous = {s: signal.signal(s, _stop) for s in STOP_SIGNALS} if in_main_thread else {}
     try:
-        return int(args.func(args) or EXIT_OK)
+        with backend_environment(args):
+            return int(args.func(args) or EXIT_OK)
     except (ParameterError, OSError) as exc:
         print(f"shaftpad {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_USAGE

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -14,13 +17,56 @@ if TYPE_CHECKING:
 
     from shaftpad.model.units import PhysicalParameters
 
-__all__ = ["CommandFailed", "add_case_arguments", "add_float32_argument",
+__all__ = ["BACKENDS", "BACKEND_ENV", "CommandFailed", "add_backend_argument",
+           "add_case_arguments", "backend_environment", "add_float32_argument",
            "add_max_output_argument", "argv_of", "case_from_args", "case_inputs",
            "default_output", "history", "load_result", "max_output", "parameters_from_args"]
 
 
+#: the backends of ``--backend`` and the variable that carries the choice to every run and
+#: worker process (mirrors of shaftpad.fv.compiled.backend, so that ``--help`` loads no
+#: solver)
+BACKENDS = ("auto", "compiled", "python")
+BACKEND_ENV = "SHAFTPAD_BACKEND"
+
+
 class CommandFailed(RuntimeError):
     """A command ran but its outcome is a failure (exit code 1)."""
+
+
+def add_backend_argument(parser: argparse.ArgumentParser) -> None:
+    """``--backend auto|compiled|python``: how IDA is driven in every run of the command."""
+    parser.add_argument("--backend", choices=BACKENDS, default=None,
+                        help="how IDA runs the finite-volume DAE: 'compiled' (numba-compiled "
+                             "callbacks and step loop), 'python' (scikit-sundae with numpy "
+                             "callbacks) or 'auto' (default: the compiled one where it wins "
+                             f"end to end; ${BACKEND_ENV} sets the default)")
+
+
+@contextlib.contextmanager
+def backend_environment(args: argparse.Namespace) -> Iterator[None]:
+    """The command's ``--backend`` as the default of every run inside (and of its worker
+    processes, which inherit the environment), restored afterwards; ParameterError if
+    ``compiled`` cannot run here."""
+    backend = getattr(args, "backend", None)
+    if backend is None:
+        yield
+        return
+    if backend == "compiled":
+        from shaftpad.fv.compiled.backend import unavailable
+
+        reason = unavailable()
+        if reason is not None:
+            raise ParameterError(f"--backend compiled cannot run here: {reason}")
+    previous = os.environ.get(BACKEND_ENV)
+    os.environ[BACKEND_ENV] = backend
+    try:
+        yield
+    finally:
+        if previous is None:
+            del os.environ[BACKEND_ENV]
+        else:
+            os.environ[BACKEND_ENV] = previous
 
 
 def add_case_arguments(parser: argparse.ArgumentParser, case_required: bool = True) -> None:
@@ -34,6 +80,7 @@ def add_case_arguments(parser: argparse.ArgumentParser, case_required: bool = Tr
                              + " (`shaftpad params` gives defaults, ranges, meanings); in a "
                              "case with a [physical] table also its SI inputs, e.g. "
                              "R1=0.025 (m), with t_end, phi1_0, omega1_0 in s, rad, rad/s")
+    add_backend_argument(parser)
 
 
 def case_from_args(args: argparse.Namespace

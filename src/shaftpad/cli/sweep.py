@@ -14,6 +14,7 @@ import sys
 
 from shaftpad.cli.common import (
     CommandFailed,
+    add_backend_argument,
     add_executor_arguments,
     add_float32_argument,
     add_max_output_argument,
@@ -45,6 +46,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="fix a parameter (repeatable); also removes a case-file grid of it; "
                         "in a case with a [physical] table also an SI input, e.g. R1=0.025 "
                         "(m), the groups then derived again")
+    add_backend_argument(p)
     add_executor_arguments(
         p, "local worker processes (default: one per core; 1: no pool)",
         "run on the dask.distributed scheduler at ADDRESS, e.g. tcp://10.0.0.5:8786 "

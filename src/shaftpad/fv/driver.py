@@ -34,8 +34,15 @@ from collections.abc import Callable
 
 import numpy as np
 
+from shaftpad.fv.compiled.backend import (
+    INTEGRATORS,
+    choose,
+    predicted_seconds,
+    requested,
+    segment_solver,
+)
 from shaftpad.fv.dae import N_EVENTS, OMEGA2, PHI1, PHI2, UZ, ShaftPadDAE, W
-from shaftpad.fv.linsolve import LINEAR_SOLVERS, linear_solver_kind, linear_solver_setup
+from shaftpad.fv.linsolve import LINEAR_SOLVERS, linear_solver_kind
 from shaftpad.fv.mesh import RadialMesh
 from shaftpad.fv.sundae import Segment, SegmentSolver
 from shaftpad.model.errors import (
@@ -45,7 +52,7 @@ from shaftpad.model.errors import (
     TooManyStepsError,
     overflow_error,
 )
-from shaftpad.model.hybrid import DIRECTIONS, SLOTS, TERMINAL, HybridModel
+from shaftpad.model.hybrid import SLOTS, TERMINAL, HybridModel
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import Parameters
 from shaftpad.model.run import (
@@ -120,11 +127,13 @@ class FVIntegrator:
     def __init__(self, params: Parameters, mesh: RadialMesh | None = None,
                  model: HybridModel | None = None,
                  observer: Callable[[np.ndarray, np.ndarray], None] | None = None,
-                 linear_solver: str | None = None) -> None:
+                 linear_solver: str | None = None, backend: str | None = None) -> None:
         """``observer(t, y)``, if given, sees every state the solver returns: the steps of
         each segment (arrays of times and states) and each restart (one row);
         ``linear_solver`` forces one of :data:`~shaftpad.fv.linsolve.LINEAR_SOLVERS`
-        (default: chosen by the number of cells)."""
+        (default: chosen by the number of cells); ``backend`` is one of
+        :data:`~shaftpad.fv.compiled.backend.BACKENDS` (see that module; default: the
+        process's, ``"auto"`` unless ``--backend`` or ``$SHAFTPAD_BACKEND`` says otherwise)."""
         self.params = params
         self.observer = observer
         self.model = model if model is not None else HybridModel(params)
@@ -133,6 +142,9 @@ class FVIntegrator:
         if self.linear_solver not in LINEAR_SOLVERS:
             raise ValueError(f"linear_solver = {linear_solver!r}: must be one of "
                              f"{', '.join(LINEAR_SOLVERS)}")
+        self.backend = requested(backend)
+        #: the backend of the current solver (``"compiled"`` or ``"python"``)
+        self.backend_used = ""
         self.dae = ShaftPadDAE(params, self.mesh, self.model)
         self.chunk = segment_step_limit(self.dae.layout.size)
         self._section_row = np.zeros(self.dae.layout.size)
@@ -150,6 +162,9 @@ class FVIntegrator:
         self._events = events
         self._solver: SegmentSolver | None = None
 
+    def _section(self) -> tuple[np.ndarray, float, bool]:
+        return self._section_row, self._section_offset, self._section_active
+
     def _solver_for(self, section: Hyperplane | None) -> SegmentSolver:
         """The solver, built once per section direction (IDA's directions are fixed)."""
         lay = self.dae.layout
@@ -165,14 +180,14 @@ class FVIntegrator:
                 self._section_row[columns[name]] += weight
             self._section_offset = section.offset
             direction = section.direction
-        if self._solver is None or direction != self._section_slot_direction:
+        backend = choose(self.backend, self.linear_solver,
+                         predicted_seconds(self.mesh.n_cells, self.params.t_end))
+        if (self._solver is None or direction != self._section_slot_direction
+                or backend != self.backend_used):
             self._section_slot_direction = direction
-            options, system = linear_solver_setup(self.dae, self.linear_solver)
-            self._solver = SegmentSolver(
-                self.dae.residual, lay.size, self._events,
-                [*DIRECTIONS, 1, direction], [*TERMINAL, True, True],
-                rtol=self.params.rtol, atol=self.params.atol, algebraic=lay.algebraic,
-                linear_solver=options, system=system)
+            self.backend_used = backend
+            self._solver = segment_solver(self.dae, self.linear_solver, direction, backend,
+                                          events=self._events, section=self._section)
         return self._solver
 
     def run(self, start: HybridState, t_end: float | None = None,
@@ -255,8 +270,9 @@ class _Run:
                     "n_residual_evals": self.nfev, "n_jacobian_evals": self.njev}
         info = {
             "mesh": "graded (sin-mapped faces, refined toward r = 1)",
-            "integrator": "SUNDIALS IDA (scikit-sundae), analytic Jacobian",
+            "integrator": INTEGRATORS[self.integ.backend_used],
             "linear_solver": LINEAR_SOLVERS[self.integ.linear_solver],
+            "backend": self.integ.backend_used,
             "stop": self.stop,
         }
         final = (self.dae.hybrid_state(rec.times[-1], Y[-1], self.dae.mode)
@@ -394,12 +410,13 @@ class _Run:
 
 
 def integrate_fv(params: Parameters, mesh: RadialMesh | None = None,
-                 observer: Callable[[np.ndarray, np.ndarray], None] | None = None) -> RunResult:
+                 observer: Callable[[np.ndarray, np.ndarray], None] | None = None,
+                 backend: str | None = None) -> RunResult:
     """Integrate the finite-volume DAE from rest over [0, τ_end] with mode switching
-    (``observer``: see :class:`FVIntegrator`).
+    (``observer``, ``backend``: see :class:`FVIntegrator`).
 
     Returns the :class:`RunResult`; raises :class:`SimulationError` (with the partial
     result) when IDA fails, and its subclasses for the bounded-work rules.
     """
-    integ = FVIntegrator(params, mesh, observer=observer)
+    integ = FVIntegrator(params, mesh, observer=observer, backend=backend)
     return integ.run(integ.model.rest_state(integ.mesh.n_cells))

@@ -18,8 +18,8 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 __all__ = ["H_DATA", "H_GET_ARRAY", "H_MATRIX_DATA", "H_N_DATA", "H_ROOTS", "H_SIZE",
-           "H_SMU", "HEADER", "data_of", "header_of", "ida_solve", "int_call",
-           "matrix_of", "roots_of", "vector_of"]
+           "H_SMU", "HEADER", "band_args", "dense_args", "ida_solve", "int_call",
+           "residual_args", "roots_args"]
 
 #: the slots of the callbacks' user data (int64): N_VGetArrayPointer's address, the matrix
 #: data accessor's (SUNDenseMatrix_Data or SUNBandMatrix_Data), the data buffer and its
@@ -121,3 +121,36 @@ def matrix_of(head, matrix):
     dense matrix, B[j, i − j + smu] of a band one (SUNDIALS stores by columns)."""
     n, ldim = head[H_SIZE], head[H_LDIM]
     return carray(_pointer_call(head[H_MATRIX_DATA], matrix), (n, ldim if ldim > 0 else n))
+
+
+# the arguments of the kernels' four functions (shaftpad.fv.compiled.kernels), from those
+# of IDA's callbacks: one line per callback, whatever the problem
+
+
+@njit(cache=True, inline="always")
+def residual_args(user_data, yy, yp, rr):
+    """(y, ẏ, res, data) of an IDAResFn's arguments."""
+    head = header_of(user_data)
+    return vector_of(head, yy), vector_of(head, yp), vector_of(head, rr), data_of(head)
+
+
+@njit(cache=True, inline="always")
+def roots_args(user_data, yy, yp, gout):
+    """(y, ẏ, gout, data) of an IDARootFn's arguments."""
+    head = header_of(user_data)
+    return vector_of(head, yy), vector_of(head, yp), roots_of(head, gout), data_of(head)
+
+
+@njit(cache=True, inline="always")
+def dense_args(user_data, yy, yp, jac):
+    """(y, ẏ, J, data) of an IDALsJacFn's arguments, J[column, row] the dense matrix."""
+    head = header_of(user_data)
+    return vector_of(head, yy), vector_of(head, yp), matrix_of(head, jac), data_of(head)
+
+
+@njit(cache=True, inline="always")
+def band_args(user_data, yy, yp, jac):
+    """(y, ẏ, B, smu, data) of an IDALsJacFn's arguments, B the band storage."""
+    head = header_of(user_data)
+    return (vector_of(head, yy), vector_of(head, yp), matrix_of(head, jac), head[H_SMU],
+            data_of(head))

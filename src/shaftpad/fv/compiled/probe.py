@@ -22,14 +22,7 @@ from shaftpad.fv.compiled.engine import (
     ROOT_SIGNATURE,
     Problem,
 )
-from shaftpad.fv.compiled.native import (
-    H_SMU,
-    data_of,
-    header_of,
-    matrix_of,
-    roots_of,
-    vector_of,
-)
+from shaftpad.fv.compiled.native import band_args, dense_args, residual_args, roots_args
 
 __all__ = ["N_ROOTS", "data", "problem"]
 
@@ -75,31 +68,25 @@ def jac_band(t, cj, y, yp, B, smu, data):
 
 @cfunc(RES_SIGNATURE, cache=True)
 def _residual(t, yy, yp, rr, user_data):
-    head = header_of(user_data)
-    residual(t, vector_of(head, yy), vector_of(head, yp), vector_of(head, rr), data_of(head))
+    residual(t, *residual_args(user_data, yy, yp, rr))
     return 0
 
 
 @cfunc(ROOT_SIGNATURE, cache=True)
 def _roots(t, yy, yp, gout, user_data):
-    head = header_of(user_data)
-    roots(t, vector_of(head, yy), vector_of(head, yp), roots_of(head, gout), data_of(head))
+    roots(t, *roots_args(user_data, yy, yp, gout))
     return 0
 
 
 @cfunc(JAC_SIGNATURE, cache=True)
 def _jac_dense(t, cj, yy, yp, rr, jac, user_data, tmp1, tmp2, tmp3):
-    head = header_of(user_data)
-    jac_dense(t, cj, vector_of(head, yy), vector_of(head, yp), matrix_of(head, jac),
-              data_of(head))
+    jac_dense(t, cj, *dense_args(user_data, yy, yp, jac))
     return 0
 
 
 @cfunc(JAC_SIGNATURE, cache=True)
 def _jac_band(t, cj, yy, yp, rr, jac, user_data, tmp1, tmp2, tmp3):
-    head = header_of(user_data)
-    jac_band(t, cj, vector_of(head, yy), vector_of(head, yp), matrix_of(head, jac),
-             head[H_SMU], data_of(head))
+    jac_band(t, cj, *band_args(user_data, yy, yp, jac))
     return 0
 
 

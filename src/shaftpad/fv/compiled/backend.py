@@ -1,0 +1,244 @@
+"""Which backend integrates the FV DAE, and the one factory of segment solvers.
+
+Two backends solve the same DAE with the same IDA settings:
+
+* ``"python"``: scikit-sundae with the numpy residual, roots and Jacobian of
+  :mod:`shaftpad.fv.dae` (:class:`shaftpad.fv.sundae.SegmentSolver`); every linear solver;
+* ``"compiled"``: IDA through ctypes with numba-compiled callbacks and step loop
+  (:class:`shaftpad.fv.compiled.engine.CompiledSegmentSolver`); dense and band LU.
+
+``"auto"`` (the default) takes the compiled backend where it wins end to end. Its cost is
+paid once per process: importing numba and loading the machine code from numba's cache
+(:data:`LOAD_SECONDS`; a first run ever compiles, a few seconds more). It then saves most
+of every run's time, so ``auto`` uses it
+
+* when it is already loaded in this process;
+* when a run's predicted Python-route time (:func:`predicted_seconds`) exceeds the load;
+* once the Python-route runs of this process have together taken as long as the load
+  (a sweep, a fit, a continuation of short runs: renting until the price of buying is
+  spent costs at most twice the best choice in hindsight).
+
+The compiled backend is checked once per process (:func:`unavailable`): numba must import,
+the bundled SUNDIALS libraries must be found with the version and index type it is built
+for. When it cannot run, ``auto`` falls back to ``"python"`` with one logged line saying why;
+an explicit ``"compiled"`` is refused with that reason. Problems solved by GMRES (above the
+band LU's memory bound) run on the Python route, also with one line.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import os
+import time
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from shaftpad.fv.banded import BandedSystem
+from shaftpad.fv.linsolve import linear_solver_setup
+from shaftpad.fv.sundae import SegmentSolver
+from shaftpad.model.hybrid import DIRECTIONS, TERMINAL
+
+if TYPE_CHECKING:
+    from shaftpad.fv.compiled.engine import CompiledSegmentSolver
+    from shaftpad.fv.dae import ShaftPadDAE
+
+__all__ = ["BACKENDS", "BACKEND_ENV", "INTEGRATORS", "LOAD_SECONDS", "choose", "loaded",
+           "predicted_seconds", "preload", "python_time", "requested", "segment_solver",
+           "unavailable"]
+
+BACKENDS = ("auto", "compiled", "python")
+#: the environment variable holding this process's default backend: the command line's
+#: ``--backend`` sets it, so that the worker processes of a sweep or a map inherit it
+BACKEND_ENV = "SHAFTPAD_BACKEND"
+#: the ``integrator`` attribute of a result, by backend
+INTEGRATORS = {
+    "python": "SUNDIALS IDA (scikit-sundae), analytic Jacobian",
+    "compiled": "SUNDIALS IDA (ctypes, numba-compiled callbacks and step loop), "
+                "analytic Jacobian",
+}
+#: the linear solvers the compiled backend has
+COMPILED_SOLVERS = ("dense", "band")
+#: the once-per-process cost of the compiled backend with a warm cache, in seconds (import
+#: numba, load the cached machine code; benchmarks/bench_solvers.py measures it)
+LOAD_SECONDS = 1.0
+#: Python-route seconds per IDA step and cell and per step (benchmarks/bench_solvers.py,
+#: including the output work), and IDA steps per unit of τ (the paper's cases: 21–30)
+PYTHON_STEP_SECONDS = (90e-6, 0.3e-6)
+STEPS_PER_TAU = 25.0
+
+logger = logging.getLogger("shaftpad")
+_said: set[str] = set()
+#: the Python-route seconds spent by this process's FV runs (the ``auto`` rule)
+_python_seconds = [0.0]
+_loaded = [False]
+
+
+def _say(reason: str) -> None:
+    """One line per reason and process."""
+    if reason not in _said:
+        _said.add(reason)
+        logger.warning("shaftpad: %s", reason)
+
+
+@functools.cache
+def unavailable() -> str | None:
+    """Why the compiled backend cannot run here (one line), None if it can; checked once."""
+    try:
+        import numba  # noqa: F401
+    except ImportError as exc:
+        return f"numba cannot be imported ({exc})"
+    from shaftpad.fv.compiled.sundials import SundialsUnavailable, load
+
+    try:
+        load()
+    except SundialsUnavailable as exc:
+        return str(exc)
+    except OSError as exc:
+        return f"the SUNDIALS libraries cannot be loaded ({exc})"
+    return None
+
+
+def requested(backend: str | None) -> str:
+    """``backend``, or the process default (``$SHAFTPAD_BACKEND``, else ``"auto"``) for None;
+    ValueError naming the value if it is none of :data:`BACKENDS`."""
+    source = "backend"
+    if backend is None:
+        source, backend = BACKEND_ENV, os.environ.get(BACKEND_ENV) or "auto"
+    if backend not in BACKENDS:
+        raise ValueError(f"{source} = {backend!r} is not allowed: must be one of "
+                         f"{', '.join(BACKENDS)}")
+    return backend
+
+
+def loaded() -> bool:
+    """Whether this process has loaded the compiled backend already (its cost is paid)."""
+    return _loaded[0]
+
+
+def python_time(seconds: float) -> None:
+    """Count ``seconds`` of Python-route FV work of this process toward the ``auto`` rule."""
+    _python_seconds[0] += seconds
+
+
+def predicted_seconds(n_cells: int, span: float) -> float:
+    """The Python route's predicted time of a run over ``span`` of τ with ``n_cells``."""
+    per_step, per_cell = PYTHON_STEP_SECONDS
+    return STEPS_PER_TAU * span * (per_step + per_cell * n_cells)
+
+
+def choose(backend: str, linear_solver: str, predicted: float = 0.0) -> str:
+    """The backend that runs: ``"compiled"`` or ``"python"``, for ``backend`` (one of
+    :data:`BACKENDS`), the linear solver, and the predicted Python-route seconds of the run.
+
+    Raises ValueError for an unknown backend, or ``"compiled"`` where it cannot run."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend = {backend!r}: must be one of {', '.join(BACKENDS)}")
+    if backend == "python":
+        return "python"
+    reason = unavailable()
+    if reason is not None:
+        if backend == "compiled":
+            raise ValueError(f"backend = 'compiled' cannot run here: {reason}")
+        _say(f"the compiled backend is not available ({reason}); using the Python route")
+        return "python"
+    if linear_solver not in COMPILED_SOLVERS:
+        _say(f"linear solver {linear_solver!r}: the compiled backend has "
+             f"{' and '.join(COMPILED_SOLVERS)} LU only; using the Python route")
+        return "python"
+    if backend == "compiled" or loaded():
+        return "compiled"
+    spent = _python_seconds[0]
+    return "compiled" if max(predicted, spent) > LOAD_SECONDS else "python"
+
+
+class _TimedSegmentSolver(SegmentSolver):
+    """The Python route's solver, counting its time toward the ``auto`` rule."""
+
+    def solve(self, *args, **kwargs):
+        started = time.perf_counter()
+        try:
+            return super().solve(*args, **kwargs)
+        finally:
+            python_time(time.perf_counter() - started)
+
+
+def segment_solver(dae: ShaftPadDAE, linear_solver: str, section_direction: int,
+                   backend: str, *, events: Callable,
+                   section: Callable[[], tuple[np.ndarray, float, bool]]
+                   ) -> SegmentSolver | CompiledSegmentSolver:
+    """The segment solver of ``dae`` on ``backend`` (``"compiled"`` or ``"python"``).
+
+    Root functions: the model's switching slots, the runaway bound, the stopping section
+    (direction ``section_direction``). ``events(t, y, yp, ev)`` computes them for the
+    Python route; the compiled route computes them in compiled code and reads the section
+    from ``section()`` = (row over y, offset, active) before every segment."""
+    pr = dae.params
+    if backend == "python":
+        options, system = linear_solver_setup(dae, linear_solver)
+        return _TimedSegmentSolver(
+            dae.residual, dae.layout.size, events, [*DIRECTIONS, 1, section_direction],
+            [*TERMINAL, True, True], rtol=pr.rtol, atol=pr.atol,
+            algebraic=dae.layout.algebraic, linear_solver=options, system=system)
+    return _compiled_solver(dae, linear_solver, section_direction, section)
+
+
+def _compiled_solver(dae: ShaftPadDAE, linear_solver: str, section_direction: int,
+                     section: Callable[[], tuple[np.ndarray, float, bool]]
+                     ) -> CompiledSegmentSolver:
+    started = time.perf_counter()
+    from shaftpad.fv.compiled import callbacks
+    from shaftpad.fv.compiled.engine import CompiledSegmentSolver
+    from shaftpad.fv.compiled.pack import pack, set_mode, set_section
+
+    pr = dae.params
+    system = BandedSystem(dae) if linear_solver == "band" else None
+    data = pack(dae if system is None else system, dae.mode)
+
+    def before_solve() -> None:
+        set_mode(data, dae.mode)
+        row, offset, active = section()
+        set_section(data, row, offset, active)
+
+    # the runaway bound is RUNAWAY_PRESSURE − p in compiled code: it falls through 0
+    directions: Sequence[int] = [*DIRECTIONS, -1, section_direction]
+    terminal = [*TERMINAL, True, True]
+    common = {"directions": directions, "terminal": terminal, "before_solve": before_solve}
+    problem = callbacks.problem(data, band=system is not None)
+    if system is None:
+        solver = CompiledSegmentSolver(problem, dae.layout.size, rtol=pr.rtol, atol=pr.atol,
+                                       algebraic=dae.layout.algebraic, **common)
+    else:
+        rtol, atol = system.tolerances(pr.rtol, pr.atol)
+        solver = CompiledSegmentSolver(problem, system.size, rtol=rtol, atol=atol,
+                                       algebraic=system.algebraic,
+                                       band=(system.uband, system.lband), to_z=system.to_z,
+                                       to_y=system.to_y, **common)
+    if not _loaded[0]:
+        _loaded[0] = True
+        logger.debug("shaftpad: compiled backend loaded in %.2f s",
+                     time.perf_counter() - started)
+    return solver
+
+
+def preload() -> float:
+    """Load (or compile) the compiled backend now: a two-cell DAE, one step in each layout;
+    returns the seconds it took. Raises ValueError where it cannot run."""
+    from shaftpad.fv.dae import ShaftPadDAE
+    from shaftpad.fv.mesh import RadialMesh
+    from shaftpad.model.parameters import Parameters
+
+    started = time.perf_counter()
+    reason = unavailable()
+    if reason is not None:
+        raise ValueError(f"backend = 'compiled' cannot run here: {reason}")
+    params = Parameters(n_cells=2)
+    dae = ShaftPadDAE(params, RadialMesh.graded(2))
+    start = dae.model.rest_state(2)
+    y, yp = dae.consistent(0.0, dae.state_vector(start), start.mode)
+    for kind in COMPILED_SOLVERS:
+        solver = _compiled_solver(dae, kind, 0, lambda: (np.zeros(y.size), 0.0, False))
+        solver.solve(0.0, 1.0, y, yp, 1, "the preload")
+    return time.perf_counter() - started
