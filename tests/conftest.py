@@ -15,6 +15,17 @@ CASES_DIR = Path(__file__).resolve().parents[1] / "cases"
 PAPER_CASES = ("acceleration", "acceleration_wear", "braking", "braking_wear")
 
 
+@pytest.fixture(scope="session", autouse=True)
+def compiled_backend_loaded():
+    """Load the compiled backend before any test, so that ``backend="auto"`` takes it in
+    every test alike (not only after some test has loaded it) and the suite exercises it;
+    where it cannot run, every test runs on the Python route."""
+    from shaftpad.fv.compiled.backend import preload, unavailable
+
+    if unavailable() is None:
+        preload()
+
+
 @pytest.fixture(scope="session")
 def cases_dir() -> Path:
     return CASES_DIR

@@ -157,27 +157,34 @@ def test_hermite_rows_reproduce_a_cubic():
     assert np.max(np.abs(rows - f(times))) < 1e-12
 
 
-def test_segments_cut_into_chunks_give_the_same_run(monkeypatch):
-    """The step-budget root function ends a solver call after a chunk of steps; the run
+@pytest.mark.parametrize("backend", ["python", "compiled"])
+def test_segments_cut_into_chunks_give_the_same_run(monkeypatch, backend):
+    """The step budget ends a solver call after a chunk of steps; the run
     restarts in the same mode there. Chunks of 40 steps (the braking case: ~30 calls
     instead of 14) must give the same switches within the solver's tolerance: the
     restarts only reset IDA's order and step, so the times may move by a few rtol."""
     from shaftpad.fv import driver as hybrid
-    from shaftpad.fv import sundae
 
     params = shaftpad.Parameters(m0=0.0, omega1_0=4.0, k_z=0.01, t_end=12.0)
     calls = []
-    solve = sundae.SegmentSolver.solve
+    make = hybrid.segment_solver
 
-    def counted(solver, t0, *args, **kwargs):
-        calls.append(t0)
-        return solve(solver, t0, *args, **kwargs)
+    def counting(*args, **kwargs):
+        solver = make(*args, **kwargs)
+        solve = solver.solve
 
-    monkeypatch.setattr(sundae.SegmentSolver, "solve", counted)
-    whole = hybrid.integrate_fv(params)
+        def counted(t0, *args, **kwargs):
+            calls.append(t0)
+            return solve(t0, *args, **kwargs)
+
+        solver.solve = counted
+        return solver
+
+    monkeypatch.setattr(hybrid, "segment_solver", counting)
+    whole = hybrid.integrate_fv(params, backend=backend)
     n_whole = len(calls)
     monkeypatch.setattr(hybrid, "segment_step_limit", lambda size: 40)
-    chunked = hybrid.integrate_fv(params)
+    chunked = hybrid.integrate_fv(params, backend=backend)
     n_chunked = len(calls) - n_whole
     assert n_whole == whole.counters["n_restarts"] + 1
     assert n_chunked >= chunked.counters["n_steps"] / 41 > n_whole

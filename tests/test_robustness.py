@@ -341,6 +341,7 @@ def test_max_events_bounds_the_switches():
 
 def poison_residual(monkeypatch) -> None:
     """Make the FV residual NaN for τ > 0.3, so that IDA fails there."""
+    monkeypatch.setenv("SHAFTPAD_BACKEND", "python")  # the poisoned residual is the numpy one
     original = ShaftPadDAE.residual
 
     def poisoned(self, t, y, yp, res):

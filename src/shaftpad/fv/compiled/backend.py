@@ -224,7 +224,7 @@ def _compiled_solver(dae: ShaftPadDAE, linear_solver: str, section_direction: in
 
 
 def preload() -> float:
-    """Load (or compile) the compiled backend now: a two-cell DAE, one step in each layout;
+    """Load (or compile) the compiled backend now: a small DAE, one step in each layout;
     returns the seconds it took. Raises ValueError where it cannot run."""
     from shaftpad.fv.dae import ShaftPadDAE
     from shaftpad.fv.mesh import RadialMesh
@@ -234,9 +234,9 @@ def preload() -> float:
     reason = unavailable()
     if reason is not None:
         raise ValueError(f"backend = 'compiled' cannot run here: {reason}")
-    params = Parameters(n_cells=2)
-    dae = ShaftPadDAE(params, RadialMesh.graded(2))
-    start = dae.model.rest_state(2)
+    params = Parameters(n_cells=4)
+    dae = ShaftPadDAE(params, RadialMesh.graded(params.n_cells))
+    start = dae.model.rest_state(params.n_cells)
     y, yp = dae.consistent(0.0, dae.state_vector(start), start.mode)
     for kind in COMPILED_SOLVERS:
         solver = _compiled_solver(dae, kind, 0, lambda: (np.zeros(y.size), 0.0, False))
