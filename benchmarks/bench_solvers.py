@@ -6,11 +6,13 @@ Run with ``make bench`` (or ``.venv/bin/python benchmarks/bench_solvers.py [--qu
 
 Routes
 ------
-* ``ida-hybrid``      shaftpad, finite-volume DAE with the hybrid (stick/slip) law, IDA:
-  ``simulate()`` timed whole (Dataset included), the figure every ratio is taken against;
-* ``ida-no-stresses`` the same, ``simulate(stresses=False)``: the outputs a solve_ivp user
-  gets (no thermal stress fields);
-* ``ida-regularized`` shaftpad, the same DAE with the regularised law (23);
+* ``ida-hybrid``      shaftpad, finite-volume DAE with the hybrid (stick/slip) law, IDA on
+  the compiled backend: ``simulate()`` timed whole (Dataset included), the figure every
+  ratio is taken against;
+* ``ida-python``      the same on the Python route (scikit-sundae, numpy callbacks);
+* ``ida-no-stresses`` ``ida-hybrid`` with ``simulate(stresses=False)``: the outputs a
+  solve_ivp user gets (no thermal stress fields);
+* ``ida-regularized`` shaftpad, the same DAE with the regularised law (23), compiled;
 * ``kernel``          shaftpad's Green's-function solver, if present;
 * the same finite-volume method of lines written here as an ODE for
   ``scipy.integrate.solve_ivp`` with the regularised law (θ_s eliminated in closed form,
@@ -42,8 +44,17 @@ then shaftpad's own FV–IDA table (linear solver chosen, unknowns IDA integrate
 step of the residual, the root functions and the Jacobian) beside the scikit-sundae floor
 of the same size and linear solver; the issue's targets on those figures; and cProfile's
 top entries of ``simulate()`` at 40 and 160 cells; and where ``simulate()`` spends its time
-outside IDA at 40, 160 and 1280 cells (the share outside scikit-sundae's ``solve``, with and
-without the stresses).
+outside IDA at 40, 160 and 1280 cells (the share outside the segment solver's ``solve``, with
+and without the stresses), on each backend. Both backends appear in the per-step table
+beside two floors of the same size and linear solver: scikit-sundae's (trivial Python
+callbacks) and the compiled one (the probe DAE of ``shaftpad.fv.compiled.probe``: trivial
+compiled callbacks, the same compiled loop).
+
+Start-up
+--------
+The compiled backend's once-per-process cost, each in a fresh process: importing numba,
+and loading its machine code from an empty cache directory (cold: compiling) and from a
+warm one; then ``shaftpad run cases/acceleration.toml`` end to end on each backend.
 """
 
 from __future__ import annotations
@@ -209,12 +220,12 @@ class MethodOfLines:
 # --------------------------------------------------------------------------------------
 # the shaftpad routes
 # --------------------------------------------------------------------------------------
-def shaftpad_route(friction: str, stresses: bool = True
+def shaftpad_route(friction: str, stresses: bool = True, backend: str = "compiled"
                    ) -> Callable[[shaftpad.Parameters, float], dict]:
     def run(params: shaftpad.Parameters, rtol: float) -> dict:
         ds = shaftpad.simulate(params.replace(friction=friction, rtol=rtol, atol=rtol * 1e-2,
                                               output_step=params.t_end / 600),
-                               stresses=stresses)
+                               stresses=stresses, backend=backend)
         t = ds.event_time.values
         return dict(events=t[t > 0.1][:N_EVENTS], steps=int(ds.attrs.get("n_steps", -1)),
                     calls=int(ds.attrs["n_residual_evals"]),
@@ -237,6 +248,8 @@ def ivp_route(method: str, analytic: bool = False):
 
 ROUTES: dict[str, tuple[str, Callable]] = {
     "ida-hybrid": ("hybrid", shaftpad_route("hybrid")),
+    # the same on the Python route (scikit-sundae with numpy callbacks)
+    "ida-python": ("hybrid", shaftpad_route("hybrid", backend="python")),
     # the outputs a solve_ivp user gets (θ, ω, p, w, λ on the grid), without the stresses
     "ida-no-stresses": ("hybrid", shaftpad_route("hybrid", stresses=False)),
     "ida-regularized": ("regularized", shaftpad_route("regularized")),
@@ -407,7 +420,10 @@ def main(argv=None) -> int:
     for n in (40, 160):
         print(f"\n== profile of simulate() at {n} cells (ida-hybrid, rtol 1e-5), by own time")
         profile(base.replace(n_cells=n, rtol=1e-5, atol=1e-7))
-    summary["output_share"] = output_share(base, (40, 160) if args.quick else (40, 160, 1280))
+    share_grids = (40, 160) if args.quick else (40, 160, 1280)
+    summary["output_share"] = {b: output_share(base, share_grids, b)
+                               for b in ("python", "compiled")}
+    summary["startup"] = startup(1 if args.quick else 3)
     print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
     if args.json:
         print(json.dumps(summary, default=float, indent=1))
@@ -449,19 +465,44 @@ def ida_floor(size: int, band: tuple[int, int] | None, repeats: int = 5) -> floa
     return min(walls) / (out.t.size - 1)
 
 
+def compiled_floor(size: int, band: tuple[int, int] | None, repeats: int = 5) -> float:
+    """Time per step of the compiled route on the probe DAE of
+    :mod:`shaftpad.fv.compiled.probe` (ẋ + x = 0, z = 2x; callbacks that cost next to
+    nothing) with ``size`` unknowns, shaftpad's linear solver (dense LU, or band LU with
+    the half-bandwidths ``band`` = (lower, upper) of shaftpad's band system) and the same
+    compiled step loop: the floor of the compiled backend."""
+    from shaftpad.fv.compiled import probe
+    from shaftpad.fv.compiled.engine import CompiledSegmentSolver
+
+    m = size // 2
+    buffer = probe.data(np.ones(m), -1.0, -1.0)  # root levels never reached
+    solver = CompiledSegmentSolver(
+        probe.problem(buffer, band is not None), 2 * m, rtol=1e-9, atol=1e-11,
+        algebraic=range(1, 2 * m, 2), directions=[-1, 0], terminal=[True, False],
+        band=None if band is None else (band[1], band[0]))
+    y0, yp0 = np.ones(2 * m), np.zeros(2 * m)
+    y0[1::2], yp0[0::2] = 2.0, -1.0
+    walls, seg = [], None
+    for _ in range(repeats):  # t_end 25, as the scikit-sundae floor
+        start = time.perf_counter()
+        seg = solver.solve(0.0, 25.0, y0, yp0, 10**6, "the floor")
+        walls.append(time.perf_counter() - start)
+    return min(walls) / (seg.t.size - 1)
+
+
 def fv_per_step(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
-    """shaftpad's FV–IDA time per step against the grid (acceleration case, rtol 1e-6):
-    the linear solver chosen, the calls per step of the residual, the root functions and
-    the Jacobian, and the scikit-sundae floor of the same size and linear solver; each
-    time the fastest of ``repeats`` rounds, every round running every grid and its floor
-    in turn, so that a burst of load on a shared machine is spread over all grids."""
+    """shaftpad's FV–IDA time per step against the grid (acceleration case, rtol 1e-6) on
+    both backends: the linear solver chosen, the calls per step of the residual and the
+    Jacobian, and the two floors of the same size and linear solver (scikit-sundae's, the
+    compiled one); each time the fastest of ``repeats`` rounds, every round running every
+    grid in turn, so that a burst of load on a shared machine is spread over all grids."""
     from shaftpad.fv.banded import BandedSystem
-    from shaftpad.fv.dae import ShaftPadDAE
     from shaftpad.fv.driver import FVIntegrator
 
     print("\n== shaftpad FV-IDA per step (integrate_fv, rtol 1e-6, atol 1e-8; fastest of "
-          f"{repeats} rounds over all grids) and the scikit-sundae floor: IDA on y' + y = 0, "
-          "same size and solver")
+          f"{repeats} rounds over all grids), both backends, and the floors of the same size "
+          "and solver: scikit-sundae's (IDA on y' + y = 0, trivial Python callbacks) and the "
+          "compiled one (the probe DAE, trivial compiled callbacks, the same loop)")
     setups = {}
     for n in grids:
         params = base.replace(n_cells=n, rtol=1e-6, atol=1e-8, output_step=0.1)
@@ -471,68 +512,63 @@ def fv_per_step(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
             system = BandedSystem(integ.dae)
             band, size = (system.lband, system.uband), system.size
         setups[n] = (params, integ.linear_solver, band, size)
-    walls = {n: [] for n in grids}
-    floors = {n: [] for n in grids}
+    backends = ("python", "compiled")
+    walls = {(n, b): [] for n in grids for b in backends}
+    floors = {(n, b): [] for n in grids for b in backends}
     results = {}
     for _ in range(repeats):
         for n, (params, _, band, size) in setups.items():
-            integ = FVIntegrator(params)
-            start = time.perf_counter()
-            results[n] = integ.run(integ.model.rest_state(n))
-            walls[n].append(time.perf_counter() - start)
-            floors[n].append(ida_floor(size, band, repeats=1))
-    calls = {"events": 0}
-    original = ShaftPadDAE.events
-
-    def counted(self, t, y, yp, ev):
-        calls["events"] += 1
-        original(self, t, y, yp, ev)
-
-    print(f"{'n_cells':>8} {'solver':>6} {'unknowns':>8} {'steps':>6} {'us/step':>8} "
-          f"{'/ 40':>6} {'floor us':>9} {'/ floor':>8} {'res/step':>9} {'roots/step':>11} "
-          f"{'jac/step':>9}")
+            for b in backends:
+                integ = FVIntegrator(params, backend=b)
+                start = time.perf_counter()
+                results[n, b] = integ.run(integ.model.rest_state(n))
+                walls[n, b].append(time.perf_counter() - start)
+            floors[n, "python"].append(ida_floor(size, band, repeats=1))
+            floors[n, "compiled"].append(compiled_floor(size, band, repeats=1))
+    print(f"{'n_cells':>8} {'solver':>6} {'unknowns':>8} {'steps':>6} {'python us':>10} "
+          f"{'sk floor':>9} {'compiled us':>12} {'c floor':>8} {'/ c floor':>10} "
+          f"{'py / c':>7} {'res/step':>9} {'jac/step':>9}")
     out: dict = {}
-    for n, (params, kind, _, size) in setups.items():
-        ShaftPadDAE.events = counted  # one more run, not timed, counts the root calls
-        calls["events"] = 0
-        try:
-            integ = FVIntegrator(params)
-            integ.run(integ.model.rest_state(n))
-        finally:
-            ShaftPadDAE.events = original
-        c = results[n].counters
+    for n, (_, kind, _, size) in setups.items():
+        c = results[n, "compiled"].counters
         steps = c["n_steps"]
-        per, floor = min(walls[n]) / steps, min(floors[n])
-        out[n] = dict(solver=kind, unknowns=size, steps=steps, per_step=per, floor=floor,
+        py = min(walls[n, "python"]) / results[n, "python"].counters["n_steps"]
+        per = min(walls[n, "compiled"]) / steps
+        out[n] = dict(solver=kind, unknowns=size, steps=steps, per_step=per,
+                      floor=min(floors[n, "compiled"]), python_per_step=py,
+                      python_floor=min(floors[n, "python"]),
+                      python_steps=results[n, "python"].counters["n_steps"],
                       residual_per_step=c["n_residual_evals"] / steps,
-                      roots_per_step=calls["events"] / steps,
                       jacobian_per_step=c["n_jacobian_evals"] / steps)
     for n, row in out.items():
-        rel = row["per_step"] / out[40]["per_step"] if 40 in out else float("nan")
         print(f"{n:8d} {row['solver']:>6} {row['unknowns']:8d} {row['steps']:6d} "
-              f"{row['per_step'] * 1e6:8.1f} {rel:6.2f} {row['floor'] * 1e6:9.1f} "
-              f"{row['per_step'] / row['floor']:8.2f} {row['residual_per_step']:9.2f} "
-              f"{row['roots_per_step']:11.2f} {row['jacobian_per_step']:9.3f}", flush=True)
+              f"{row['python_per_step'] * 1e6:10.1f} {row['python_floor'] * 1e6:9.1f} "
+              f"{row['per_step'] * 1e6:12.1f} {row['floor'] * 1e6:8.1f} "
+              f"{row['per_step'] / row['floor']:10.2f} "
+              f"{row['python_per_step'] / row['per_step']:7.2f} "
+              f"{row['residual_per_step']:9.2f} {row['jacobian_per_step']:9.3f}"
+              + ("" if row["python_steps"] == row["steps"]
+                 else f"  (python: {row['python_steps']} steps)"), flush=True)
     return out
 
 
 def _print_targets(summary: dict) -> None:
     """The issue's targets on the figures printed above, each beside its bound if every
-    shaftpad callback were free: the scikit-sundae floor, which is IDA's own work plus the
-    wrapping of each Python callback, and which only compiled callbacks (called by IDA
-    without Python) could lower."""
+    shaftpad callback were free: the compiled floor, IDA's own work with callbacks that
+    cost next to nothing, called from the compiled loop."""
     per, tables = summary["per_step"], summary["tables"]
-    print("\n== targets (and the bound with free callbacks: the floor's time per step)")
+    print("\n== targets (and the bound with free callbacks: the compiled floor's time per "
+          "step)")
     if 40 in per:
-        print(f"   time per step at 40 cells / floor = {per[40]['per_step'] / per[40]['floor']:.2f}"
-              " (target <= 1.5)")
+        print(f"   compiled time per step at 40 cells / compiled floor = "
+              f"{per[40]['per_step'] / per[40]['floor']:.2f} (target <= 1.3)")
         for n, target in ((320, 1.3), (1280, 3.0)):
             if n in per:
                 print(f"   time per step at {n} cells / at 40 cells = "
                       f"{per[n]['per_step'] / per[40]['per_step']:.2f} (target <= {target:g}; "
                       f"with free callbacks at both sizes: floor {n} / floor 40 = "
                       f"{per[n]['floor'] / per[40]['floor']:.2f})")
-    for n, target in ((40, 7.0), (160, 15.0)):
+    for n, target in ((40, 10.0), (160, 15.0)):
         if f"speedup_{n}" not in tables:
             continue
         line = (f"   fastest solve_ivp route / ida-hybrid at {n} cells = "
@@ -575,12 +611,14 @@ def profile(params: shaftpad.Parameters, top: int = 12) -> None:
         print("   " + line.replace(str(Path(shaftpad.__file__).parent.parent), ""))
 
 
-def output_share(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
-    """Where ``simulate()`` spends its time outside IDA, on the benchmark case (default
-    rtol): the time inside scikit-sundae's ``solve`` calls (IDA with all our callbacks),
-    the Hermite output rows, the rest of the integrator's bookkeeping (restarts, row
-    assembly), the stresses and the Dataset; each the fastest of ``repeats`` runs."""
+def output_share(base: shaftpad.Parameters, grids, backend: str, repeats: int = 5) -> dict:
+    """Where ``simulate()`` spends its time outside IDA on ``backend``, on the benchmark
+    case (default rtol): the time inside the segment solver's ``solve`` calls (IDA with all
+    our callbacks), the Hermite output rows, the rest of the integrator's bookkeeping
+    (restarts, row assembly), the stresses and the Dataset; each the fastest of
+    ``repeats`` runs."""
     from shaftpad.fv import driver
+    from shaftpad.fv.compiled.engine import CompiledSegmentSolver
     from shaftpad.io import dataset
 
     spent: dict[str, float] = {}
@@ -598,11 +636,13 @@ def output_share(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
         setattr(owner, name, timed_call)
         return original
 
-    keys = {"solve": (driver.SegmentSolver, "solve"), "hermite": (driver, "hermite_rows"),
+    solver = CompiledSegmentSolver if backend == "compiled" else driver.SegmentSolver
+    keys = {"solve": (solver, "solve"), "hermite": (driver, "hermite_rows"),
             "integrate": (driver.FVIntegrator, "run"), "stresses": (dataset, "stress_fields")}
     originals = {key: timing(owner, name, key) for key, (owner, name) in keys.items()}
-    print("\n== simulate() outside the integrator (benchmark case, default rtol; fastest of "
-          f"{repeats}): IDA = scikit-sundae's solve with our callbacks")
+    print(f"\n== simulate() outside the integrator, {backend} backend (benchmark case, "
+          f"default rtol; fastest of {repeats}): IDA = the segment solver's solve with our "
+          "callbacks")
     print(f"{'n_cells':>8} {'steps':>6} {'total ms':>9} {'IDA ms':>7} {'hermite':>8} "
           f"{'driver':>7} {'stresses':>9} {'dataset':>8} {'outside':>8} {'us/step':>8} "
           f"{'IDA us/step':>12} {'no-stress ms':>13}")
@@ -610,18 +650,18 @@ def output_share(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
     try:
         for n in grids:
             params = base.replace(n_cells=n)
-            shaftpad.simulate(params)  # imports and caches out of the timing
+            shaftpad.simulate(params, backend=backend)  # imports and caches out of the timing
             best: dict[str, float] = {}
             bare = float("inf")
             for _ in range(repeats):
                 spent.clear()
                 start = time.perf_counter()
-                ds = shaftpad.simulate(params)
+                ds = shaftpad.simulate(params, backend=backend)
                 spent["total"] = time.perf_counter() - start
                 if spent["total"] < best.get("total", float("inf")):
                     best = dict(spent)
                 start = time.perf_counter()
-                shaftpad.simulate(params, stresses=False)
+                shaftpad.simulate(params, stresses=False, backend=backend)
                 bare = min(bare, time.perf_counter() - start)
             steps = int(ds.attrs["n_steps"])
             row = {"steps": steps, "total": best["total"], "ida": best["solve"],
@@ -640,6 +680,64 @@ def output_share(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
     finally:
         for key, (owner, name) in keys.items():
             setattr(owner, name, originals[key])
+    return out
+
+
+#: one fresh process's start-up: the package, numba, the compiled backend (load or compile)
+STARTUP = """
+import time
+t0 = time.perf_counter()
+import shaftpad.simulation
+t1 = time.perf_counter()
+import numba
+t2 = time.perf_counter()
+from shaftpad.fv.compiled.backend import preload
+preload()
+t3 = time.perf_counter()
+print(t1 - t0, t2 - t1, t3 - t2)
+"""
+
+
+def startup(repeats: int) -> dict:
+    """The compiled backend's once-per-process cost, in fresh processes: importing numba
+    and loading its machine code, from an empty cache directory (cold: numba compiles) and
+    from the warm one (fastest of ``repeats``); then ``shaftpad run`` of the acceleration
+    case end to end on each backend, with the user's (warm) cache."""
+    import subprocess
+    import tempfile
+
+    def probe(env: dict) -> list[float]:
+        done = subprocess.run([sys.executable, "-c", STARTUP], env=env, check=True,
+                              capture_output=True, text=True)
+        return [float(x) for x in done.stdout.split()]
+
+    print("\n== start-up of the compiled backend, each in a fresh process (seconds)")
+    out: dict = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+        env["SHAFTPAD_CACHE_DIR"] = tmp
+        cold = probe(env)
+        warm = min((probe(env) for _ in range(repeats)), key=lambda r: r[2])
+    print(f"{'cache':>8} {'import shaftpad':>15} {'import numba':>13} {'load/compile':>13}")
+    for name, row in (("cold", cold), ("warm", warm)):
+        print(f"{name:>8} {row[0]:15.2f} {row[1]:13.2f} {row[2]:13.2f}")
+        out[name] = row
+    script = Path(sys.executable).with_name("shaftpad")
+    case = Path(__file__).resolve().parents[1] / "cases" / "acceleration.toml"
+    print("   shaftpad run cases/acceleration.toml end to end (warm cache; fastest of "
+          f"{repeats}):")
+    with tempfile.TemporaryDirectory() as tmp:
+        for backend in ("python", "compiled", "auto"):
+            command = [str(script), "run", str(case), "-o", f"{tmp}/{backend}.nc", "--force",
+                       "-q", "--backend", backend]
+            subprocess.run(command, check=True, capture_output=True)  # fills the cache
+            walls = []
+            for _ in range(repeats):
+                start = time.perf_counter()
+                subprocess.run(command, check=True, capture_output=True)
+                walls.append(time.perf_counter() - start)
+            out[f"run_{backend}"] = min(walls)
+            print(f"   --backend {backend:<9} {min(walls):6.2f} s")
     return out
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import matplotlib
@@ -17,12 +18,13 @@ PAPER_CASES = ("acceleration", "acceleration_wear", "braking", "braking_wear")
 
 @pytest.fixture(scope="session", autouse=True)
 def compiled_backend_loaded():
-    """Load the compiled backend before any test, so that ``backend="auto"`` takes it in
-    every test alike (not only after some test has loaded it) and the suite exercises it;
-    where it cannot run, every test runs on the Python route."""
-    from shaftpad.fv.compiled.backend import preload, unavailable
+    """Every run of the suite, and of its worker processes, on one backend: the compiled one
+    (loaded first), unless it cannot run here or ``SHAFTPAD_BACKEND`` names another; the
+    tests of the Python route ask for it by name."""
+    from shaftpad.fv.compiled.backend import BACKEND_ENV, preload, unavailable
 
-    if unavailable() is None:
+    default = "compiled" if unavailable() is None else "python"
+    if os.environ.setdefault(BACKEND_ENV, default) == "compiled":
         preload()
 
 

@@ -146,7 +146,6 @@ def test_gmres_problem_runs_on_the_python_route_with_a_reason(caplog):
 def test_canary_the_compiled_backend_runs_here():
     """CI must run the compiled backend: the checks pass on this platform."""
     assert bk.unavailable() is None
-    assert bk.loaded()  # the session preload (tests/conftest.py) used it
 
 
 @pytest.fixture

@@ -22,7 +22,10 @@ The compiled backend is checked once per process (:func:`unavailable`): numba mu
 the bundled SUNDIALS libraries must be found with the version and index type it is built
 for. When it cannot run, ``auto`` falls back to ``"python"`` with one logged line saying why;
 an explicit ``"compiled"`` is refused with that reason. Problems solved by GMRES (above the
-band LU's memory bound) run on the Python route, also with one line.
+band LU's memory bound) run on the Python route, also with one line. A segment that fails
+on the compiled backend is solved again on the Python route, so that a failure (IDA's flag,
+or the overflow that Python's arithmetic raises and compiled code does not) is reported
+alike on both.
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ import numpy as np
 
 from shaftpad.fv.banded import BandedSystem
 from shaftpad.fv.linsolve import linear_solver_setup
-from shaftpad.fv.sundae import SegmentSolver
+from shaftpad.fv.sundae import Segment, SegmentSolver
 from shaftpad.model.hybrid import DIRECTIONS, TERMINAL
 
 if TYPE_CHECKING:
@@ -182,10 +185,11 @@ def segment_solver(dae: ShaftPadDAE, linear_solver: str, section_direction: int,
             dae.residual, dae.layout.size, events, [*DIRECTIONS, 1, section_direction],
             [*TERMINAL, True, True], rtol=pr.rtol, atol=pr.atol,
             algebraic=dae.layout.algebraic, linear_solver=options, system=system)
-    return _compiled_solver(dae, linear_solver, section_direction, section)
+    return _compiled_solver(dae, linear_solver, section_direction, events, section)
 
 
 def _compiled_solver(dae: ShaftPadDAE, linear_solver: str, section_direction: int,
+                     events: Callable | None,
                      section: Callable[[], tuple[np.ndarray, float, bool]]
                      ) -> CompiledSegmentSolver:
     started = time.perf_counter()
@@ -202,10 +206,21 @@ def _compiled_solver(dae: ShaftPadDAE, linear_solver: str, section_direction: in
         row, offset, active = section()
         set_section(data, row, offset, active)
 
+    python: list[SegmentSolver] = []
+
+    def on_failure(*args) -> Segment:
+        """A failed segment again on the Python route, built on first use: its failure
+        (an overflow it raises, IDA's flag) is the one reported, whatever the backend."""
+        if not python:
+            python.append(segment_solver(dae, linear_solver, section_direction, "python",
+                                         events=events, section=section))
+        return python[0].solve(*args)
+
     # the runaway bound is RUNAWAY_PRESSURE − p in compiled code: it falls through 0
     directions: Sequence[int] = [*DIRECTIONS, -1, section_direction]
     terminal = [*TERMINAL, True, True]
-    common = {"directions": directions, "terminal": terminal, "before_solve": before_solve}
+    common = {"directions": directions, "terminal": terminal, "before_solve": before_solve,
+              "on_failure": on_failure}
     problem = callbacks.problem(data, band=system is not None)
     if system is None:
         solver = CompiledSegmentSolver(problem, dae.layout.size, rtol=pr.rtol, atol=pr.atol,
@@ -239,6 +254,6 @@ def preload() -> float:
     start = dae.model.rest_state(params.n_cells)
     y, yp = dae.consistent(0.0, dae.state_vector(start), start.mode)
     for kind in COMPILED_SOLVERS:
-        solver = _compiled_solver(dae, kind, 0, lambda: (np.zeros(y.size), 0.0, False))
+        solver = _compiled_solver(dae, kind, 0, None, lambda: (np.zeros(y.size), 0.0, False))
         solver.solve(0.0, 1.0, y, yp, 1, "the preload")
     return time.perf_counter() - started

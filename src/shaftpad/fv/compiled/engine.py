@@ -150,20 +150,25 @@ class CompiledSegmentSolver:
     ``size`` unknowns (those IDA integrates: ``to_z`` maps the caller's (y, ẏ) to them and
     ``to_y`` rows back), ``algebraic`` their algebraic indices, ``atol`` a scalar or one per
     unknown; ``band`` = (mu, ml) for the band LU, None for the dense LU. ``before_solve``,
-    if given, runs before each segment (to write the mode into the data buffer).
+    if given, runs before each segment (to write the mode into the data buffer);
+    ``on_failure``, if given, solves again a segment that failed or left the finite numbers
+    (same arguments as :meth:`solve`) and its segment is returned instead: compiled code
+    raises no floating-point errors, another route may.
     """
 
     def __init__(self, problem: Problem, size: int, *, rtol: float, atol: float | np.ndarray,
                  algebraic: Sequence[int], directions: Sequence[int],
                  terminal: Sequence[bool], band: tuple[int, int] | None = None,
                  to_z: Callable | None = None, to_y: Callable | None = None,
-                 before_solve: Callable[[], None] | None = None) -> None:
+                 before_solve: Callable[[], None] | None = None,
+                 on_failure: Callable[..., Segment] | None = None) -> None:
         lib = load()
         self.lib, self.problem, self.size = lib, problem, size
         self.n_roots = len(directions)
         if self.n_roots != problem.n_roots or len(terminal) != self.n_roots:
             raise ValueError(f"{self.n_roots} root directions for {problem.n_roots} roots")
         self.to_z, self.to_y, self.before_solve = to_z, to_y, before_solve
+        self.on_failure = on_failure
         self.messages = _ida_messages()
         self.budget = 0
         # every array C reads or writes is owned here, for the life of the IDA object
@@ -226,6 +231,7 @@ class CompiledSegmentSolver:
         t0, t1, budget = float(t0), float(t1), int(budget)  # one compiled signature
         if self.before_solve is not None:
             self.before_solve()
+        given = (t0, t1, y0, yp0, budget, where)
         if self.to_z is not None:
             y0, yp0 = self.to_z(y0, yp0)
         self.y[:], self.yp[:] = y0, yp0
@@ -258,6 +264,9 @@ class CompiledSegmentSolver:
                 y, yp = to_y(y), to_y(yp)
             found.append((float(t), y, yp, info))
         status = int(state[S_STATUS])
+        if self.on_failure is not None and (status < 0
+                                            or not np.isfinite(out_y[rows - 1]).all()):
+            return self.on_failure(*given)
         nfev, njev = c_long(), c_long()
         lib.IDAGetNumResEvals(mem, byref(nfev))
         lib.IDAGetNumJacEvals(mem, byref(njev))

@@ -18,8 +18,8 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 __all__ = ["H_DATA", "H_GET_ARRAY", "H_MATRIX_DATA", "H_N_DATA", "H_ROOTS", "H_SIZE",
-           "H_SMU", "HEADER", "band_args", "dense_args", "ida_solve", "int_call",
-           "residual_args", "roots_args"]
+           "H_SMU", "HEADER", "ida_solve", "int_call", "jacobian_args", "residual_args",
+           "roots_args"]
 
 #: the slots of the callbacks' user data (int64): N_VGetArrayPointer's address, the matrix
 #: data accessor's (SUNDenseMatrix_Data or SUNBandMatrix_Data), the data buffer and its
@@ -142,15 +142,9 @@ def roots_args(user_data, yy, yp, gout):
 
 
 @njit(cache=True, inline="always")
-def dense_args(user_data, yy, yp, jac):
-    """(y, ẏ, J, data) of an IDALsJacFn's arguments, J[column, row] the dense matrix."""
-    head = header_of(user_data)
-    return vector_of(head, yy), vector_of(head, yp), matrix_of(head, jac), data_of(head)
-
-
-@njit(cache=True, inline="always")
-def band_args(user_data, yy, yp, jac):
-    """(y, ẏ, B, smu, data) of an IDALsJacFn's arguments, B the band storage."""
+def jacobian_args(user_data, yy, yp, jac):
+    """(y, ẏ, M, smu, data) of an IDALsJacFn's arguments: M the matrix's storage
+    (:func:`matrix_of`), smu the band storage's upper bandwidth (0 for dense)."""
     head = header_of(user_data)
     return (vector_of(head, yy), vector_of(head, yp), matrix_of(head, jac), head[H_SMU],
             data_of(head))

@@ -22,7 +22,7 @@ from shaftpad.fv.compiled.engine import (
     ROOT_SIGNATURE,
     Problem,
 )
-from shaftpad.fv.compiled.native import band_args, dense_args, residual_args, roots_args
+from shaftpad.fv.compiled.native import jacobian_args, residual_args, roots_args
 
 __all__ = ["N_ROOTS", "data", "problem"]
 
@@ -80,13 +80,14 @@ def _roots(t, yy, yp, gout, user_data):
 
 @cfunc(JAC_SIGNATURE, cache=True)
 def _jac_dense(t, cj, yy, yp, rr, jac, user_data, tmp1, tmp2, tmp3):
-    jac_dense(t, cj, *dense_args(user_data, yy, yp, jac))
+    y, ydot, J, _, data = jacobian_args(user_data, yy, yp, jac)
+    jac_dense(t, cj, y, ydot, J, data)
     return 0
 
 
 @cfunc(JAC_SIGNATURE, cache=True)
 def _jac_band(t, cj, yy, yp, rr, jac, user_data, tmp1, tmp2, tmp3):
-    jac_band(t, cj, *band_args(user_data, yy, yp, jac))
+    jac_band(t, cj, *jacobian_args(user_data, yy, yp, jac))
     return 0
 
 
