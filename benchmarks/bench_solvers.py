@@ -60,6 +60,7 @@ warm one; then ``shaftpad run cases/acceleration.toml`` end to end on each backe
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -514,42 +515,79 @@ def fv_per_step(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
         setups[n] = (params, integ.linear_solver, band, size)
     backends = ("python", "compiled")
     walls = {(n, b): [] for n in grids for b in backends}
+    solves = {(n, b): [] for n in grids for b in backends}
     floors = {(n, b): [] for n in grids for b in backends}
     results = {}
+    for b in backends:  # the first run of a backend pays its loading: not a step cost
+        integ = FVIntegrator(setups[grids[0]][0], backend=b)
+        integ.run(integ.model.rest_state(grids[0]))
     for _ in range(repeats):
         for n, (params, _, band, size) in setups.items():
             for b in backends:
                 integ = FVIntegrator(params, backend=b)
-                start = time.perf_counter()
-                results[n, b] = integ.run(integ.model.rest_state(n))
-                walls[n, b].append(time.perf_counter() - start)
+                with solve_time() as spent:
+                    start = time.perf_counter()
+                    results[n, b] = integ.run(integ.model.rest_state(n))
+                    walls[n, b].append(time.perf_counter() - start)
+                solves[n, b].append(spent[0])
             floors[n, "python"].append(ida_floor(size, band, repeats=1))
             floors[n, "compiled"].append(compiled_floor(size, band, repeats=1))
-    print(f"{'n_cells':>8} {'solver':>6} {'unknowns':>8} {'steps':>6} {'python us':>10} "
-          f"{'sk floor':>9} {'compiled us':>12} {'c floor':>8} {'/ c floor':>10} "
-          f"{'py / c':>7} {'res/step':>9} {'jac/step':>9}")
+    print("   IDA: the segment solver's solve calls per step; run: the whole integration "
+          "(output rows included) per step")
+    print(f"{'n_cells':>8} {'solver':>6} {'unknowns':>8} {'steps':>6} {'py IDA us':>10} "
+          f"{'sk floor':>9} {'c IDA us':>9} {'c floor':>8} {'/ c floor':>10} "
+          f"{'py / c':>7} {'py run us':>10} {'c run us':>9} {'res/step':>9} {'jac/step':>9}")
     out: dict = {}
     for n, (_, kind, _, size) in setups.items():
         c = results[n, "compiled"].counters
-        steps = c["n_steps"]
-        py = min(walls[n, "python"]) / results[n, "python"].counters["n_steps"]
-        per = min(walls[n, "compiled"]) / steps
-        out[n] = dict(solver=kind, unknowns=size, steps=steps, per_step=per,
-                      floor=min(floors[n, "compiled"]), python_per_step=py,
+        steps, py_steps = c["n_steps"], results[n, "python"].counters["n_steps"]
+        out[n] = dict(solver=kind, unknowns=size, steps=steps, python_steps=py_steps,
+                      per_step=min(solves[n, "compiled"]) / steps,
+                      floor=min(floors[n, "compiled"]),
+                      python_per_step=min(solves[n, "python"]) / py_steps,
                       python_floor=min(floors[n, "python"]),
-                      python_steps=results[n, "python"].counters["n_steps"],
+                      run_per_step=min(walls[n, "compiled"]) / steps,
+                      python_run_per_step=min(walls[n, "python"]) / py_steps,
                       residual_per_step=c["n_residual_evals"] / steps,
                       jacobian_per_step=c["n_jacobian_evals"] / steps)
     for n, row in out.items():
         print(f"{n:8d} {row['solver']:>6} {row['unknowns']:8d} {row['steps']:6d} "
               f"{row['python_per_step'] * 1e6:10.1f} {row['python_floor'] * 1e6:9.1f} "
-              f"{row['per_step'] * 1e6:12.1f} {row['floor'] * 1e6:8.1f} "
+              f"{row['per_step'] * 1e6:9.1f} {row['floor'] * 1e6:8.1f} "
               f"{row['per_step'] / row['floor']:10.2f} "
               f"{row['python_per_step'] / row['per_step']:7.2f} "
+              f"{row['python_run_per_step'] * 1e6:10.1f} {row['run_per_step'] * 1e6:9.1f} "
               f"{row['residual_per_step']:9.2f} {row['jacobian_per_step']:9.3f}"
               + ("" if row["python_steps"] == row["steps"]
                  else f"  (python: {row['python_steps']} steps)"), flush=True)
     return out
+
+
+@contextlib.contextmanager
+def solve_time():
+    """The seconds spent in the segment solvers' ``solve`` (either backend) inside."""
+    from shaftpad.fv.compiled.engine import CompiledSegmentSolver
+    from shaftpad.fv.sundae import SegmentSolver
+
+    spent = [0.0]
+    originals = {cls: cls.solve for cls in (SegmentSolver, CompiledSegmentSolver)}
+
+    def timed_solve(original):
+        def solve(self, *args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return original(self, *args, **kwargs)
+            finally:
+                spent[0] += time.perf_counter() - start
+        return solve
+
+    for cls, original in originals.items():
+        cls.solve = timed_solve(original)
+    try:
+        yield spent
+    finally:
+        for cls, original in originals.items():
+            cls.solve = original
 
 
 def _print_targets(summary: dict) -> None:

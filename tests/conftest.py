@@ -16,6 +16,15 @@ CASES_DIR = Path(__file__).resolve().parents[1] / "cases"
 PAPER_CASES = ("acceleration", "acceleration_wear", "braking", "braking_wear")
 
 
+def pytest_report_header(config):
+    """The backend the suite runs on, in pytest's header (CI's log shows it)."""
+    from shaftpad.fv.compiled.backend import BACKEND_ENV, unavailable
+
+    reason = unavailable()
+    chosen = os.environ.get(BACKEND_ENV) or ("compiled" if reason is None else "python")
+    return f"shaftpad backend: {chosen}" + ("" if reason is None else f" ({reason})")
+
+
 @pytest.fixture(scope="session", autouse=True)
 def compiled_backend_loaded():
     """Every run of the suite, and of its worker processes, on one backend: the compiled one

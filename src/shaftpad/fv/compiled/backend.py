@@ -62,11 +62,13 @@ INTEGRATORS = {
     "compiled": "SUNDIALS IDA (ctypes, numba-compiled callbacks and step loop), "
                 "analytic Jacobian",
 }
+#: the model's switching slots without the runaway bound
+N_SWITCHING = 6
 #: the linear solvers the compiled backend has
 COMPILED_SOLVERS = ("dense", "band")
 #: the once-per-process cost of the compiled backend with a warm cache, in seconds (import
 #: numba, load the cached machine code; benchmarks/bench_solvers.py measures it)
-LOAD_SECONDS = 1.0
+LOAD_SECONDS = 1.2
 #: Python-route seconds per IDA step and cell and per step (benchmarks/bench_solvers.py,
 #: including the output work), and IDA steps per unit of τ (the paper's cases: 21–30)
 PYTHON_STEP_SECONDS = (90e-6, 0.3e-6)
@@ -216,9 +218,15 @@ def _compiled_solver(dae: ShaftPadDAE, linear_solver: str, section_direction: in
                                          events=events, section=section))
         return python[0].solve(*args)
 
-    # the runaway bound is RUNAWAY_PRESSURE − p in compiled code: it falls through 0
-    directions: Sequence[int] = [*DIRECTIONS, -1, section_direction]
-    terminal = [*TERMINAL, True, True]
+    # the kernels' roots: the model's switching slots, the runaway bound RUNAWAY_PRESSURE − p
+    # (falling through 0, terminal; added here while the model's slots lack it), the section
+    directions: Sequence[int] = list(DIRECTIONS)
+    terminal = list(TERMINAL)
+    if len(directions) == N_SWITCHING:
+        directions.append(-1)
+        terminal.append(True)
+    directions.append(section_direction)
+    terminal.append(True)
     common = {"directions": directions, "terminal": terminal, "before_solve": before_solve,
               "on_failure": on_failure}
     problem = callbacks.problem(data, band=system is not None)
