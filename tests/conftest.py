@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import matplotlib
@@ -13,6 +14,27 @@ import shaftpad  # noqa: E402
 
 CASES_DIR = Path(__file__).resolve().parents[1] / "cases"
 PAPER_CASES = ("acceleration", "acceleration_wear", "braking", "braking_wear")
+
+
+def pytest_report_header(config):
+    """The backend the suite runs on, in pytest's header (CI's log shows it)."""
+    from shaftpad.fv.compiled.backend import BACKEND_ENV, unavailable
+
+    reason = unavailable()
+    chosen = os.environ.get(BACKEND_ENV) or ("compiled" if reason is None else "python")
+    return f"shaftpad backend: {chosen}" + ("" if reason is None else f" ({reason})")
+
+
+@pytest.fixture(scope="session", autouse=True)
+def compiled_backend_loaded():
+    """Every run of the suite, and of its worker processes, on one backend: the compiled one
+    (loaded first), unless it cannot run here or ``SHAFTPAD_BACKEND`` names another; the
+    tests of the Python route ask for it by name."""
+    from shaftpad.fv.compiled.backend import BACKEND_ENV, preload, unavailable
+
+    default = "compiled" if unavailable() is None else "python"
+    if os.environ.setdefault(BACKEND_ENV, default) == "compiled":
+        preload()
 
 
 @pytest.fixture(scope="session")

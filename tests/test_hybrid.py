@@ -157,7 +157,8 @@ def test_hermite_rows_reproduce_a_cubic():
     assert np.max(np.abs(rows - f(times))) < 1e-12
 
 
-def test_segments_cut_into_chunks_give_the_same_run():
+@pytest.mark.parametrize("backend", ["python", "compiled"])
+def test_segments_cut_into_chunks_give_the_same_run(backend):
     """The step-budget root function ends a solver call after a chunk of steps; the run
     restarts in the same mode there. Chunks of 40 steps (the braking case: ~30 calls
     instead of 14) must give the same switches within the solver's tolerance: the
@@ -171,7 +172,7 @@ def test_segments_cut_into_chunks_give_the_same_run():
 
     def run(chunk):
         calls = []
-        integ = FVIntegrator(params, chunk=chunk,
+        integ = FVIntegrator(params, chunk=chunk, backend=backend,
                              observer=lambda t, y: calls.append(t[0]) if t.size > 1 else None)
         return integ.run(integ.model.rest_state(integ.mesh.n_cells)), len(calls)
 

@@ -620,6 +620,7 @@ def poison_after(monkeypatch, method: str, t_fail: float = 0.3) -> None:
     """Make the method's work NaN after ``t_fail``: FV's residual (IDA fails), the
     kernel's trial steps (each is rejected until the step size falls below MIN_STEP)."""
     if method == "fv":
+        monkeypatch.setenv("SHAFTPAD_BACKEND", "python")  # the poisoned residual is the numpy one
         residual = ShaftPadDAE.residual
 
         def poisoned_residual(self, t, y, yp, res):

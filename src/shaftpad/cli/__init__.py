@@ -22,7 +22,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from shaftpad._version import __version__
-from shaftpad.cli.common import CommandFailed
+from shaftpad.cli.common import CommandFailed, backend_environment
 from shaftpad.cli.paths import check_path_arguments
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError
@@ -77,7 +77,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = {s: signal.signal(s, _stop) for s in STOP_SIGNALS} if in_main_thread else {}
     try:
         check_path_arguments(args)
-        code = int(args.func(args) or EXIT_OK)
+        with backend_environment(args):
+            code = int(args.func(args) or EXIT_OK)
         sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
         return code
     except BrokenPipeError:  # the reader of stdout went away (`| head`): stop quietly
