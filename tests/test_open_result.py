@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import shaftpad
+from shaftpad.io.dimensional import add_dimensional
 from shaftpad.model.casefile import load_case_and_physical
 from shaftpad.model.parameters import ParameterError, Parameters
-from shaftpad.model.units import add_dimensional
 from si_cases import short_si_case
 
 

@@ -388,12 +388,16 @@ def test_cli_sweep_writes_and_resumes(tmp_path, capsys, saved_figures):
 
 
 def _check_sweep_maps(fig, ds: xr.Dataset) -> None:
-    """The default metrics, final wear and contact-loss time, each a map over the first two
+    """The default metrics, those that vary over the sweep, each a map over the first two
     swept parameters: one cell per run, holding its value (no value: masked)."""
+    from shaftpad.plots.sweep import varying_metrics
+
     x, y = ds.attrs["swept_parameters"].split()[:2]
     maps = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
-    assert len(maps) == 2
-    for ax, metric in zip(maps, ("final_wear", "contact_loss_time"), strict=True):
+    metrics = varying_metrics(ds)
+    assert len(maps) == len(metrics) >= 2
+    for ax, metric in zip(maps, metrics, strict=True):
+        assert ax.get_title().startswith(metric)
         assert (ax.get_xlabel(), ax.get_ylabel()) == (x, y)
         cells = np.ma.filled(ax.collections[0].get_array().astype(float), np.nan)
         np.testing.assert_array_equal(cells.reshape(ds.sizes[y], ds.sizes[x]),

@@ -13,8 +13,8 @@ and sticks and slips as a slow thermal cycle of seconds. Drawn in SI units::
 from pathlib import Path
 
 import shaftpad
+from shaftpad.io.dimensional import add_dimensional
 from shaftpad.model.casefile import load_case_and_physical
-from shaftpad.model.units import add_dimensional
 from shaftpad.plots import overview_figure, save_figure, si_view
 
 # sphinx-gallery runs a script in its folder without __file__
