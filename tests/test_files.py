@@ -108,8 +108,10 @@ def test_a_signal_in_a_deferred_block_stops_after_it(tmp_path):
     done = []
     with pytest.raises(KeyboardInterrupt):
         with deferred_signals() as pending:
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(0.2)  # the handler holds it: the block goes on
+            # raised in this thread, so that its handler runs at once: a signal sent to the
+            # process may land on another thread and reach the handler only later
+            signal.raise_signal(signal.SIGINT)
+            time.sleep(0.05)  # the handler holds it: the block goes on
             done.append(list(pending))
     assert done == [[signal.SIGINT]]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
