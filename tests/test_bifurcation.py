@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shaftpad.analysis.bifurcation import diagram_dataset, diagram_work, sweep_diagram
 from shaftpad.analysis.linearised import dae_eigenvalues
-from shaftpad.analysis.lyapunov import lyapunov_exponent
-from shaftpad.analysis.orbits import (
+from shaftpad.analysis.orbits.bifurcation import diagram_dataset, diagram_work, sweep_diagram
+from shaftpad.analysis.orbits.lyapunov import lyapunov_exponent
+from shaftpad.analysis.orbits.orbits import (
     NEWTON_TOL,
     SHOOT_RTOL,
     T_AUTONOMOUS,
@@ -148,7 +148,7 @@ def test_cli_pool_file_and_figures(tmp_path, capsys, orbit):
         assert ds.attrs["kind"] == "bifurcation" and ds.sizes["direction"] == 2
         # from rest at the same value, the two chains are the same run
         np.testing.assert_array_equal(ds.omega2[0].values, ds.omega2[1].values)
-    from shaftpad.analysis.continuation import BranchPoint, branch_dataset
+    from shaftpad.analysis.orbits.continuation import BranchPoint, branch_dataset
     from shaftpad.io.dataset import write_netcdf
 
     branch = tmp_path / "b.nc"

@@ -14,9 +14,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from shaftpad.analysis.bifurcation import sweep_diagram
-from shaftpad.analysis.continuation import GRAZING_FRACTION, GRAZING_MARGIN, continue_orbit
-from shaftpad.analysis.orbits import find_orbit
+from shaftpad.analysis.orbits.bifurcation import sweep_diagram
+from shaftpad.analysis.orbits.continuation import GRAZING_FRACTION, GRAZING_MARGIN, continue_orbit
+from shaftpad.analysis.orbits.orbits import find_orbit
 from shaftpad.model.parameters import Parameters
 from shaftpad.simulation import integrate
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shaftpad.analysis.continuation import continue_orbit, switch_period_doubling
-from shaftpad.analysis.orbits import NEWTON_TOL, Section, return_map
+from shaftpad.analysis.orbits.continuation import continue_orbit, switch_period_doubling
+from shaftpad.analysis.orbits.orbits import NEWTON_TOL, Section, return_map
 from shaftpad.model.parameters import ParameterError, Parameters
 
 #: the paper's acceleration load without wear, 8 cells, just below the period doubling
@@ -90,7 +90,7 @@ def test_period_and_parameter_tend_to_the_period_doubling(single, doubled):
 
 def test_branch_without_period_doubling_is_refused():
     """A branch whose points carry no period-doubling tag has nothing to switch at."""
-    from shaftpad.analysis.continuation import BranchPoint
+    from shaftpad.analysis.orbits.continuation import BranchPoint
 
     fake = [BranchPoint(0.5, None), BranchPoint(0.55, None)]  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="no period doubling"):

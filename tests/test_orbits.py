@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shaftpad.analysis.continuation import branch_dataset, continue_orbit
-from shaftpad.analysis.orbits import (
+from shaftpad.analysis.orbits.continuation import branch_dataset, continue_orbit
+from shaftpad.analysis.orbits.orbits import (
     NEWTON_TOL,
     T_AUTONOMOUS,
     Section,

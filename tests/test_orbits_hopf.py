@@ -17,7 +17,7 @@ from shaftpad.analysis.hopf import (
     leading_eigenvalue,
     sliding_hopf,
 )
-from shaftpad.analysis.orbits import Section, return_map
+from shaftpad.analysis.orbits.orbits import Section, return_map
 from shaftpad.model.parameters import ParameterError, Parameters
 
 #: m0 = 0.5 without wear, 8 cells: the sliding state loses its stability in γ near 12.37

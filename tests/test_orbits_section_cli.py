@@ -8,8 +8,8 @@ import json
 import pytest
 import xarray as xr
 
-from shaftpad.analysis import orbits
-from shaftpad.analysis.orbits import find_orbit
+from shaftpad.analysis.orbits import orbits
+from shaftpad.analysis.orbits.orbits import find_orbit
 from shaftpad.cli import cycles as cycles_cmd
 from shaftpad.cli import main
 from shaftpad.model.parameters import Parameters

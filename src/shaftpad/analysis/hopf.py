@@ -13,7 +13,7 @@ Near the Hopf point the orbit never sticks (w stays near ω_st > 0), so its sect
 has φ2 = ε m0, ω2 = 0 for every parameter). On that section φ2 is at its minimum, and the
 amplitude of an orbit is a = ε m0 − φ2 there. The orbits of amplitudes a₁, a₂, … are found
 by Newton's method on P(x; λ) − x = 0 with the condition φ2 = ε m0 − a in the unknowns
-(section state, parameter) (:func:`~shaftpad.analysis.continuation.solve_constrained`):
+(section state, parameter) (:func:`~shaftpad.analysis.orbits.continuation.solve_constrained`):
 the branch is followed in its amplitude toward the Hopf point, where a fixed parameter
 would meet the fold of the parabola λ − λ_H ∝ a². The first guess is the sliding state plus
 a₁ times the real part of the critical eigenvector, phased onto the section, at λ_H; each
@@ -32,7 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from shaftpad.analysis.continuation import (
+from shaftpad.analysis.linearised import dae_eigenvalues
+from shaftpad.analysis.orbits.continuation import (
     CONTINUATION_PARAMETERS,
     Branch,
     BranchPoint,
@@ -41,8 +42,7 @@ from shaftpad.analysis.continuation import (
     solve_constrained,
     tangent,
 )
-from shaftpad.analysis.linearised import dae_eigenvalues
-from shaftpad.analysis.orbits import T_AUTONOMOUS, OrbitError, Section, autonomous_parameters
+from shaftpad.analysis.orbits.orbits import T_AUTONOMOUS, OrbitError, Section, autonomous_parameters
 from shaftpad.analysis.stationary import StationaryState, stationary_states
 from shaftpad.fv.dae import OMEGA2, PHI2, THETA0, W
 from shaftpad.model.modes import Mode
@@ -199,7 +199,7 @@ def continue_from_hopf(params: Parameters, name: str, lo: float, hi: float,
     """The Hopf point of the sliding state in ``name`` ∈ [``lo``, ``hi``]
     (:func:`sliding_hopf`) and the orbit branch born there: the small orbits of
     ``amplitudes`` (:func:`hopf_branch`, on :data:`HOPF_SECTION`), then pseudo-arclength
-    continuation (:func:`~shaftpad.analysis.continuation.follow`) away from the Hopf point,
+    continuation (:func:`~shaftpad.analysis.orbits.continuation.follow`) away from the Hopf point,
     the amplitude growing, while the parameter stays in [lo, hi], up to ``max_points``
     points in all. ParameterError when the bracket holds no Hopf point."""
     lo, hi = sorted((float(lo), float(hi)))

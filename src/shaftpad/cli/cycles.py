@@ -6,14 +6,14 @@ ADDR] [--lyapunov] [-o DIAGRAM.nc]``.
 
 ``cycles``: the stick–slip periodic orbit of the autonomous system (k_z = 0, saturated
 forcing) by shooting on the stick-onset section, or the hyperplane NAME = VALUE crossed up, down or
-either way (``--section``, for cycles that never stick; :mod:`shaftpad.analysis.orbits`): the
+either way (``--section``, for cycles that never stick; :mod:`shaftpad.analysis.orbits.orbits`): the
 report,
 and one period of rows written as a result netCDF file (default ``output/<case>_orbit.nc``).
 ``continue``: the orbit at NAME = START continued to STOP
-(:mod:`shaftpad.analysis.continuation`), the branch table written (default
+(:mod:`shaftpad.analysis.orbits.continuation`), the branch table written (default
 ``output/<case>_branch.nc``; ``shaftpad plot`` draws it); ``--from-hopf`` starts it at the
 sliding state's Hopf point in [START, STOP] (:mod:`shaftpad.analysis.hopf`).
-``bifurcation``: the brute-force diagram of :mod:`shaftpad.analysis.bifurcation` (default
+``bifurcation``: the brute-force diagram of :mod:`shaftpad.analysis.orbits.bifurcation` (default
 ``output/<case>_bifurcation.nc``), refused when its estimated work is too large.
 """
 
@@ -198,7 +198,7 @@ def diagram_table(ds) -> str:
 
 
 def run_bifurcation(args: argparse.Namespace) -> int:
-    from shaftpad.analysis.bifurcation import diagram_dataset, sweep_diagram
+    from shaftpad.analysis.orbits.bifurcation import diagram_dataset, sweep_diagram
     from shaftpad.analysis.sweep.executors import check_scheduler, check_workers
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.io.files import check_output_path
@@ -242,7 +242,7 @@ def run_continue(args: argparse.Namespace) -> int:
 
 
 def run_branch(args: argparse.Namespace, params: Parameters) -> int:
-    from shaftpad.analysis.continuation import branch_dataset, continue_orbit
+    from shaftpad.analysis.orbits.continuation import branch_dataset, continue_orbit
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.io.files import check_output_path
 
@@ -297,7 +297,7 @@ def text(report: dict[str, object]) -> str:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from shaftpad.analysis.orbits import describe_section, find_orbit
+    from shaftpad.analysis.orbits.orbits import describe_section, find_orbit
     from shaftpad.fv.mesh import RadialMesh
     from shaftpad.io.dataset import result_dataset, write_netcdf
     from shaftpad.io.files import check_output_path

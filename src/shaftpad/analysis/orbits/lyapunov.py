@@ -1,7 +1,7 @@
 """The largest Lyapunov exponent of the hybrid flow along a run, by two nearby trajectories
 with renormalisation at every return to the Poincaré section, and its error.
 
-The flow is that of the autonomous system of :mod:`shaftpad.analysis.orbits` (k_z = 0 in
+The flow is that of the autonomous system of :mod:`shaftpad.analysis.orbits.orbits` (k_z = 0 in
 (18), forcing (16), (11) saturated). Its state is z = (φ2, ω2, w, θ_1 … θ_N) of (9)–(16); φ1
 and u_z are left out, since neither enters the right-hand sides, so each only adds a neutral
 direction. A reference trajectory runs to its next crossing of Σ (at most
@@ -88,7 +88,7 @@ def lyapunov_exponent(params: Parameters, state: HybridState, duration: float,
     ``duration``, renormalised at every crossing of ``section`` (see the module docstring):
     the first ``t_align`` is not counted, and the run ends at the first renormalisation
     after ``duration``. ``params`` are used as given: pass
-    :func:`~shaftpad.analysis.orbits.autonomous_parameters` for the autonomous flow."""
+    :func:`~shaftpad.analysis.orbits.orbits.autonomous_parameters` for the autonomous flow."""
     if not duration > t_align >= 0.0:
         raise ParameterError(f"Lyapunov duration = {duration!r} is out of range: must exceed "
                              f"the alignment time {t_align!r}")

@@ -1,13 +1,13 @@
 """Pseudo-arclength continuation of a stick–slip periodic orbit in one parameter, with its
 special points, and the branch table as a Dataset.
 
-The unknowns are X = (x, λ): the section point x of :mod:`shaftpad.analysis.orbits` and the
+The unknowns are X = (x, λ): the section point x of :mod:`shaftpad.analysis.orbits.orbits` and the
 parameter λ. A point of the branch solves G(X) = P(x; λ) − x = 0 (P the return map of the
 autonomous system, k_z = 0). From a point X_k with unit tangent t_k (the null vector of
 [DP − I | ∂P/∂λ]) the predictor is X_k + Δs t_k and the corrector Newton's method on
 G(X) = 0, t_k · W (X − X_k) = Δs (W weighs the state by its mean square, the parameter as
 it is), with DP and ∂P/∂λ by finite differences (step
-:data:`~shaftpad.analysis.orbits.FD_STEP`). Step control: Δs grows by :data:`GROW` after a
+:data:`~shaftpad.analysis.orbits.orbits.FD_STEP`). Step control: Δs grows by :data:`GROW` after a
 corrector that needed at most two iterations, halves after a failed one, and the
 continuation stops below :data:`DS_MIN` of the range.
 
@@ -20,9 +20,9 @@ Special points, tagged on the first point past them (the multipliers μ of both 
   bifurcation of the hybrid orbit);
 * ``grazing``: a phase of the orbit comes within :data:`GRAZING_MARGIN` of its boundary
   from inside, or leaves that band: the orbit's
-  :attr:`~shaftpad.analysis.orbits.PeriodicOrbit.stick_margin` (a stick about to split in
+  :attr:`~shaftpad.analysis.orbits.orbits.PeriodicOrbit.stick_margin` (a stick about to split in
   two, a sliding bifurcation) or
-  :attr:`~shaftpad.analysis.orbits.PeriodicOrbit.slip_margin` (a new stick about to appear,
+  :attr:`~shaftpad.analysis.orbits.orbits.PeriodicOrbit.slip_margin` (a new stick about to appear,
   a grazing bifurcation) crosses it, or the stick fraction falls below
   :data:`GRAZING_FRACTION` (a stick shrinking to nothing). The return map is not smooth at
   such a point: the finite differences of DP cross the boundary and the multipliers are
@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from shaftpad.analysis.orbits import (
+from shaftpad.analysis.orbits.orbits import (
     FD_STEP,
     NEWTON_TOL,
     OrbitError,
@@ -188,7 +188,7 @@ def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None 
                    returns: int | None = None, guess: HybridState | None = None,
                    until_special: str | None = None) -> list[BranchPoint]:
     """Follow the periodic orbit of ``params`` (found by
-    :func:`~shaftpad.analysis.orbits.find_orbit`) in parameter ``name`` from its value
+    :func:`~shaftpad.analysis.orbits.orbits.find_orbit`) in parameter ``name`` from its value
     toward ``stop``, by pseudo-arclength steps (first step ``ds``, default 1/20 of the
     range), until the parameter passes ``stop`` or leaves the range back past its start,
     ``max_points`` points, the step falls below :data:`DS_MIN` of the range, or (when
@@ -407,7 +407,7 @@ def branch_dataset(points: list[BranchPoint], name: str,
     data["slip_margin"] = ("point", np.array([p.orbit.slip_margin for p in points]), {
         "long_name": "smallest interior |slip_velocity| in slip", "units": "1"})
     attrs = global_attrs(points[0].orbit.params, "orbit continuation",
-                         python_history(f"shaftpad.analysis.continuation.continue_orbit("
+                         python_history(f"shaftpad.analysis.orbits.continuation.continue_orbit("
                                         f"name={name!r})"))
     attrs.update(kind="branch", parameter=name,
                  section=describe_section(points[0].orbit.section), **(extra or {}))

@@ -1,8 +1,8 @@
 """The brute-force bifurcation diagram: long runs of the autonomous system over a range of one
 parameter, swept up and down, with the section points after the transient, as a Dataset.
 
-The system is that of :mod:`shaftpad.analysis.orbits` (k_z = 0 in (18), forcing (16), (11)
-saturated by starting every run at τ = :data:`~shaftpad.analysis.orbits.T_AUTONOMOUS`; a
+The system is that of :mod:`shaftpad.analysis.orbits.orbits` (k_z = 0 in (18), forcing (16), (11)
+saturated by starting every run at τ = :data:`~shaftpad.analysis.orbits.orbits.T_AUTONOMOUS`; a
 time shift maps the autonomous runs onto each other). For each value of the parameter, in
 order, a run continues from the last section crossing of the previous value's run (the
 first from rest at τ = 0 with the forcing's ramp, over an extra ``t_transient``):
@@ -13,7 +13,7 @@ period gives k distinct points per value, a stable sliding state none. The two c
 and down, are independent and run on the sweep executors; where the two disagree there is
 hysteresis (two coexisting attractors). The stability module's verdict on the stationary
 states at each value is recorded alongside. With ``lyapunov``, the largest Lyapunov exponent
-(:mod:`shaftpad.analysis.lyapunov`) follows each record.
+(:mod:`shaftpad.analysis.orbits.lyapunov`) follows each record.
 """
 
 from __future__ import annotations
@@ -25,9 +25,9 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from shaftpad.analysis.continuation import CONTINUATION_PARAMETERS
-from shaftpad.analysis.lyapunov import MAX_INTERVAL, lyapunov_exponent
-from shaftpad.analysis.orbits import T_AUTONOMOUS, autonomous_parameters
+from shaftpad.analysis.orbits.continuation import CONTINUATION_PARAMETERS
+from shaftpad.analysis.orbits.lyapunov import MAX_INTERVAL, lyapunov_exponent
+from shaftpad.analysis.orbits.orbits import T_AUTONOMOUS, autonomous_parameters
 from shaftpad.analysis.rootfinding import ContourError
 from shaftpad.analysis.stability import analyse
 from shaftpad.analysis.sweep.executors import connect, run_dask, run_pool, run_serial
@@ -243,7 +243,7 @@ def diagram_dataset(d: Diagram) -> xr.Dataset:
     coords = {"direction": ("direction", list(DIRECTIONS)),
               d.name: ("value", d.values, {"long_name": f"parameter {d.name}"})}
     attrs = global_attrs(d.params, "brute-force bifurcation diagram",
-                         python_history(f"shaftpad.analysis.bifurcation.sweep_diagram("
+                         python_history(f"shaftpad.analysis.orbits.bifurcation.sweep_diagram("
                                         f"name={d.name!r})"))
     attrs.update(kind="bifurcation", parameter=d.name, t_transient=d.t_transient,
                  t_record=d.t_record)
