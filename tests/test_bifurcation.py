@@ -10,7 +10,7 @@ import pytest
 import xarray as xr
 
 from shaftpad.analysis.linearised import dae_eigenvalues
-from shaftpad.analysis.orbits.bifurcation import diagram_dataset, diagram_work, sweep_diagram
+from shaftpad.analysis.orbits.bifurcation import diagram_work, sweep_diagram
 from shaftpad.analysis.orbits.lyapunov import lyapunov_exponent
 from shaftpad.analysis.orbits.orbits import (
     NEWTON_TOL,
@@ -22,6 +22,7 @@ from shaftpad.analysis.orbits.orbits import (
 from shaftpad.analysis.stability import analyse
 from shaftpad.analysis.stationary import stationary_states
 from shaftpad.cli import main
+from shaftpad.io.orbit_dataset import diagram_dataset
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import HybridState
@@ -148,8 +149,9 @@ def test_cli_pool_file_and_figures(tmp_path, capsys, orbit):
         assert ds.attrs["kind"] == "bifurcation" and ds.sizes["direction"] == 2
         # from rest at the same value, the two chains are the same run
         np.testing.assert_array_equal(ds.omega2[0].values, ds.omega2[1].values)
-    from shaftpad.analysis.orbits.continuation import BranchPoint, branch_dataset
+    from shaftpad.analysis.orbits.continuation import BranchPoint
     from shaftpad.io.dataset import write_netcdf
+    from shaftpad.io.orbit_dataset import branch_dataset
 
     branch = tmp_path / "b.nc"
     write_netcdf(branch_dataset([BranchPoint(0.5, orbit, "none"),

@@ -56,6 +56,6 @@ def test_mirrored_constants_match_their_sources():
     assert compare_cmd.STRICT_FACTOR == compare.STRICT_FACTOR
     assert stability_cmd.DEFAULT_BOX == stability.DEFAULT_BOX
     from shaftpad.analysis.orbits import continuation
-    from shaftpad.cli import cycles as cycles_cmd
+    from shaftpad.cli import orbit_options as cycles_cmd
 
     assert cycles_cmd.CONTINUATION_PARAMETERS == continuation.CONTINUATION_PARAMETERS

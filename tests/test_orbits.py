@@ -9,16 +9,18 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shaftpad.analysis.orbits.continuation import branch_dataset, continue_orbit
+from shaftpad.analysis.orbits.continuation import continue_orbit
 from shaftpad.analysis.orbits.orbits import (
     NEWTON_TOL,
     T_AUTONOMOUS,
     Section,
     find_orbit,
     return_map,
+    settle,
 )
 from shaftpad.cli import main
 from shaftpad.io.dataset import write_netcdf
+from shaftpad.io.orbit_dataset import branch_dataset
 from shaftpad.model.hybrid import HybridModel
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
@@ -114,8 +116,12 @@ def test_newton_converges_to_an_unstable_orbit():
     """At m0 = 1 the one-stick orbit has lost its stability through μ = −1 (a long run
     alternates between two return times). Newton still converges to it, and a perturbation
     along the leading eigenvector grows per period like |μ|: measured between periods 10
-    and 20, where the next multiplier (|μ| ≈ 0.5) has decayed by 1e-3."""
-    unstable = find_orbit(CYCLE.replace(m0=1.0), returns=1)
+    and 20, where the next multiplier (|μ| ≈ 0.5) has decayed by 1e-3. The guess is the
+    end of a 300 τ run from rest, which does not settle (it alternates)."""
+    params = CYCLE.replace(m0=1.0)
+    settling = settle(params, 300.0, returns=1)
+    assert not settling.settled
+    unstable = find_orbit(params, guess=settling.state, returns=1)
     assert not unstable.stable
     mu = unstable.multipliers[0]
     assert abs(mu.imag) == 0.0 and mu.real < -1.0

@@ -10,8 +10,8 @@ import xarray as xr
 
 from shaftpad.analysis.orbits import orbits
 from shaftpad.analysis.orbits.orbits import find_orbit
-from shaftpad.cli import cycles as cycles_cmd
 from shaftpad.cli import main
+from shaftpad.cli import orbit_options as cycles_cmd
 from shaftpad.model.parameters import Parameters
 from shaftpad.model.run import STOP_AT_STICK, Hyperplane
 

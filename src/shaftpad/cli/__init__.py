@@ -28,7 +28,7 @@ __all__ = ["main", "COMMANDS"]
 
 #: sub-command modules of this package, each with ``add_parser(subparsers)``
 COMMANDS = ("run", "compare", "stability", "plot", "groups", "sweep", "params", "cycles",
-            "fit")
+            "continuation", "bifurcation", "fit")
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 

@@ -1,7 +1,7 @@
 """Figures of stick–slip limit cycles: the bifurcation diagram of a branch table
-(:func:`shaftpad.analysis.orbits.continuation.branch_dataset`: the period and the pressure range
+(:func:`shaftpad.io.orbit_dataset.branch_dataset`: the period and the pressure range
 along the branch, stable solid, unstable dashed, special points marked by type), the
-brute-force diagram (:func:`shaftpad.analysis.orbits.bifurcation.diagram_dataset`) with continued
+brute-force diagram (:func:`shaftpad.io.orbit_dataset.diagram_dataset`) with continued
 branches overlaid, and one orbit (the file of ``shaftpad cycles -o``)."""
 
 from __future__ import annotations

@@ -23,7 +23,6 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-import xarray as xr
 
 from shaftpad.analysis.orbits.continuation import CONTINUATION_PARAMETERS
 from shaftpad.analysis.orbits.lyapunov import MAX_INTERVAL, lyapunov_exponent
@@ -31,15 +30,13 @@ from shaftpad.analysis.orbits.orbits import T_AUTONOMOUS, autonomous_parameters
 from shaftpad.analysis.rootfinding import ContourError
 from shaftpad.analysis.stability import analyse
 from shaftpad.analysis.sweep.executors import connect, run_dask, run_pool, run_serial
-from shaftpad.io.dataset import global_attrs
-from shaftpad.io.provenance import python_history
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.hybrid import HybridModel
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import STOP_AT_STICK, HybridState, Hyperplane
 from shaftpad.simulation import integrate
 
-__all__ = ["BIFURCATION_PARAMETERS", "DIRECTIONS", "MAX_WORK", "Diagram", "diagram_dataset",
+__all__ = ["BIFURCATION_PARAMETERS", "DIRECTIONS", "MAX_WORK", "Diagram",
            "diagram_work", "run_chain", "section_points", "sweep_diagram"]
 
 #: the parameters a diagram may sweep (those a branch may follow)
@@ -73,6 +70,11 @@ class Diagram:
     stationary_stable: np.ndarray
     t_transient: float
     t_record: float
+
+    @property
+    def directions(self) -> tuple[str, ...]:
+        """The names of the chains, in the order of the first axis."""
+        return DIRECTIONS
 
 
 def diagram_work(n_values: int, t_transient: float = T_TRANSIENT, t_record: float = T_RECORD,
@@ -208,43 +210,3 @@ def sweep_diagram(params: Parameters, name: str, values: Sequence[float],
     arrays = {key: np.stack([chains[0][key], down[key]]) for key in chains[0]}
     return Diagram(params, name, grid, t_transient=t_transient, t_record=t_record,
                    stationary_stable=stationary_stability(params, name, grid), **arrays)
-
-
-def diagram_dataset(d: Diagram) -> xr.Dataset:
-    """The diagram as a Dataset (global attribute ``kind = "bifurcation"``): dimensions
-    ``direction`` (up, down), ``value`` (the parameter under its own name, increasing) and
-    ``point``; ``phi2``, ``omega2`` and ``return_time`` of the section points (NaN past the
-    last), ``n_points``, ``omega2_end``, ``stationary_stable`` and, when computed,
-    ``lyapunov`` and ``lyapunov_error``."""
-    dims3 = ("direction", "value", "point")
-    n_points = np.sum(np.isfinite(d.omega2), axis=2).astype(np.int32)
-    data = {
-        "phi2": (dims3, d.phi2, {"long_name": "pad angle phi2 at the section points",
-                                 "units": "1"}),
-        "omega2": (dims3, d.omega2, {"long_name": "pad angular velocity omega2 at the "
-                                                  "section points", "units": "1"}),
-        "return_time": (dims3, d.return_time, {"long_name": "time since the previous "
-                                                            "section crossing", "units": "1"}),
-        "n_points": (("direction", "value"), n_points,
-                     {"long_name": "section points recorded"}),
-        "omega2_end": (("direction", "value"), d.omega2_end,
-                       {"long_name": "omega2 at the end of the record (at its last section "
-                                     "crossing if any)", "units": "1"}),
-        "lyapunov": (("direction", "value"), d.lyapunov,
-                     {"long_name": "largest Lyapunov exponent", "units": "1"}),
-        "lyapunov_error": (("direction", "value"), d.lyapunov_error,
-                           {"long_name": "error of the largest Lyapunov exponent",
-                            "units": "1"}),
-        "stationary_stable": ("value", d.stationary_stable,
-                              {"long_name": "a stable stationary state (stability module)",
-                               "flag_values": np.array([-1, 0, 1], np.int8),
-                               "flag_meanings": "undetermined unstable stable"}),
-    }
-    coords = {"direction": ("direction", list(DIRECTIONS)),
-              d.name: ("value", d.values, {"long_name": f"parameter {d.name}"})}
-    attrs = global_attrs(d.params, "brute-force bifurcation diagram",
-                         python_history(f"shaftpad.analysis.orbits.bifurcation.sweep_diagram("
-                                        f"name={d.name!r})"))
-    attrs.update(kind="bifurcation", parameter=d.name, t_transient=d.t_transient,
-                 t_record=d.t_record)
-    return xr.Dataset(data, coords=coords, attrs=attrs)

@@ -9,7 +9,9 @@ G(X) = 0, t_k · W (X − X_k) = Δs (W weighs the state by its mean square, the
 it is), with DP and ∂P/∂λ by finite differences (step
 :data:`~shaftpad.analysis.orbits.orbits.FD_STEP`). Step control: Δs grows by :data:`GROW` after a
 corrector that needed at most two iterations, halves after a failed one, and the
-continuation stops below :data:`DS_MIN` of the range.
+continuation stops below :data:`DS_MIN` of the range (:class:`Steps` sets all three). A
+branch-jump guard (:func:`jumped`): the state and the period may change only smoothly along
+the arclength; a corrected point that jumps is dropped and the step halved.
 
 Special points, tagged on the first point past them (the multipliers μ of both points):
 
@@ -37,10 +39,10 @@ condition that excludes the old one, and followed with ``returns`` doubled.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-import xarray as xr
 
 from shaftpad.analysis.orbits.orbits import (
     FD_STEP,
@@ -49,31 +51,34 @@ from shaftpad.analysis.orbits.orbits import (
     PeriodicOrbit,
     Section,
     autonomous_parameters,
-    describe_section,
     find_orbit,
     jacobian,
     make_orbit,
     return_map,
 )
-from shaftpad.io.dataset import global_attrs
-from shaftpad.io.provenance import python_history
+from shaftpad.io.orbit_dataset import SPECIAL
 from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import STOP_AT_STICK, HybridState, Hyperplane
 
-__all__ = ["CONTINUATION_PARAMETERS", "SPECIAL", "Branch", "BranchPoint", "branch_dataset",
-           "arclength_weights", "continue_orbit", "follow", "period_doubling_point",
-           "solve_constrained",
-           "switch_period_doubling", "tangent"]
+__all__ = ["CONTINUATION_PARAMETERS", "SPECIAL", "Branch", "BranchPoint", "Steps",
+           "arclength_weights", "continue_orbit", "follow", "jumped", "period_doubling_point",
+           "solve_constrained", "switch_period_doubling", "tangent"]
 
 #: the parameters a branch may follow
 CONTINUATION_PARAMETERS = ("m0", "gamma", "Bi", "h", "F0", "alpha", "beta", "epsilon", "a_M",
                            "omega_tilde")
-#: the special-point flags of the branch table (index = flag value)
-SPECIAL = ("none", "fold", "period_doubling", "neimark_sacker", "stick_change", "grazing")
 #: step growth after an easy corrector; the smallest and largest step (in the metric W, in
 #: which the state moves several times the parameter), as fractions of the range
 GROW, DS_MIN, DS_MAX = 1.5, 1e-4, 1.0
+#: a step whose secant is longer than this many times ds, or whose period changes faster
+#: than this many times the previous step's rate, jumped to another branch: a smooth
+#: branch's secant is ds (1 + O(ds²)) and its period's rate changes by O(ds) per step
+JUMP_RATIO = 2.0
+#: the rate |ΔT|/Δs always allowed on top (the period of a branch leaving a flat stretch):
+#: far below the jump from the stable to the unstable period-2 orbit at m0 = 0.8, ΔT = 0.62
+#: over steps of 1e-2
+JUMP_PERIOD_RATE = 5.0
 #: corrector iterations before the step is halved
 CORRECTOR_MAX = 6
 #: a margin below this marks a grazing point: above the margins at which the FD steps of DP
@@ -186,14 +191,16 @@ def _special(a: PeriodicOrbit, b: PeriodicOrbit) -> str:
 def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None = None,
                    max_points: int = 50, section: str | Hyperplane = STOP_AT_STICK,
                    returns: int | None = None, guess: HybridState | None = None,
-                   until_special: str | None = None) -> list[BranchPoint]:
+                   until_special: str | None = None, steps: Steps | None = None,
+                   progress: Callable[[BranchPoint, float], None] | None = None
+                   ) -> list[BranchPoint]:
     """Follow the periodic orbit of ``params`` (found by
     :func:`~shaftpad.analysis.orbits.orbits.find_orbit`) in parameter ``name`` from its value
     toward ``stop``, by pseudo-arclength steps (first step ``ds``, default 1/20 of the
     range), until the parameter passes ``stop`` or leaves the range back past its start,
     ``max_points`` points, the step falls below :data:`DS_MIN` of the range, or (when
     given) the first point tagged ``until_special``. ``guess`` (a state on the section)
-    selects the orbit when several coexist.
+    selects the orbit when several coexist; ``steps`` and ``progress`` as in :func:`follow`.
     """
     start = _check_range(params, name, stop)
     orbit = find_orbit(params, section, guess=guess, returns=returns)
@@ -203,7 +210,8 @@ def continue_orbit(params: Parameters, name: str, stop: float, ds: float | None 
     previous[-1] = np.sign(stop - start)
     _, J, g_lam, _ = branch.evaluate(X)
     return follow(branch, [BranchPoint(start, orbit)], X, tangent(J, g_lam, previous),
-                  (min(start, stop), max(start, stop)), ds, max_points, until_special)
+                  (min(start, stop), max(start, stop)), ds, max_points, until_special, steps,
+                  progress)
 
 
 def _check_range(params: Parameters, name: str, stop: float) -> float:
@@ -220,26 +228,72 @@ def _check_range(params: Parameters, name: str, stop: float) -> float:
     return start
 
 
+@dataclass(frozen=True)
+class Steps:
+    """The arclength step control of :func:`follow`: the first, smallest and largest step
+    (absolute, in the metric of :func:`arclength_weights`); None for the defaults: 1/20,
+    :data:`DS_MIN` and :data:`DS_MAX` of the parameter range."""
+
+    first: float | None = None
+    smallest: float | None = None
+    largest: float | None = None
+
+    def resolved(self, span: float) -> tuple[float, float, float]:
+        first = span / 20.0 if self.first is None else float(self.first)
+        smallest = DS_MIN * span if self.smallest is None else float(self.smallest)
+        largest = DS_MAX * span if self.largest is None else float(self.largest)
+        if not 0.0 < smallest <= first <= largest:
+            raise ParameterError(f"arclength steps ds = {first!r}, ds_min = {smallest!r}, "
+                                 f"ds_max = {largest!r}: need 0 < ds_min <= ds <= ds_max")
+        return first, smallest, largest
+
+
+def jumped(X: np.ndarray, X_new: np.ndarray, ds: float, period: float, period_new: float,
+           rate: float | None) -> bool:
+    """Whether the step from X to X_new (both on the branch, ds apart along the tangent)
+    left the branch: the secant longer than :data:`JUMP_RATIO` · ds in the arclength metric
+    (a smooth branch gives ds (1 + O(ds²))), or the period changing faster than
+    :data:`JUMP_RATIO` × the previous step's rate |ΔT|/Δs (``rate``, None for the first
+    step: 0) plus :data:`JUMP_PERIOD_RATE`."""
+    d = X_new - X
+    if float(np.sqrt(d @ (arclength_weights(d.size) * d))) > JUMP_RATIO * ds:
+        return True
+    return abs(period_new - period) > (JUMP_RATIO * (rate or 0.0) + JUMP_PERIOD_RATE) * ds
+
+
 def follow(branch: Branch, points: list[BranchPoint], X: np.ndarray, t: np.ndarray,
            bounds: tuple[float, float], ds: float | None = None, max_points: int = 50,
-           until_special: str | None = None) -> list[BranchPoint]:
+           until_special: str | None = None, steps: Steps | None = None,
+           progress: Callable[[BranchPoint, float], None] | None = None) -> list[BranchPoint]:
     """The pseudo-arclength loop (module docstring) from the last of ``points`` (at X, unit
-    tangent t) while the parameter stays in ``bounds``; ``points`` extended and returned."""
+    tangent t) while the parameter stays in ``bounds``; ``points`` extended and returned.
+
+    ``steps`` sets the step control (``ds``, when given, the first step). A corrected point
+    that :func:`jumped` off the branch is dropped and the step halved, as after a failed
+    corrector. ``progress(point, ds)`` is called after every new point."""
     lo, hi = bounds
-    span = hi - lo
-    ds = span / 20.0 if ds is None else float(ds)
-    while len(points) < max_points and ds >= DS_MIN * span:
+    first, smallest, largest = (steps or Steps()).resolved(hi - lo)
+    ds = first if ds is None else float(ds)
+    rate: float | None = None
+    while len(points) < max_points and ds >= smallest:
         point = _correct(branch, X, t, ds)
         if point is None:
             ds *= 0.5
             continue
         X_new, J, g_lam, runs, residuals = point
         new = branch.orbit(X_new, J, runs, residuals)
-        points.append(BranchPoint(float(X_new[-1]), new, _special(points[-1].orbit, new)))
+        old = points[-1].orbit
+        if jumped(X, X_new, ds, old.period, new.period, rate):
+            ds *= 0.5
+            continue
+        rate = abs(new.period - old.period) / ds
+        points.append(BranchPoint(float(X_new[-1]), new, _special(old, new)))
+        if progress is not None:
+            progress(points[-1], ds)
         t = tangent(J, g_lam, t)
         X = X_new
         if len(residuals) <= 2:
-            ds = min(ds * GROW, DS_MAX * span)
+            ds = min(ds * GROW, largest)
         if not lo <= X[-1] <= hi or points[-1].special == until_special:
             break
     return points
@@ -348,67 +402,3 @@ def solve_constrained(branch: Branch, Y: np.ndarray, row: np.ndarray, target: fl
         A = np.vstack([np.hstack([J - np.eye(J.shape[0]), g_lam[:, None]]), row[None, :]])
         Y = Y - np.linalg.solve(A, np.append(G, cond))
     return None
-
-
-def branch_dataset(points: list[BranchPoint], name: str,
-                   extra: dict[str, object] | None = None) -> xr.Dataset:
-    """The branch table: dimension ``point``; the parameter under its own name, ``period``,
-    ``n_stick``, ``stick_fraction``, the amplitude measures, ``stick_margin``,
-    ``slip_margin``, ``multiplier_real`` and
-    ``multiplier_imag`` (point, multiplier), ``stable``, ``section_state`` (point,
-    section_coordinate), ``returns`` (crossings of the section per period), ``return_time``
-    (point, crossing; NaN past a point's ``returns``) and ``special`` (CF flags of
-    :data:`SPECIAL`); the global attribute ``section`` says which section, ``extra`` adds
-    more."""
-    reports = [p.orbit.report() for p in points]
-    mus = np.array([p.orbit.multipliers for p in points])
-    amp = ("omega1_min", "omega1_max", "omega2_min", "omega2_max", "p_min", "p_max",
-           "theta_s_min", "theta_s_max", "mean_frictional_power")
-    data = {
-        name: ("point", np.array([p.value for p in points]), {"long_name": f"parameter {name}"}),
-        "period": ("point", np.array([r["period"] for r in reports]),
-                   {"long_name": "period of the orbit", "units": "1"}),
-        "n_stick": ("point", np.array([r["sticks_per_period"] for r in reports], dtype=np.int32),
-                    {"long_name": "sticks per period"}),
-        "stick_fraction": ("point", np.array([r["stick_fraction"] for r in reports]),
-                           {"long_name": "fraction of the period in stick", "units": "1"}),
-        "multiplier_real": (("point", "multiplier"), mus.real,
-                            {"long_name": "Floquet multiplier, real part"}),
-        "multiplier_imag": (("point", "multiplier"), mus.imag,
-                            {"long_name": "Floquet multiplier, imaginary part"}),
-        "stable": ("point", np.array([int(r["stable"]) for r in reports], dtype=np.int8),
-                   {"long_name": "orbit stable (every |multiplier| < 1)",
-                    "flag_values": np.array([0, 1], np.int8),
-                    "flag_meanings": "unstable stable"}),
-        "section_state": (("point", "section_coordinate"),
-                          np.array([Section(p.orbit.params, p.orbit.section).coords(p.orbit.state)
-                                    for p in points]),
-                          {"long_name": "section point: (phi2, omega2, w, theta cells) but the "
-                                        "coordinate the section fixes"}),
-        "special": ("point", np.array([SPECIAL.index(p.special) for p in points], dtype=np.int8),
-                    {"long_name": "special point",
-                     "flag_values": np.arange(len(SPECIAL), dtype=np.int8),
-                     "flag_meanings": " ".join(SPECIAL)}),
-    }
-    crossings = max(p.orbit.returns for p in points)
-    times = np.full((len(points), crossings), np.nan)
-    for k, p in enumerate(points):
-        times[k, :len(p.orbit.return_times)] = p.orbit.return_times
-    data["returns"] = ("point", np.array([p.orbit.returns for p in points], dtype=np.int32),
-                       {"long_name": "crossings of the section per period"})
-    data["return_time"] = (("point", "crossing"), times,
-                           {"long_name": "time between consecutive crossings of the section",
-                            "units": "1"})
-    for key in amp:
-        data[key] = ("point", np.array([r[key] for r in reports]), {"long_name": key})
-    data["stick_margin"] = ("point", np.array([p.orbit.stick_margin for p in points]), {
-        "long_name": "1 - largest interior |friction_force|/(F0 pressure) in stick",
-        "units": "1"})
-    data["slip_margin"] = ("point", np.array([p.orbit.slip_margin for p in points]), {
-        "long_name": "smallest interior |slip_velocity| in slip", "units": "1"})
-    attrs = global_attrs(points[0].orbit.params, "orbit continuation",
-                         python_history(f"shaftpad.analysis.orbits.continuation.continue_orbit("
-                                        f"name={name!r})"))
-    attrs.update(kind="branch", parameter=name,
-                 section=describe_section(points[0].orbit.section), **(extra or {}))
-    return xr.Dataset(data, attrs=attrs)

@@ -28,7 +28,8 @@ sticks no μ is trivial there.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import dataclasses
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -42,10 +43,11 @@ from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import FIELDS, STOP_AT_STICK, HybridState, Hyperplane, RunResult
 from shaftpad.simulation import integrate
 
-__all__ = ["FD_STEP", "NEWTON_TOL", "SHOOT_ATOL", "SHOOT_RTOL", "T_AUTONOMOUS",
-           "OrbitError", "PeriodicOrbit", "Section", "autonomous_parameters", "describe_section",
-           "find_orbit",
-           "jacobian", "make_orbit", "return_map", "settle"]
+__all__ = ["FD_STEP", "MU_RTOL", "MU_STEP", "NEWTON_TOL", "SETTLE_TIME", "SETTLE_TOL",
+           "SHOOT_ATOL", "SHOOT_RTOL", "T_AUTONOMOUS", "NotSettled", "OrbitError",
+           "PeriodicOrbit", "Section", "Settling", "autonomous_parameters", "central_jacobian",
+           "describe_section", "find_orbit", "jacobian", "make_orbit", "refine_multipliers",
+           "return_map", "settle", "settling_parameters", "to_section"]
 
 #: start time of every shooting run: the forcing is saturated to the last bit there
 T_AUTONOMOUS = T_STATIONARY
@@ -55,12 +57,29 @@ SHOOT_RTOL, SHOOT_ATOL = 1e-10, 1e-12
 #: below the orbit's O(1) scale; measured, the multipliers on two sections agree to 1e-4
 #: with it, to 5e-3 with 1e-6 (IDA's noise) and 2e-3 with 1e-4 (truncation)
 FD_STEP = 1e-5
+#: the step and the tolerance of the accurate multipliers (:func:`central_jacobian`):
+#: measured on the one-stick orbit at m0 = 0.8 (8 cells), central differences of steps
+#: 2e-3, 1e-3, 5e-4 give μ1 = −0.994113, −0.994292, −0.994337 (an error ∝ h², ratio 4.00),
+#: the two extrapolations agree to 5e-8, and rtol 1e-11 and 1e-12 to 3e-8
+MU_STEP, MU_RTOL = 1e-3, 1e-11
 #: Newton stops when max |P(x) − x| ≤ NEWTON_TOL · max(1, |x|): 100 × SHOOT_RTOL
 NEWTON_TOL = 1e-8
 #: the most Newton iterations
 MAX_NEWTON = 15
-#: τ of the run from rest whose end is the initial guess
-SETTLE_TIME = 300.0
+#: the most τ a run settles for before its attractor is declared not reached: long runs at
+#: m0 = 0.8 reach the stable period-2 orbit by τ ≈ 1600, and its |μ| = 0.82 per period 13
+#: brings the return-map distances below SETTLE_TOL some 600 later
+SETTLE_TIME = 3000.0
+#: settled when the k-return distances |x_j − x_{j−k}| of the last k crossings are all
+#: below this (relative to max(1, |x|)) and no larger than the k before them: far inside
+#: Newton's basin, and far below the 1e-3, growing, of a passage near the unstable
+#: period-2 orbit at m0 = 0.8 (which a 300 τ run from rest mistakes for the attractor)
+SETTLE_TOL = 1e-5
+#: IDA tolerances of the settling run: its crossings must repeat far below SETTLE_TOL
+SETTLE_RTOL, SETTLE_ATOL = 1e-9, 1e-11
+#: two section points of one orbit closer than this (relative) are the same point: k
+#: crossings then hold a shorter period (NEWTON_TOL is the points' own error)
+SAME_POINT = 1e-6
 #: the most section crossings searched for the orbit's period
 MAX_RETURNS = 8
 #: the longest time between two crossings of Σ before the search gives up
@@ -71,6 +90,10 @@ SECTION_NAMES = ("phi2", "omega2", "omega1", "slip_velocity")
 
 class OrbitError(SimulationError):
     """No periodic orbit: Newton did not converge, or the section was not reached."""
+
+
+class NotSettled(OrbitError):
+    """The run from the initial state is not periodic within its settle time."""
 
 
 def autonomous_parameters(params: Parameters) -> Parameters:
@@ -160,15 +183,86 @@ def return_map(params: Parameters, state: HybridState, until: str | Hyperplane =
     return runs
 
 
+@dataclass(frozen=True)
+class Settling:
+    """The end of a settling run (:func:`settle`): its last crossing of Σ, the crossings per
+    period k it repeats with (None when it did not settle), the smallest k-return distance
+    of its last check (relative to max(1, |x|)) and the crossings it made."""
+
+    state: HybridState
+    returns: int | None
+    distance: float
+    crossings: int
+
+    @property
+    def settled(self) -> bool:
+        return self.returns is not None
+
+
+def settling_parameters(params: Parameters, t_settle: float) -> Parameters:
+    """The parameters of a settling run: those of ``params`` (after the checks of
+    :func:`autonomous_parameters`) with the tolerances tightened to :data:`SETTLE_RTOL`,
+    :data:`SETTLE_ATOL`, few output rows and τ_end past the budget ``t_settle``."""
+    autonomous_parameters(params)
+    if not t_settle > 0.0:
+        raise ParameterError(f"settle time = {t_settle!r} is out of range: must be > 0")
+    return params.replace(rtol=min(params.rtol, SETTLE_RTOL), atol=min(params.atol, SETTLE_ATOL),
+                          output_step=max(params.output_step, MAX_RETURN_TIME),
+                          t_end=max(params.t_end, t_settle + 2 * MAX_RETURN_TIME))
+
+
+def _repeats(xs: Sequence[np.ndarray], candidates: Sequence[int]) -> tuple[int | None, float]:
+    """The smallest k of ``candidates`` with which the section points ``xs`` repeat (the last
+    k k-return distances within :data:`SETTLE_TOL` and no larger than the k before them),
+    or None; and the smallest last-k distance seen."""
+    scale = max(1.0, float(np.max(np.abs(xs[-1]))))
+    n, best = len(xs) - 1, np.inf
+    for k in candidates:
+        if len(xs) < 3 * k:
+            continue
+        d = [float(np.max(np.abs(xs[j] - xs[j - k]))) / scale for j in range(n - 2 * k + 1, n + 1)]
+        last, before = max(d[k:]), max(d[:k])
+        best = min(best, last)
+        if last <= SETTLE_TOL and last <= before:
+            return k, last
+    return None, best
+
+
 def settle(params: Parameters, t_settle: float = SETTLE_TIME,
-           until: str | Hyperplane = STOP_AT_STICK) -> HybridState:
-    """The initial guess: the first crossing of Σ after a run from rest over [0, t_settle]
-    (forcing from τ = 0, the tolerances of ``params``: only a guess, which Newton refines;
-    the crossing itself at the shooting tolerances)."""
+           until: str | Hyperplane = STOP_AT_STICK, returns: int | None = None,
+           start: HybridState | None = None,
+           progress: Callable[[float, float], None] | None = None) -> Settling:
+    """Run from ``start`` (default: the case's state at rest, τ = 0, with the forcing's ramp)
+    crossing Σ after crossing, until the section points repeat with k crossings per period
+    (k = ``returns``, or the smallest k ≤ :data:`MAX_RETURNS` that fits; see
+    :func:`_repeats`) or ``t_settle`` has passed. ``progress(τ, distance)`` is called after
+    every crossing. OrbitError when Σ is not crossed within :data:`MAX_RETURN_TIME` (the run
+    settles elsewhere, e.g. on the sliding state)."""
+    pr = settling_parameters(params, t_settle)
+    sec = Section(pr, until)
+    s = HybridModel(params).rest_state() if start is None else start
+    t_stop = s.t + t_settle
+    candidates = range(1, MAX_RETURNS + 1) if returns is None else (returns,)
+    xs: list[np.ndarray] = []
+    k, distance = None, np.inf
+    while s.t < t_stop:
+        s = _cross(pr, s, until).final
+        xs = [*xs[-3 * MAX_RETURNS:], sec.coords(s)]
+        k, distance = _repeats(xs, candidates)
+        if progress is not None:
+            progress(s.t, distance)
+        if k is not None:
+            break
+    return Settling(s, k, distance, len(xs))
+
+
+def to_section(params: Parameters, state: HybridState,
+               until: str | Hyperplane = STOP_AT_STICK) -> HybridState:
+    """The first crossing of Σ after ``state`` (any state, e.g. a row of a run), moved to
+    τ = T_AUTONOMOUS first (the autonomous flow commutes with time shifts), at the shooting
+    tolerances."""
     pr = autonomous_parameters(params)
-    start = HybridModel(params).rest_state()
-    end = integrate(params.replace(t_end=max(params.t_end, t_settle)), start, t_settle).final
-    return _cross(pr, end, until).final
+    return _cross(pr, dataclasses.replace(state, t=T_AUTONOMOUS), until).final
 
 
 def _returns_of(params: Parameters, section: Section, start: HybridState) -> int:
@@ -211,6 +305,27 @@ class PeriodicOrbit:
         return bool(np.max(np.abs(self.multipliers)) < 1.0)
 
     @property
+    def section_coords(self) -> np.ndarray:
+        """x: the section point in the coordinates of its section."""
+        return Section(self.params, self.section).coords(self.state)
+
+    @property
+    def section_description(self) -> str:
+        """The section in words (:func:`describe_section`)."""
+        return describe_section(self.section)
+
+    @property
+    def state_vector(self) -> np.ndarray:
+        """z = (φ2, ω2, w, θ) of the section point."""
+        s = self.state
+        return np.concatenate(([s.phi2, s.omega2, s.w], s.theta))
+
+    @property
+    def stick_count(self) -> int:
+        """The slip → stick switches in one period (:attr:`sticks_per_period`)."""
+        return self.sticks_per_period
+
+    @property
     def sticks_per_period(self) -> int:
         """The slip → stick switches in one period."""
         return sum(1 for _, a, b in self.run.events
@@ -248,12 +363,16 @@ class PeriodicOrbit:
         return stuck / self.period
 
     def report(self) -> dict[str, object]:
-        """The report: period, sticks, stick fraction, min/max of ω1, ω2, p and θ_s over the
+        """The report: period, crossings of Σ per period and the times between them, sticks,
+        stick fraction, min/max of ω1, ω2, p and θ_s over the
         rows of one period, the mean frictional power (1/T) ∫ λ w dτ (trapezoidal over the
         rows), the multipliers as [re, im] and the stability."""
         f, t = self.run.fields, self.run.time
         out: dict[str, object] = {
             "period": self.period,
+            "returns": self.returns,
+            "return_times": list(self.return_times),
+            "stick_count": self.sticks_per_period,
             "sticks_per_period": self.sticks_per_period,
             "n_stick": self.sticks_per_period,
             "stick_fraction": self.stick_fraction,
@@ -305,40 +424,120 @@ def jacobian(params: Parameters, section: Section, x: np.ndarray, px: np.ndarray
     return J
 
 
+def central_jacobian(params: Parameters, section: Section, x: np.ndarray,
+                     template: HybridState, returns: int, step: float = MU_STEP,
+                     rtol: float = MU_RTOL) -> np.ndarray:
+    """DP at x by Richardson's extrapolation of central differences of steps h and h/2,
+    h = ``step`` · max(1, |x|∞): (4 D(h/2) − D(h))/3, whose truncation error is O(h⁴), the
+    runs at ``rtol`` (atol 1e-2 × that), whose noise over h/2 is as small."""
+    pr = params.replace(rtol=rtol, atol=1e-2 * rtol)
+    h = step * max(1.0, float(np.max(np.abs(x))))
+    coarse, fine = (_central(pr, section, x, template, returns, d) for d in (h, 0.5 * h))
+    return (4.0 * fine - coarse) / 3.0
+
+
+def _central(pr: Parameters, section: Section, x: np.ndarray, template: HybridState,
+             returns: int, h: float) -> np.ndarray:
+    """DP at x by central differences of step h."""
+    J = np.empty((x.size, x.size))
+    for j in range(x.size):
+        ends = []
+        for sign in (1.0, -1.0):
+            xj = x.copy()
+            xj[j] += sign * h
+            ends.append(section.coords(
+                return_map(pr, section.state(xj, template), section.until, returns)[-1].final))
+        J[:, j] = (ends[0] - ends[1]) / (2.0 * h)
+    return J
+
+
+def refine_multipliers(orbit: PeriodicOrbit, step: float = MU_STEP,
+                       rtol: float = MU_RTOL) -> PeriodicOrbit:
+    """``orbit`` with DP and the multipliers from :func:`central_jacobian` (Newton's forward
+    differences of step :data:`FD_STEP` are off by 1e-4 to 1e-3; these by less than 1e-6,
+    see :data:`MU_STEP`)."""
+    sec = Section(orbit.params, orbit.section)
+    J = central_jacobian(orbit.params, sec, sec.coords(orbit.state), orbit.state,
+                         orbit.returns, step, rtol)
+    return dataclasses.replace(orbit, jacobian=J, multipliers=_sorted_eigenvalues(J))
+
+
+def _sorted_eigenvalues(J: np.ndarray) -> np.ndarray:
+    """The eigenvalues of J by decreasing |μ|."""
+    mu = np.linalg.eigvals(J)
+    return mu[np.argsort(-np.abs(mu), kind="stable")]
+
+
 def find_orbit(params: Parameters, section: str | Hyperplane = STOP_AT_STICK,
                guess: HybridState | None = None, returns: int | None = None,
-               t_settle: float = SETTLE_TIME) -> PeriodicOrbit:
+               t_settle: float = SETTLE_TIME,
+               progress: Callable[[float, float], None] | None = None) -> PeriodicOrbit:
     """The periodic orbit of the autonomous system (k_z = 0, forcing saturated) through
-    Σ = ``section`` near ``guess`` (default: :func:`settle` from rest over ``t_settle``),
-    by Newton on P^k(x) − x = 0 with k = ``returns`` crossings per period (default: found
-    from the runs after the guess).
+    Σ = ``section`` near ``guess`` (a state on Σ, e.g. from :func:`to_section`), by Newton
+    on P^k(x) − x = 0 with k = ``returns`` crossings per period (default: found from the
+    runs after the guess).
 
-    Raises ParameterError for k_z ≠ 0 or a bad section, OrbitError when Newton does not
-    converge in :data:`MAX_NEWTON` iterations or Σ is not reached.
+    Without a guess, the orbit is the attractor of the case's initial state: the run from
+    rest is settled by :func:`settle` (at most ``t_settle``, ``progress`` called at every
+    crossing) until its section points repeat, which gives the guess and k. A k that holds
+    a shorter period (the points of fewer crossings already repeat within
+    :data:`SAME_POINT`) is reduced to it.
+
+    Raises ParameterError for k_z ≠ 0 or a bad section, NotSettled when the run is not
+    periodic within ``t_settle``, OrbitError when Newton does not converge in
+    :data:`MAX_NEWTON` iterations or Σ is not reached.
     """
     pr = autonomous_parameters(params)
     sec = Section(pr, section)
     if guess is None:
-        guess = settle(params, t_settle, section)
+        settling = settle(params, t_settle, section, returns, progress=progress)
+        if not settling.settled:
+            raise NotSettled(
+                f"not settled: the run from the initial state is not periodic by τ = "
+                f"{settling.state.t:.6g} (smallest k-return distance {settling.distance:.2g}"
+                f", tolerance {SETTLE_TOL:g}); settle longer, or start Newton from a guess")
+        guess, returns = settling.state, settling.returns
     template = sec.state(sec.coords(guess), guess)
     if returns is None:
         returns = _returns_of(pr, sec, template)
-    x = sec.coords(template)
+    x, runs, J, residuals = _newton(pr, sec, sec.coords(template), template, returns)
+    shorter = _shorter_period(sec, x, runs)
+    if shorter < returns:
+        returns = shorter
+        x, runs, J, residuals = _newton(pr, sec, x, template, returns)
+    return make_orbit(pr, sec, x, template, returns, runs, J, residuals)
+
+
+def _newton(pr: Parameters, sec: Section, x: np.ndarray, template: HybridState, returns: int
+            ) -> tuple[np.ndarray, list[RunResult], np.ndarray, list[float]]:
+    """Newton's method on P^k(x) − x = 0 from x: the root, its period's runs, DP there and
+    the residuals; OrbitError when it does not converge."""
     residuals: list[float] = []
     for _ in range(MAX_NEWTON):
-        runs = return_map(pr, sec.state(x, template), section, returns)
+        runs = return_map(pr, sec.state(x, template), sec.until, returns)
         px = sec.coords(runs[-1].final)
         r = px - x
         residuals.append(float(np.max(np.abs(r))))
         J = jacobian(pr, sec, x, px, template, returns)
         if residuals[-1] <= NEWTON_TOL * max(1.0, float(np.max(np.abs(x)))):
-            break
+            return x, runs, J, residuals
         x = x - np.linalg.solve(J - np.eye(x.size), r)
-    else:
-        raise OrbitError(f"Newton did not converge in {MAX_NEWTON} iterations (last "
-                         f"|P(x) - x| = {residuals[-1]:.3g}): no isolated periodic orbit "
-                         f"with {returns} crossing(s) of the section near the guess")
-    return make_orbit(pr, sec, x, template, returns, runs, J, residuals)
+    raise OrbitError(f"Newton did not converge in {MAX_NEWTON} iterations (last "
+                     f"|P(x) - x| = {residuals[-1]:.3g}): no isolated periodic orbit "
+                     f"with {returns} crossing(s) of the section near the guess")
+
+
+def _shorter_period(sec: Section, x: np.ndarray, runs: Sequence[RunResult]) -> int:
+    """The fewest crossings j (a divisor of len(runs)) after which the orbit through x is
+    back at x within :data:`SAME_POINT`: a k-crossing orbit may be a shorter one run k/j
+    times (a settled run near a multiplier −1 repeats after two crossings sooner than
+    after one)."""
+    k = len(runs)
+    scale = max(1.0, float(np.max(np.abs(x))))
+    for j in range(1, k):
+        if k % j == 0 and np.max(np.abs(sec.coords(runs[j - 1].final) - x)) <= SAME_POINT * scale:
+            return j
+    return k
 
 
 def make_orbit(pr: Parameters, section: Section, x: np.ndarray, template: HybridState,
@@ -346,8 +545,7 @@ def make_orbit(pr: Parameters, section: Section, x: np.ndarray, template: Hybrid
                residuals: list[float]) -> PeriodicOrbit:
     """The :class:`PeriodicOrbit` of a converged section point x, its period's ``runs`` and
     DP = ``J`` (multipliers sorted by decreasing |μ|)."""
-    mu = np.linalg.eigvals(J)
-    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+    mu = _sorted_eigenvalues(J)
     crossings = np.array([T_AUTONOMOUS] + [r.final.t for r in runs])
     return PeriodicOrbit(pr, section.until, section.state(x, template), returns,
                          float(runs[-1].final.t - T_AUTONOMOUS), _join(runs), J, mu, residuals,

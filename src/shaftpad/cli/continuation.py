@@ -1,0 +1,154 @@
+"""``shaftpad continue CASE.toml --param NAME=START:STOP [--section ... | --from-hopf]
+[--from BRANCH.nc --point K] [--ds DS] [--ds-min DS] [--ds-max DS] [--max-points N] [-q]
+[-o BRANCH.nc]``.
+
+The orbit at NAME = START continued to STOP (:mod:`shaftpad.analysis.orbits.continuation`),
+the branch table written (default ``output/<case>_branch.nc``; ``shaftpad plot`` draws it);
+``--from-hopf`` starts it at the sliding state's Hopf point in [START, STOP]
+(:mod:`shaftpad.analysis.hopf`); ``--from`` restarts it at a saved branch point.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from shaftpad.cli.common import (
+    add_case_arguments,
+    case_inputs,
+    default_output,
+    parameters_from_args,
+)
+from shaftpad.cli.orbit_options import (
+    CONTINUATION_PARAMETERS,
+    SECTION_HELP,
+    Progress,
+    add_guess_arguments,
+    add_quiet_argument,
+    guess_state,
+    parse_param,
+    parse_section,
+)
+from shaftpad.model.parameters import ParameterError, Parameters
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    c = sub.add_parser(
+        "continue", help="follow the stick-slip orbit through a parameter (branch table)",
+        description="Continue the periodic orbit of 'shaftpad cycles' in one parameter by "
+                    "pseudo-arclength with step control; tag folds, period doublings, "
+                    "Neimark-Sacker points, changes of the number of sticks and grazing points "
+                    "(a stick about to split or vanish, a slip about to stick); write the "
+                    "branch table to netCDF ('shaftpad plot BRANCH.nc' draws it).")
+    add_case_arguments(c)
+    c.add_argument("--param", required=True, metavar="NAME=START:STOP",
+                   help="continue the orbit in NAME (one of "
+                        + ", ".join(CONTINUATION_PARAMETERS)
+                        + ") from START to STOP")
+    c.add_argument("--section", metavar="NAME=VALUE[:up|down]", help=SECTION_HELP)
+    c.add_argument("--from-hopf", action="store_true",
+                   help="start at the Hopf point of the sliding state in [START, STOP] "
+                        "(refused when there is none) on the section omega2 = 0 rising, "
+                        "and follow the small slip cycles born there away from it")
+    c.add_argument("--max-points", type=int, default=40, metavar="N",
+                   help="the most points of a branch (default 40)")
+    add_guess_arguments(c, "--from", "restart the branch at a saved point: a branch file "
+                        "(shaftpad continue) with --point K, an orbit file (shaftpad cycles) "
+                        "or a run (shaftpad run), instead of settling from rest")
+    c.add_argument("--ds", type=float, metavar="DS",
+                   help="the first arclength step (default 1/20 of the range)")
+    c.add_argument("--ds-min", type=float, metavar="DS",
+                   help="the branch ends when the step falls below DS (default 1e-4 of the "
+                        "range)")
+    c.add_argument("--ds-max", type=float, metavar="DS",
+                   help="the largest arclength step (default the range)")
+    add_quiet_argument(c)
+    c.add_argument("-o", "--output", metavar="PATH",
+                   help="netCDF branch file (default output/<case>_branch.nc)")
+    c.set_defaults(func=run_continue)
+
+def branch_table(ds) -> str:
+    """One line per branch point: parameter, period, sticks, max |μ|, stability, tag."""
+    import numpy as np
+
+    name = ds.attrs["parameter"]
+    mu = np.hypot(ds.multiplier_real.values, ds.multiplier_imag.values).max(axis=1)
+    meanings = ds.special.attrs["flag_meanings"].split()
+    lines = [f"{name:>10} {'period':>12} {'sticks':>6} {'max|mu|':>10}  stability  special"]
+    for k in range(ds.sizes["point"]):
+        special = meanings[int(ds.special[k])]
+        lines.append(f"{float(ds[name][k]):10.6g} {float(ds.period[k]):12.8g} "
+                     f"{int(ds.n_stick[k]):6d} {mu[k]:10.6f}  "
+                     f"{'stable' if ds.stable[k] else 'unstable':9}  "
+                     f"{'' if special == 'none' else special}")
+    return "\n".join(lines)
+
+
+def run_continue(args: argparse.Namespace) -> int:
+    from shaftpad.analysis.orbits.continuation import Steps, continue_orbit
+    from shaftpad.io.dataset import write_netcdf
+    from shaftpad.io.files import check_output_path
+    from shaftpad.io.orbit_dataset import branch_dataset
+
+    name, start, stop = parse_param(args.param)
+    if not 2 <= args.max_points <= 10_000:
+        raise ParameterError(f"--max-points = {args.max_points}: must be in [2, 10000]")
+    for option, value in (("--ds", args.ds), ("--ds-min", args.ds_min), ("--ds-max", args.ds_max)):
+        if value is not None and not 0.0 < value < float("inf"):
+            raise ParameterError(f"{option} = {value!r}: must be a positive number")
+    if args.from_ is None and (args.point is not None or args.at is not None):
+        raise ParameterError("--point and --at need --from FILE.nc")
+    steps = Steps(args.ds, args.ds_min, args.ds_max)
+    steps.resolved(abs(stop - start))  # refuse inconsistent steps before any run
+    params = parameters_from_args(args)
+    if args.from_ is not None:
+        start = _start_value(args.from_, name, args.point, start)
+    params = params.replace(**{name: start})
+    Parameters.check_value(name, stop, source="--param")
+    path = default_output(args, ".nc", "_branch")
+    inputs = case_inputs(args) + ([Path(args.from_)] if args.from_ else [])
+    check_output_path(path, inputs)
+    section = parse_section(args.section)
+    progress = Progress("continue", args.quiet)
+
+    def point_done(point, ds: float) -> None:
+        progress(f"{name} = {point.value:.8g}, period {point.orbit.period:.8g}, "
+                 f"ds = {ds:.3g}" + ("" if point.special == "none" else f", {point.special}"),
+                 always=True)
+
+    attrs: dict[str, object] = {}
+    if args.from_hopf:
+        from shaftpad.analysis.hopf import continue_from_hopf
+
+        if args.section is not None or args.from_ is not None:
+            raise ParameterError("--section and --from are not allowed with --from-hopf: the "
+                                 "small cycles start at the Hopf point, on omega2 = 0 rising")
+        hopf, points = continue_from_hopf(params, name, start, stop,
+                                          max_points=args.max_points)
+        attrs = {"hopf_value": hopf.value, "hopf_period": hopf.period}
+    else:
+        guess, returns = (None, None) if args.from_ is None else guess_state(
+            args.from_, "--from", params, section, args.point, args.at)
+        points = continue_orbit(params, name, stop, max_points=args.max_points,
+                                section=section, guess=guess, returns=returns, steps=steps,
+                                progress=point_done)
+    ds = branch_dataset(points, name, attrs)
+    write_netcdf(ds, path, inputs)
+    print(branch_table(ds))
+    print(f"written {path}")
+    return 0
+
+
+def _start_value(path: str, name: str, point: int | None, start: float) -> float:
+    """The parameter value of branch point ``point`` of ``path`` when the branch follows
+    ``name`` (the branch restarts there), else ``start``."""
+    from shaftpad.cli.common import load_result
+
+    ds = load_result(path)
+    if ds.attrs.get("kind") != "branch" or ds.attrs.get("parameter") != name:
+        return start
+    n = ds.sizes["point"]
+    if point is None or not -n <= point < n:
+        raise ParameterError(f"--point {point}: a branch of {n} points needs --point K in "
+                             f"[-{n}, {n - 1}]")
+    return float(ds[name].values[point])
