@@ -16,7 +16,7 @@ import pytest
 
 from shaftpad.analysis.orbits.bifurcation import sweep_diagram
 from shaftpad.analysis.orbits.continuation import GRAZING_FRACTION, GRAZING_MARGIN, continue_orbit
-from shaftpad.analysis.orbits.orbits import find_orbit
+from shaftpad.analysis.orbits.orbits import find_orbit, settle
 from shaftpad.model.parameters import Parameters
 from shaftpad.simulation import integrate
 
@@ -93,8 +93,9 @@ def test_upper_edge_is_the_short_branch_period_doubling():
     assert on_short[0] and not on_short[-1]
     k = int(np.argmin(on_short)) - 1  # the highest value still on the short cycle
     assert on_short[:k + 1].all() and not on_short[k + 1:].any()
-    branch = continue_orbit(CYCLE.replace(m0=0.826), "m0", 0.832, ds=0.004, max_points=6,
-                            returns=1)
+    near = CYCLE.replace(m0=0.826)  # from rest it settles on the long cycle
+    branch = continue_orbit(near, "m0", 0.832, ds=0.004, max_points=6, returns=1,
+                            guess=settle(near, 300.0, returns=1).state)
     tags = [p.special for p in branch]
     assert tags.count("period_doubling") == 1
     j = tags.index("period_doubling")

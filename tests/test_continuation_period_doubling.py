@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from shaftpad.analysis.orbits.continuation import continue_orbit, switch_period_doubling
-from shaftpad.analysis.orbits.orbits import NEWTON_TOL, Section, return_map
+from shaftpad.analysis.orbits.orbits import NEWTON_TOL, Section, return_map, settle
 from shaftpad.model.parameters import ParameterError, Parameters
 
 #: the paper's acceleration load without wear, 8 cells, just below the period doubling
@@ -20,7 +20,9 @@ STEP = 0.01
 
 @pytest.fixture(scope="module")
 def single():
+    # the one-stick orbit near the end of a 300 τ run (from rest it settles on the long one)
     return continue_orbit(CYCLE, "m0", 0.832, ds=0.004, max_points=6, returns=1,
+                          guess=settle(CYCLE, 300.0, returns=1).state,
                           until_special="period_doubling")
 
 
@@ -40,7 +42,7 @@ def _one_stick_period(single, value: float) -> float:
 @pytest.mark.slow  # a continuation and two switches, each locating the period doubling: ~20 s
 def test_switch_finds_a_periodic_doubled_orbit(single, doubled):
     """The switch keeps the branch up to the period doubling, adds the located one-stick
-    orbit there (μ = −1 within the FD noise of μ, 1e-4 measured, allowed 1e-3) and a
+    orbit there (μ = −1 within the 1e-5 of the located point's multipliers) and a
     doubled orbit: two crossings, two sticks, periodic under P² within Newton's tolerance,
     with the pitchfork's multiplier +1 of P² (within the same 1e-3)."""
     for points in doubled:
@@ -48,8 +50,9 @@ def test_switch_finds_a_periodic_doubled_orbit(single, doubled):
         assert [p.special for p in points[:k]] == [p.special for p in single[:k]]
         pd, new = points[k], points[k + 1]
         assert pd.special == "period_doubling" and pd.orbit.returns == 1
-        assert single[k - 1].value < pd.value < single[k].value
-        assert float(np.min(pd.orbit.multipliers.real)) == pytest.approx(-1.0, abs=1e-3)
+        assert pd.located and single[k] is pd
+        assert single[k - 1].value < pd.value < single[k + 1].value
+        assert float(np.min(pd.orbit.multipliers.real)) == pytest.approx(-1.0, abs=1e-5)
         orbit = new.orbit
         assert orbit.returns == 2 and orbit.sticks_per_period == 2
         sec = Section(orbit.params, orbit.section)

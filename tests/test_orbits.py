@@ -167,8 +167,9 @@ def test_cli_orbit_refuses_wear(tmp_path, capsys):
 @pytest.fixture(scope="module")
 def branch():
     """The one-stick orbit followed in m0 across its period doubling near m0 = 0.83."""
-    return continue_orbit(CYCLE.replace(m0=0.826), "m0", 0.832, ds=0.004, max_points=6,
-                          returns=1)
+    params = CYCLE.replace(m0=0.826)  # from rest it settles on the long cycle
+    return continue_orbit(params, "m0", 0.832, ds=0.004, max_points=6, returns=1,
+                          guess=settle(params, 300.0, returns=1).state)
 
 
 @pytest.mark.slow  # shares a continuation across a period doubling: about 10 s
@@ -185,18 +186,18 @@ def test_branch_points_are_periodic_orbits(branch):
 
 @pytest.mark.slow  # shares a continuation across a period doubling: about 10 s
 def test_branch_tags_the_period_doubling(branch):
-    """One point is tagged; the leading real multiplier crosses −1 there; and independent
-    shooting just either side of the interpolated crossing finds μ on either side of −1."""
+    """One point is tagged, the located period doubling: the leading real multiplier is
+    below −1 past it and above −1 before it, and independent shooting either side of it
+    finds μ on either side of −1."""
     tags = [p.special for p in branch]
     assert tags.count("period_doubling") == 1
     k = tags.index("period_doubling")
+    assert branch[k].located
     lowest = [float(np.min(p.orbit.multipliers.real)) for p in branch]
-    assert lowest[k - 1] > -1.0 > lowest[k]
-    a, b = branch[k - 1].value, branch[k].value
-    m_pd = a + (b - a) * (lowest[k - 1] + 1.0) / (lowest[k - 1] - lowest[k])
+    assert lowest[k - 1] > -1.0 > lowest[k + 1]
     for side, shift in ((1, -0.002), (-1, 0.002)):
-        near = find_orbit(CYCLE.replace(m0=m_pd + shift), guess=branch[k].orbit.state,
-                          returns=1)
+        near = find_orbit(CYCLE.replace(m0=branch[k].value + shift),
+                          guess=branch[k].orbit.state, returns=1)
         assert side * (float(np.min(near.multipliers.real)) + 1.0) > 0.0
 
 

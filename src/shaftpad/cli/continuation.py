@@ -62,6 +62,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "range)")
     c.add_argument("--ds-max", type=float, metavar="DS",
                    help="the largest arclength step (default the range)")
+    c.add_argument("--switch", choices=("period-doubling",),
+                   help="follow the branch to its first period doubling, locate it, and "
+                        "switch there to the doubled orbit's branch (two crossings per "
+                        "period), followed toward STOP or back")
     add_quiet_argument(c)
     c.add_argument("-o", "--output", metavar="PATH",
                    help="netCDF branch file (default output/<case>_branch.nc)")
@@ -85,7 +89,11 @@ def branch_table(ds) -> str:
 
 
 def run_continue(args: argparse.Namespace) -> int:
-    from shaftpad.analysis.orbits.continuation import Steps, continue_orbit
+    from shaftpad.analysis.orbits.continuation import (
+        Steps,
+        continue_orbit,
+        switch_period_doubling,
+    )
     from shaftpad.io.dataset import write_netcdf
     from shaftpad.io.files import check_output_path
     from shaftpad.io.orbit_dataset import branch_dataset
@@ -120,18 +128,25 @@ def run_continue(args: argparse.Namespace) -> int:
     if args.from_hopf:
         from shaftpad.analysis.hopf import continue_from_hopf
 
-        if args.section is not None or args.from_ is not None:
-            raise ParameterError("--section and --from are not allowed with --from-hopf: the "
-                                 "small cycles start at the Hopf point, on omega2 = 0 rising")
+        if args.section is not None or args.from_ is not None or args.switch:
+            raise ParameterError("--section, --from and --switch are not allowed with "
+                                 "--from-hopf: the small cycles start at the Hopf point, on "
+                                 "omega2 = 0 rising")
         hopf, points = continue_from_hopf(params, name, start, stop,
                                           max_points=args.max_points)
         attrs = {"hopf_value": hopf.value, "hopf_period": hopf.period}
     else:
         guess, returns = (None, None) if args.from_ is None else guess_state(
             args.from_, "--from", params, section, args.point, args.at)
+        until = "period_doubling" if args.switch else None
         points = continue_orbit(params, name, stop, max_points=args.max_points,
                                 section=section, guess=guess, returns=returns, steps=steps,
-                                progress=point_done)
+                                progress=point_done, until_special=until)
+        if args.switch:
+            progress("switching to the doubled orbit", always=True)
+            points = switch_period_doubling(params, name, points, stop,
+                                            max_points=args.max_points, steps=steps,
+                                            progress=point_done)
     ds = branch_dataset(points, name, attrs)
     write_netcdf(ds, path, inputs)
     print(branch_table(ds))

@@ -54,6 +54,7 @@ from shaftpad.analysis.orbits.orbits import (
     find_orbit,
     jacobian,
     make_orbit,
+    refine_multipliers,
     return_map,
 )
 from shaftpad.io.orbit_dataset import SPECIAL
@@ -61,9 +62,10 @@ from shaftpad.model.errors import SimulationError
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import STOP_AT_STICK, HybridState, Hyperplane
 
-__all__ = ["CONTINUATION_PARAMETERS", "SPECIAL", "Branch", "BranchPoint", "Steps",
-           "arclength_weights", "continue_orbit", "follow", "jumped", "period_doubling_point",
-           "solve_constrained", "switch_period_doubling", "tangent"]
+__all__ = ["CONTINUATION_PARAMETERS", "LOCATED", "SPECIAL", "Branch", "BranchPoint", "Steps",
+           "arclength_weights", "continue_orbit", "follow", "jumped", "locate",
+           "period_doubling_point", "solve_constrained", "switch_period_doubling", "tangent",
+           "special_function"]
 
 #: the parameters a branch may follow
 CONTINUATION_PARAMETERS = ("m0", "gamma", "Bi", "h", "F0", "alpha", "beta", "epsilon", "a_M",
@@ -79,6 +81,13 @@ JUMP_RATIO = 2.0
 #: far below the jump from the stable to the unstable period-2 orbit at m0 = 0.8, ΔT = 0.62
 #: over steps of 1e-2
 JUMP_PERIOD_RATE = 5.0
+#: the special points :func:`follow` locates; the width of the final bracket in the
+#: parameter, ten times below the 1e-6 asked for, and the most regula-falsi iterations
+LOCATED = ("fold", "period_doubling", "neimark_sacker")
+LOCATE_TOL, LOCATE_MAX = 1e-7, 16
+#: a located fold also has |t_λ| below this: the parameter there is then within
+#: t_λ²/(2κ) < 1e-6 of the fold's for a curvature κ of the branch above 0.5
+FOLD_TANGENT = 1e-3
 #: corrector iterations before the step is halved
 CORRECTOR_MAX = 6
 #: a margin below this marks a grazing point: above the margins at which the FD steps of DP
@@ -103,6 +112,9 @@ class BranchPoint:
     value: float
     orbit: PeriodicOrbit
     special: str = "none"
+    #: the point is the special point itself, located by :func:`locate` (not the first
+    #: point past it)
+    located: bool = False
 
 
 class Branch:
@@ -264,13 +276,16 @@ def jumped(X: np.ndarray, X_new: np.ndarray, ds: float, period: float, period_ne
 def follow(branch: Branch, points: list[BranchPoint], X: np.ndarray, t: np.ndarray,
            bounds: tuple[float, float], ds: float | None = None, max_points: int = 50,
            until_special: str | None = None, steps: Steps | None = None,
-           progress: Callable[[BranchPoint, float], None] | None = None) -> list[BranchPoint]:
+           progress: Callable[[BranchPoint, float], None] | None = None,
+           locate_points: bool = True) -> list[BranchPoint]:
     """The pseudo-arclength loop (module docstring) from the last of ``points`` (at X, unit
     tangent t) while the parameter stays in ``bounds``; ``points`` extended and returned.
 
     ``steps`` sets the step control (``ds``, when given, the first step). A corrected point
     that :func:`jumped` off the branch is dropped and the step halved, as after a failed
-    corrector. ``progress(point, ds)`` is called after every new point."""
+    corrector. A fold, period doubling or Neimark–Sacker point between two points is located
+    (:func:`locate`, unless ``locate_points`` is false) and inserted with its tag; the point
+    past it is then untagged. ``progress(point, ds)`` is called after every new point."""
     lo, hi = bounds
     first, smallest, largest = (steps or Steps()).resolved(hi - lo)
     ds = first if ds is None else float(ds)
@@ -287,16 +302,86 @@ def follow(branch: Branch, points: list[BranchPoint], X: np.ndarray, t: np.ndarr
             ds *= 0.5
             continue
         rate = abs(new.period - old.period) / ds
-        points.append(BranchPoint(float(X_new[-1]), new, _special(old, new)))
+        special = tag = _special(old, new)
+        if locate_points and special in LOCATED:
+            found = locate(branch, X, t, ds, special)
+            if found is not None:
+                points.append(found)
+                tag = "none"
+        points.append(BranchPoint(float(X_new[-1]), new, tag))
         if progress is not None:
             progress(points[-1], ds)
         t = tangent(J, g_lam, t)
         X = X_new
         if len(residuals) <= 2:
             ds = min(ds * GROW, largest)
-        if not lo <= X[-1] <= hi or points[-1].special == until_special:
+        if not lo <= X[-1] <= hi or special == until_special:
             break
     return points
+
+
+def special_function(kind: str, orbit: PeriodicOrbit, t: np.ndarray) -> float:
+    """The test function of a special point of type ``kind``, zero there: the parameter
+    component of the unit tangent t (fold), μ + 1 of the real multiplier nearest −1
+    (period doubling), |μ| − 1 of the complex multiplier nearest the unit circle
+    (Neimark–Sacker); NaN when the orbit has no such multiplier."""
+    if kind == "fold":
+        return float(t[-1])
+    mu = orbit.multipliers
+    is_real = np.abs(mu.imag) <= 1e-12 * np.maximum(1.0, np.abs(mu))
+    if kind == "period_doubling":
+        real = mu[is_real].real
+        return float(real[np.argmin(np.abs(real + 1.0))] + 1.0) if real.size else float("nan")
+    pairs = np.abs(mu[~is_real])
+    return float(pairs[np.argmin(np.abs(pairs - 1.0))] - 1.0) if pairs.size else float("nan")
+
+
+def locate(branch: Branch, X: np.ndarray, t: np.ndarray, ds: float, kind: str
+           ) -> BranchPoint | None:
+    """The special point of type ``kind`` (one of :data:`LOCATED`) between the branch point
+    X (unit tangent t) and the one ds further along the arclength: the Illinois variant of
+    regula falsi on the :func:`special_function` in the arclength σ ∈ [0, ds], each iterate a
+    pseudo-arclength corrector from X with the multipliers refined
+    (:func:`~shaftpad.analysis.orbits.orbits.refine_multipliers`), until the parameters of
+    the bracket's ends are within :data:`LOCATE_TOL` (and, at a fold, |t_λ| is below
+    :data:`FOLD_TANGENT`). None when a corrector fails or the test function does not change
+    sign."""
+    def at(sigma: float):
+        solved = _correct(branch, X, t, sigma) if sigma > 0.0 else solve_constrained(
+            branch, X, arclength_weights(t.size) * t, float(arclength_weights(t.size) * t @ X))
+        if solved is None:
+            return None
+        Y, J, g_lam, runs, residuals = solved
+        orbit = refine_multipliers(branch.orbit(Y, J, runs, residuals))
+        return Y, orbit, special_function(kind, orbit, tangent(J, g_lam, t))
+
+    ends = [at(0.0), at(ds)]
+    if any(e is None for e in ends):
+        return None
+    lo, hi = (0.0, ends[0]), (ds, ends[1])  # (σ, (Y, orbit, f)) at the bracket's ends
+    if not lo[1][2] * hi[1][2] < 0.0:
+        return None
+    f_lo, f_hi = lo[1][2], hi[1][2]
+    best, side = ends[0], 0
+    for _ in range(LOCATE_MAX):
+        sigma = (lo[0] * f_hi - hi[0] * f_lo) / (f_hi - f_lo)
+        got = at(sigma)
+        if got is None:
+            return None
+        best = got
+        if got[2] * f_lo > 0.0:
+            lo, f_lo = (sigma, got), got[2]
+            f_hi *= 0.5 if side == -1 else 1.0  # Illinois: halve the end kept twice
+            side = -1
+        else:
+            hi, f_hi = (sigma, got), got[2]
+            f_lo *= 0.5 if side == 1 else 1.0
+            side = 1
+        narrow = abs(float(hi[1][0][-1] - lo[1][0][-1])) <= LOCATE_TOL
+        if got[2] == 0.0 or (narrow and (kind != "fold" or abs(got[2]) <= FOLD_TANGENT)):
+            break
+    Y, orbit, _ = best
+    return BranchPoint(float(Y[-1]), orbit, kind, located=True)
 
 
 def _lowest_real(orbit: PeriodicOrbit) -> float:
@@ -337,9 +422,26 @@ def period_doubling_point(branch: Branch, a: BranchPoint, b: BranchPoint
             v / v[np.argmax(np.abs(v))])
 
 
+def _at_located(branch: Branch, pd: BranchPoint, before: BranchPoint
+                ) -> tuple[BranchPoint, np.ndarray, np.ndarray]:
+    """The located period doubling ``pd`` as :func:`period_doubling_point` gives it: the
+    point, its branch's unit tangent (pointing away from ``before``) and the eigenvector of
+    its refined DP nearest μ = −1 (max-norm 1)."""
+    X = np.append(branch.section.coords(pd.orbit.state), pd.value)
+    _, _, g_lam, _ = branch.evaluate(X)
+    J = pd.orbit.jacobian
+    direction = np.zeros(X.size)
+    direction[-1] = np.sign(pd.value - before.value)
+    mu, vectors = np.linalg.eig(J)
+    v = vectors[:, int(np.argmin(np.abs(mu + 1.0)))].real
+    return pd, tangent(J, g_lam, direction), v / v[np.argmax(np.abs(v))]
+
+
 def switch_period_doubling(params: Parameters, name: str, points: list[BranchPoint],
                            stop: float, ds: float | None = None, max_points: int = 50,
-                           h: float = PD_SWITCH_STEP) -> list[BranchPoint]:
+                           h: float = PD_SWITCH_STEP, steps: Steps | None = None,
+                           progress: Callable[[BranchPoint, float], None] | None = None
+                           ) -> list[BranchPoint]:
     """The branch of the doubled orbit born at the first period doubling of ``points`` (a
     branch of :func:`continue_orbit`), followed toward ``stop``: ``points`` up to the
     period doubling, the located period-doubling orbit, and the doubled orbits.
@@ -359,7 +461,10 @@ def switch_period_doubling(params: Parameters, name: str, points: list[BranchPoi
     k = tags.index("period_doubling")
     first = points[0].orbit
     single = Branch(params, name, first.section, first.state, first.returns)
-    pd, along, v = period_doubling_point(single, points[k - 1], points[k])
+    if points[k].located:
+        pd, along, v = _at_located(single, points[k], points[k - 1])
+    else:
+        pd, along, v = period_doubling_point(single, points[k - 1], points[k])
     X_pd = np.append(single.section.coords(pd.orbit.state), pd.value)
     # the normal n: n · (v, 0) = 1 and n · along = 0
     normal = np.append(v / (v @ v), -(v @ along[:-1]) / (v @ v) / along[-1])
@@ -373,7 +478,8 @@ def switch_period_doubling(params: Parameters, name: str, points: list[BranchPoi
     t = tangent(J, g_lam, normal / arclength_weights(normal.size))
     # the whole range: a subcritical doubled branch turns back past the period doubling
     lo, hi = sorted((points[0].value, float(stop)))
-    return follow(double, out, Y, t, (lo, hi), ds, len(out) + max_points)
+    return follow(double, out, Y, t, (lo, hi), ds, len(out) + max_points, steps=steps,
+                  progress=progress)
 
 
 def _correct(branch: Branch, X: np.ndarray, t: np.ndarray, ds: float):
