@@ -182,3 +182,17 @@ def test_guard_fires_on_a_period_jump():
     X, Y = _branch_step(0.01)
     assert jumped(X, Y, 0.01, 6.0, 12.0, rate=1.0)
     assert jumped(X, Y, 0.01, 6.0, 12.0, rate=None)  # the first step too
+
+
+def test_all_reports_distinct_orbits_including_the_attractor(orbit, case, tmp_path, capsys):
+    """``--all`` settles from three initial states: the rest state's attractor is among the
+    orbits, no two have the same period, and each has its own file."""
+    out = tmp_path / "o.nc"
+    assert main(["cycles", str(case), "--all", "--json", "-q", "-o", str(out)]) == 0
+    reports = json.loads(capsys.readouterr().out)
+    periods = [r["period"] for r in reports]
+    assert any(abs(p - orbit.period) <= 1e-8 * orbit.period for p in periods)
+    assert len(set(np.round(periods, 6))) == len(periods)
+    files = [out] if len(reports) == 1 else [tmp_path / f"o{k + 1}.nc"
+                                             for k in range(len(reports))]
+    assert all(f.exists() for f in files)

@@ -66,6 +66,16 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="follow the branch to its first period doubling, locate it, and "
                         "switch there to the doubled orbit's branch (two crossings per "
                         "period), followed toward STOP or back")
+    c.add_argument("--codim2", choices=("hopf",),
+                   help="instead of a branch of orbits, the two-parameter curve of the "
+                        "sliding state's Hopf point: at --max-points values of the --param "
+                        "NAME from START to STOP, the Hopf point in --free (linearised DAE)")
+    c.add_argument("--free", metavar="NAME[=LO:HI]",
+                   help="with --codim2: the second parameter, and the bracket of its first "
+                        "Hopf point (default: half to twice the case's value)")
+    c.add_argument("--json", action="store_true",
+                   help="with --codim2: print {\"points\": [{NAME: ..., FREE: ..., "
+                        "\"period\": ...}, ...]}")
     add_quiet_argument(c)
     c.add_argument("-o", "--output", metavar="PATH",
                    help="netCDF branch file (default output/<case>_branch.nc)")
@@ -98,6 +108,10 @@ def run_continue(args: argparse.Namespace) -> int:
     from shaftpad.io.files import check_output_path
     from shaftpad.io.orbit_dataset import branch_dataset
 
+    if args.codim2:
+        return run_codim2(args)
+    if args.free is not None or args.json:
+        raise ParameterError("--free and --json need --codim2 hopf")
     name, start, stop = parse_param(args.param)
     if not 2 <= args.max_points <= 10_000:
         raise ParameterError(f"--max-points = {args.max_points}: must be in [2, 10000]")
@@ -167,3 +181,68 @@ def _start_value(path: str, name: str, point: int | None, start: float) -> float
         raise ParameterError(f"--point {point}: a branch of {n} points needs --point K in "
                              f"[-{n}, {n - 1}]")
     return float(ds[name].values[point])
+
+
+def parse_free(text: str, params: Parameters) -> tuple[str, float, float]:
+    """NAME[=LO:HI] of ``--free``: the name and the bracket of the first Hopf point."""
+    name, sep, span = text.partition("=")
+    if name not in CONTINUATION_PARAMETERS:
+        raise ParameterError(f"--free {name!r} is not allowed: must be one of "
+                             f"{CONTINUATION_PARAMETERS}")
+    if not sep:
+        value = float(getattr(params, name))
+        return name, 0.5 * value, 2.0 * value
+    parts = span.split(":")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        lo, hi = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise ParameterError(f"--free {text!r}: must be NAME or NAME=LO:HI, e.g. "
+                             "gamma=10:15") from None
+    for value in (lo, hi):
+        Parameters.check_value(name, value, source="--free")
+    return name, lo, hi
+
+
+def run_codim2(args: argparse.Namespace) -> int:
+    """``--codim2 hopf``: the Hopf curve, printed (or as JSON) and written to netCDF."""
+    import json
+
+    import numpy as np
+
+    from shaftpad.analysis.orbits.codim2 import hopf_curve
+    from shaftpad.io.dataset import write_netcdf
+    from shaftpad.io.files import check_output_path
+    from shaftpad.io.orbit_dataset import codim2_dataset
+
+    if args.free is None:
+        raise ParameterError("--codim2 hopf needs --free NAME[=LO:HI], e.g. --free gamma")
+    for option in ("section", "from_", "switch"):
+        if getattr(args, option):
+            raise ParameterError(f"--{option.strip('_')} is not allowed with --codim2")
+    name, start, stop = parse_param(args.param)
+    if not 2 <= args.max_points <= 10_000:
+        raise ParameterError(f"--max-points = {args.max_points}: must be in [2, 10000]")
+    Parameters.check_value(name, start, source="--param")
+    Parameters.check_value(name, stop, source="--param")
+    params = parameters_from_args(args)
+    free, lo, hi = parse_free(args.free, params)
+    path = default_output(args, ".nc", "_hopf_curve")
+    inputs = case_inputs(args)
+    check_output_path(path, inputs)
+    progress = Progress("continue", args.quiet)
+    points = hopf_curve(params, name, np.linspace(start, stop, args.max_points), free,
+                        (lo, hi), progress=lambda p: progress(
+                            f"{name} = {p.first_value:.8g}: Hopf point {free} = "
+                            f"{p.free_value:.10g}, period {p.period:.8g}", always=True))
+    write_netcdf(codim2_dataset(points, "hopf"), path, inputs)
+    rows = [{name: p.first_value, free: p.free_value, "period": p.period} for p in points]
+    if args.json:
+        print(json.dumps({"points": rows}))
+        return 0
+    print(f"{name:>12} {free:>16} {'period':>12}")
+    for row in rows:
+        print(f"{row[name]:12.8g} {row[free]:16.10g} {row['period']:12.8g}")
+    print(f"written {path}")
+    return 0

@@ -21,7 +21,8 @@ from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES, Mode
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import HybridState
 
-__all__ = ["SPECIAL", "branch_dataset", "branch_point", "diagram_dataset", "orbit_dataset"]
+__all__ = ["SPECIAL", "branch_dataset", "branch_point", "codim2_dataset", "diagram_dataset",
+           "orbit_dataset"]
 
 #: the special-point flags of the branch table (index = flag value)
 SPECIAL = ("none", "fold", "period_doubling", "neimark_sacker", "stick_change", "grazing")
@@ -182,3 +183,26 @@ def diagram_dataset(d: Any) -> xr.Dataset:
     attrs.update(kind="bifurcation", parameter=d.name, t_transient=d.t_transient,
                  t_record=d.t_record)
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def codim2_dataset(points: list[Any], kind: str) -> xr.Dataset:
+    """A two-parameter curve (``Codim2Point`` list) of special points of type ``kind`` (e.g.
+    ``hopf``; global attribute ``kind = "codim2"``): dimension ``point``, both parameters
+    under their own names, ``period`` and s1's real and imaginary parts."""
+    first, free = points[0].first, points[0].free
+    data = {
+        first: ("point", np.array([p.first_value for p in points]),
+                {"long_name": f"parameter {first}"}),
+        free: ("point", np.array([p.free_value for p in points]),
+               {"long_name": f"parameter {free} at the {kind} point"}),
+        "period": ("point", np.array([p.period for p in points]),
+                   {"long_name": "period of the orbits born there", "units": "1"}),
+        "s1_real": ("point", np.array([p.s1.real for p in points]),
+                    {"long_name": "leading eigenvalue s1, real part", "units": "1"}),
+        "s1_imag": ("point", np.array([p.s1.imag for p in points]),
+                    {"long_name": "leading eigenvalue s1, imaginary part", "units": "1"}),
+    }
+    attrs = global_attrs(points[0].params, "two-parameter curve",
+                         python_history("shaftpad.analysis.orbits.codim2.hopf_curve()"))
+    attrs.update(kind="codim2", curve=kind, parameter=first, free_parameter=free)
+    return xr.Dataset(data, attrs=attrs)

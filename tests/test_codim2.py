@@ -1,0 +1,74 @@
+"""The Hopf curve of the sliding state in (m0, γ), from the linearised FV DAE at 40 cells,
+against the roots of (26): at three values of m0 the γ where the root of (26) nearest s1
+crosses the imaginary axis is within 1e-3 of the curve's."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq, newton
+
+from shaftpad.analysis.characteristic import characteristic
+from shaftpad.analysis.hopf import leading_eigenvalue
+from shaftpad.analysis.orbits.codim2 import hopf_curve
+from shaftpad.cli import main
+from shaftpad.model.parameters import ParameterError, Parameters
+
+SLIDING = Parameters(m0=0.5, omega1_0=0.0, k_z=0.0, n_cells=40)
+M0 = (0.45, 0.5, 0.55)
+
+
+@pytest.fixture(scope="module")
+def curve():
+    return hopf_curve(SLIDING, "m0", M0, "gamma", (10.0, 15.0))
+
+
+def _continuum_root(params: Parameters, s0: complex) -> complex:
+    """The root of (26) nearest s0 (the DAE's s1), by the secant method from it."""
+    state = leading_eigenvalue(params)[2]
+    return complex(newton(lambda s: characteristic(s, state, params), s0, tol=1e-12,
+                          maxiter=100))
+
+
+def test_curve_agrees_with_the_roots_of_26(curve):
+    for point in curve:
+        at = SLIDING.replace(m0=point.first_value)
+
+        def growth(gamma: float, at: Parameters = at) -> float:
+            here = at.replace(gamma=gamma)
+            return _continuum_root(here, leading_eigenvalue(here)[0]).real
+
+        gamma_26 = brentq(growth, point.free_value - 0.05, point.free_value + 0.05,
+                          xtol=1e-10)
+        assert abs(gamma_26 - point.free_value) <= 1e-3, (point.first_value, gamma_26)
+        assert point.period == pytest.approx(2.0 * np.pi / abs(point.s1.imag), rel=1e-12)
+        assert abs(point.s1.real) <= 1e-8
+
+
+def test_curve_moves_with_m0(curve):
+    """The three points are three different Hopf points (the control: a curve that stood
+    still would pass the check above at one m0 only)."""
+    gammas = [p.free_value for p in curve]
+    assert len(set(np.round(gammas, 6))) == 3
+
+
+def test_cli_json_points(tmp_path, capsys):
+    case = tmp_path / "sliding.toml"
+    case.write_text("m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\n")
+    out = tmp_path / "hopf.nc"
+    assert main(["continue", str(case), "--codim2", "hopf", "--param", "m0=0.45:0.55",
+                 "--free", "gamma=10:15", "--max-points", "3", "--json", "-q",
+                 "-o", str(out)]) == 0
+    points = json.loads(capsys.readouterr().out)["points"]
+    assert [p["m0"] for p in points] == pytest.approx(list(M0))
+    direct = hopf_curve(SLIDING.replace(n_cells=8), "m0", M0, "gamma", (10.0, 15.0))
+    assert [p["gamma"] for p in points] == pytest.approx([p.free_value for p in direct],
+                                                         abs=1e-10)
+    assert all(p["period"] > 0.0 for p in points) and out.exists()
+
+
+def test_start_bracket_without_hopf_point_is_refused():
+    with pytest.raises(ParameterError, match="no Hopf point"):
+        hopf_curve(SLIDING, "m0", M0, "gamma", (1.0, 2.0))
