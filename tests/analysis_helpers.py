@@ -7,6 +7,19 @@ import xarray as xr
 from scipy import integrate
 
 from shaftpad.model.modes import Mode
+from shaftpad.model.parameters import Parameters
+
+#: the paper's acceleration load without wear on 8 cells (a stable one-stick cycle), as a
+#: case file's text and as parameters
+CYCLE_CASE_TEXT = "m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\noutput_step = 0.05\n"
+CYCLE = Parameters(m0=0.5, omega1_0=0.0, k_z=0.0, n_cells=8, output_step=0.05)
+
+
+def write_case(folder, text: str = CYCLE_CASE_TEXT, name: str = "cycle.toml"):
+    """The case file ``folder/name`` holding ``text``."""
+    path = folder / name
+    path.write_text(text)
+    return path
 
 
 def intervals(ds: xr.Dataset, mode: Mode) -> list[tuple[float, float]]:

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from analysis_helpers import CYCLE, write_case
 from shaftpad.analysis.orbits.continuation import BranchPoint, arclength_weights, jumped
 from shaftpad.analysis.orbits.orbits import (
     NEWTON_TOL,
@@ -23,10 +24,6 @@ from shaftpad.analysis.orbits.orbits import (
 from shaftpad.cli import main
 from shaftpad.io.dataset import write_netcdf
 from shaftpad.io.orbit_dataset import branch_dataset
-from shaftpad.model.parameters import Parameters
-
-CASE_TEXT = "m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\noutput_step = 0.05\n"
-CYCLE = Parameters(m0=0.5, omega1_0=0.0, k_z=0.0, n_cells=8, output_step=0.05)
 
 
 @pytest.fixture(scope="module")
@@ -36,9 +33,7 @@ def orbit():
 
 @pytest.fixture
 def case(tmp_path):
-    path = tmp_path / "cycle.toml"
-    path.write_text(CASE_TEXT)
-    return path
+    return write_case(tmp_path)
 
 
 def _cycles_json(capsys, *argv) -> dict:

@@ -8,15 +8,12 @@ import json
 import pytest
 import xarray as xr
 
+from analysis_helpers import CYCLE, write_case
 from shaftpad.analysis.orbits import orbits
 from shaftpad.analysis.orbits.orbits import find_orbit
 from shaftpad.cli import main
 from shaftpad.cli import orbit_options as cycles_cmd
-from shaftpad.model.parameters import Parameters
 from shaftpad.model.run import STOP_AT_STICK, Hyperplane
-
-CASE_TEXT = "m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\noutput_step = 0.05\n"
-CYCLE = Parameters(m0=0.5, omega1_0=0.0, k_z=0.0, n_cells=8, output_step=0.05)
 
 
 @pytest.fixture(scope="module")
@@ -26,9 +23,7 @@ def stick_orbit():
 
 @pytest.fixture
 def case(tmp_path):
-    path = tmp_path / "cycle.toml"
-    path.write_text(CASE_TEXT)
-    return path
+    return write_case(tmp_path)
 
 
 def test_names_agree_with_the_orbits_module():

@@ -28,6 +28,7 @@ from shaftpad.cli.orbit_options import (
     guess_state,
     parse_param,
     parse_section,
+    split_numbers,
 )
 from shaftpad.model.parameters import ParameterError, Parameters
 
@@ -185,21 +186,14 @@ def _start_value(path: str, name: str, point: int | None, start: float) -> float
 
 def parse_free(text: str, params: Parameters) -> tuple[str, float, float]:
     """NAME[=LO:HI] of ``--free``: the name and the bracket of the first Hopf point."""
-    name, sep, span = text.partition("=")
-    if name not in CONTINUATION_PARAMETERS:
-        raise ParameterError(f"--free {name!r} is not allowed: must be one of "
-                             f"{CONTINUATION_PARAMETERS}")
-    if not sep:
-        value = float(getattr(params, name))
-        return name, 0.5 * value, 2.0 * value
-    parts = span.split(":")
-    try:
-        if len(parts) != 2:
-            raise ValueError
-        lo, hi = float(parts[0]), float(parts[1])
-    except ValueError:
-        raise ParameterError(f"--free {text!r}: must be NAME or NAME=LO:HI, e.g. "
-                             "gamma=10:15") from None
+    if "=" not in text:
+        if text not in CONTINUATION_PARAMETERS:
+            raise ParameterError(f"--free {text!r} is not allowed: must be one of "
+                                 f"{CONTINUATION_PARAMETERS}")
+        value = float(getattr(params, text))
+        return text, 0.5 * value, 2.0 * value
+    name, (lo, hi) = split_numbers("--free", text, "NAME or NAME=LO:HI", "gamma=10:15",
+                                   (float, float))
     for value in (lo, hi):
         Parameters.check_value(name, value, source="--free")
     return name, lo, hi

@@ -12,7 +12,7 @@ from shaftpad.model.parameters import ParameterError, Parameters
 
 __all__ = ["CONTINUATION_PARAMETERS", "SECTION_HELP", "SECTION_NAMES", "Progress",
            "add_guess_arguments", "add_quiet_argument", "guess_state", "parse_param",
-           "parse_section", "parse_values"]
+           "parse_section", "parse_values", "split_numbers"]
 
 #: the parameters a branch may follow (those of ``analysis.continuation``, repeated here so
 #: that ``--help`` imports no solver; a test checks they agree)
@@ -109,20 +109,28 @@ def guess_state(path: str, option: str, params: Parameters, section, point: int 
         raise ParameterError(f"{where}: {exc}") from None
 
 
-def parse_param(text: str) -> tuple[str, float, float]:
-    """NAME=START:STOP of ``--param``; ParameterError naming the option otherwise."""
+def split_numbers(option: str, text: str, form: str, example: str,
+                  kinds: tuple[type, ...]) -> tuple[str, list]:
+    """NAME=A:B[:C] of ``option``, the numbers converted by ``kinds``; ParameterError naming
+    the option for another form or a NAME not in :data:`CONTINUATION_PARAMETERS`."""
     name, sep, span = text.partition("=")
     parts = span.split(":")
     try:
-        if not sep or len(parts) != 2:
+        if not sep or len(parts) != len(kinds):
             raise ValueError
-        start, stop = float(parts[0]), float(parts[1])
+        numbers = [kind(part) for kind, part in zip(kinds, parts, strict=True)]
     except ValueError:
-        raise ParameterError(f"--param {text!r}: must be NAME=START:STOP, e.g. "
-                             "m0=0.5:0.9") from None
+        raise ParameterError(f"{option} {text!r}: must be {form}, e.g. {example}") from None
     if name not in CONTINUATION_PARAMETERS:
-        raise ParameterError(f"--param {name!r} is not allowed: must be one of "
+        raise ParameterError(f"{option} {name!r} is not allowed: must be one of "
                              f"{CONTINUATION_PARAMETERS}")
+    return name, numbers
+
+
+def parse_param(text: str) -> tuple[str, float, float]:
+    """NAME=START:STOP of ``--param``; ParameterError naming the option otherwise."""
+    name, (start, stop) = split_numbers("--param", text, "NAME=START:STOP", "m0=0.5:0.9",
+                                        (float, float))
     return name, start, stop
 
 
@@ -152,18 +160,8 @@ def parse_section(text: str | None):
 
 def parse_values(text: str) -> tuple[str, list[float]]:
     """NAME=START:STOP:N of ``bifurcation --param``: N ≥ 1 equally spaced values."""
-    name, sep, span = text.partition("=")
-    parts = span.split(":")
-    try:
-        if not sep or len(parts) != 3:
-            raise ValueError
-        start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
-    except ValueError:
-        raise ParameterError(f"--param {text!r}: must be NAME=START:STOP:N, e.g. "
-                             "m0=0.3:1.0:141") from None
-    if name not in CONTINUATION_PARAMETERS:
-        raise ParameterError(f"--param {name!r} is not allowed: must be one of "
-                             f"{CONTINUATION_PARAMETERS}")
+    name, (start, stop, count) = split_numbers("--param", text, "NAME=START:STOP:N",
+                                               "m0=0.3:1.0:141", (float, float, int))
     if not 1 <= count <= 100_000 or (count > 1 and start == stop):
         raise ParameterError(f"--param {text!r}: N = {count} must be in [1, 100000], with "
                              "START != STOP when N > 1")
