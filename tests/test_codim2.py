@@ -72,3 +72,29 @@ def test_cli_json_points(tmp_path, capsys):
 def test_start_bracket_without_hopf_point_is_refused():
     with pytest.raises(ParameterError, match="no Hopf point"):
         hopf_curve(SLIDING, "m0", M0, "gamma", (1.0, 2.0))
+
+
+def test_plane_figure_draws_the_curve_over_a_stability_map(tmp_path, capsys):
+    """``shaftpad plot CURVE.nc MAP.nc``: the curve's line holds its (γ, m0) points, and the
+    map's stick-slip region is drawn under it."""
+    import xarray as xr
+
+    from shaftpad.plots.branch import plane_figure
+
+    case = tmp_path / "sliding.toml"
+    case.write_text("m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\n")
+    curve, grid = tmp_path / "hopf.nc", tmp_path / "map.nc"
+    assert main(["continue", str(case), "--codim2", "hopf", "--param", "m0=0.45:0.55",
+                 "--free", "gamma=10:15", "--max-points", "3", "-q", "-o", str(curve)]) == 0
+    assert main(["stability", str(case), "--map", str(grid), "--map-size", "4,4",
+                 "--workers", "1"]) == 0
+    capsys.readouterr()
+    png = tmp_path / "plane.png"
+    assert main(["plot", str(curve), str(grid), "-o", str(png)]) == 0
+    assert png.stat().st_size > 0
+    with xr.open_dataset(curve) as c, xr.open_dataset(grid) as m:
+        fig = plane_figure([c], m)
+        line = next(ln for ln in fig.axes[0].get_lines() if "hopf curve" in ln.get_label())
+        np.testing.assert_array_equal(line.get_xdata(), c.gamma.values)
+        np.testing.assert_array_equal(line.get_ydata(), c.m0.values)
+        assert fig.axes[0].get_xlabel() == "parameter gamma"

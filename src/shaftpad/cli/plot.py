@@ -98,7 +98,19 @@ def _plot_cycles(args: argparse.Namespace, datasets: list, kinds: list, save_fig
         if b.attrs.get("parameter") != diagrams[0].attrs.get("parameter"):
             raise ParameterError(f"a branch in {b.attrs.get('parameter')!r} cannot overlay a "
                                  f"diagram in {diagrams[0].attrs.get('parameter')!r}")
-    if kinds[0] == "orbit" and len(datasets) == 1:
+    if kinds[0] == "codim2":
+        from shaftpad.plots.branch import plane_figure
+
+        maps = [ds for ds in datasets if "stick_slip_expected" in ds]
+        curves = [ds for ds, k in zip(datasets, kinds, strict=True) if k == "codim2"]
+        if len(maps) > 1 or len(maps) + len(curves) != len(datasets):
+            raise ParameterError(f"cannot draw {kinds} together: give two-parameter curves "
+                                 "and at most one stability map")
+        try:
+            fig = plane_figure(curves, maps[0] if maps else None)
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from None
+    elif kinds[0] == "orbit" and len(datasets) == 1:
         fig = orbit_figure(datasets[0])
     elif len(diagrams) + len(branches) == len(datasets) and len(diagrams) <= 1 and (
             diagrams or len(branches) == 1):
@@ -130,7 +142,7 @@ def plot(args: argparse.Namespace) -> int:
         figure_format(args.output)  # refuse a bad suffix before any work
     datasets = [load_result(path) for path in args.results]
     kinds = [ds.attrs.get("kind") for ds in datasets]
-    if kinds[0] in ("branch", "bifurcation", "orbit"):  # limit-cycle figures
+    if kinds[0] in ("branch", "bifurcation", "orbit", "codim2"):  # limit-cycle figures
         return _plot_cycles(args, datasets, kinds, save_figure)
     is_sweep = datasets[0].attrs.get("kind") == "sweep"
     kind = args.kind or ("sweep" if is_sweep else "overview" if len(datasets) == 1

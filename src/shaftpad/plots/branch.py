@@ -12,7 +12,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-__all__ = ["branch_figure", "diagram_figure", "orbit_figure"]
+__all__ = ["branch_figure", "diagram_figure", "orbit_figure", "plane_figure"]
 
 #: marker of each special-point type of the branch's ``special`` flags
 _MARKERS = {"fold": "s", "period_doubling": "D", "neimark_sacker": "^", "stick_change": "o",
@@ -133,3 +133,35 @@ def _flag(var: xr.DataArray, meaning: str) -> int:
     """The CF flag value of ``meaning`` in ``var``."""
     meanings = str(var.attrs["flag_meanings"]).split()
     return int(np.asarray(var.attrs["flag_values"])[meanings.index(meaning)])
+
+
+def plane_figure(curves: Sequence[xr.Dataset], stability_map: xr.Dataset | None = None
+                 ) -> Figure:
+    """The two-parameter curves (files of ``shaftpad continue --codim2``, kind ``codim2``)
+    in the plane of their two parameters, over the region of a stability map
+    (``shaftpad stability --map``) where no stationary state is stable (hatched), when
+    given: the map's axes are γ (x) and m0 (y), so curves in m0 and γ are drawn that way."""
+    fig = Figure(figsize=(7.0, 5.0), layout="constrained")
+    ax = fig.subplots()
+    first, free = (str(curves[0].attrs[k]) for k in ("parameter", "free_parameter"))
+    x_name, y_name = (free, first) if {first, free} != {"m0", "gamma"} else ("gamma", "m0")
+    if stability_map is not None:
+        g, m = stability_map.gamma.values, stability_map.m0.values
+        expected = stability_map.stick_slip_expected.values
+        if expected.any() and min(g.size, m.size) > 1:
+            ax.contourf(g, m, expected, levels=[0.5, 1.5], colors=["#fdbf6f"], alpha=0.5)
+            ax.contour(g, m, expected, levels=[0.5], colors="C1", linewidths=1.0)
+        ax.plot([], [], color="C1", label="stability map: no stable stationary state")
+    for k, ds in enumerate(curves):
+        if {str(ds.attrs["parameter"]), str(ds.attrs["free_parameter"])} != {x_name, y_name}:
+            raise ValueError(f"a curve in ({ds.attrs['parameter']}, "
+                             f"{ds.attrs['free_parameter']}) cannot share the plane "
+                             f"({x_name}, {y_name})")
+        ax.plot(ds[x_name].values, ds[y_name].values, "-o", ms=3, color=f"C{k}" if k else "k",
+                label=f"{ds.attrs.get('curve', 'codim-2')} curve "
+                      f"({ds.sizes['point']} points)")
+    ax.set_xlabel(f"parameter {x_name}")
+    ax.set_ylabel(f"parameter {y_name}")
+    ax.set_title("two-parameter curves")
+    ax.legend(loc="best", fontsize="small")
+    return fig
