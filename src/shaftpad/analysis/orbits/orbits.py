@@ -10,7 +10,13 @@ The section Σ is the stick onset (slip → stick) by default. There w = 0, so t
 is x = (φ2, ω2, θ_1 … θ_N): φ1 is dropped (it enters none of (9)–(16)), u_z is dropped (it is
 constant at k_z = 0). The return map P sends x to the state at the ``returns``-th next
 crossing of Σ; a periodic orbit solves P(x) − x = 0, found here by Newton's method with the
-finite-difference Jacobian DP. The Floquet multipliers μ are the eigenvalues of DP.
+finite-difference Jacobian DP. The Floquet multipliers μ are the eigenvalues of DP; for a
+report they are recomputed by Richardson-extrapolated central differences
+(:func:`refine_multipliers`), since the forward differences of Newton carry up to 1e-3.
+
+The default guess is the attractor of the initial state: the run from rest is followed
+crossing by crossing (:func:`settle`) until its section points repeat with k crossings per
+period; a shorter run can pass near an unstable orbit and be mistaken for it.
 
 Trivial multipliers. Of the full state's monodromy matrix, μ = 1 along the flow (a time
 shift), μ = 1 for φ1 and μ = 1 for u_z (both neutral at k_z = 0) are removed by the
