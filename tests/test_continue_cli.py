@@ -52,17 +52,20 @@ def test_restart_from_a_saved_point(case, tmp_path, capsys):
 
 @pytest.mark.slow  # a continuation that locates the period doubling, and the switch: ~2 min
 def test_switch_period_doubling_on_the_command_line(tmp_path, capsys):
-    """From the one-stick orbit near m0 = 0.826 (8 cells; the end of a 300 τ run is the
-    guess, since from rest the run settles on the long cycle): the branch file holds the
-    located period doubling and, after it, orbits of two crossings per period."""
+    """From the one-stick orbit near m0 = 0.826 (8 cells; shot from the end of a 300 τ run,
+    since from rest the run settles on the long cycle, and saved): the branch file holds
+    the located period doubling and, after it, orbits of two crossings per period."""
     case = tmp_path / "near.toml"
     case.write_text(CASE_TEXT.replace("m0 = 0.5", "m0 = 0.826"))
     run = tmp_path / "run.nc"
     assert main(["run", str(case), "--set", "t_end=300", "--set", "output_step=1",
                  "-o", str(run)]) == 0
+    orbit = tmp_path / "one_stick.nc"  # near μ = −1 two crossings repeat best: ask for one
+    assert main(["cycles", str(case), "--guess", str(run), "--returns", "1", "-q",
+                 "-o", str(orbit)]) == 0
     out = tmp_path / "b.nc"
     assert main(["continue", str(case), "--param", "m0=0.826:0.832", "--ds", "0.004",
-                 "--max-points", "4", "--from", str(run), "--switch", "period-doubling",
+                 "--max-points", "6", "--from", str(orbit), "--switch", "period-doubling",
                  "-q", "-o", str(out)]) == 0
     with xr.open_dataset(out) as ds:
         meanings = ds.special.attrs["flag_meanings"].split()

@@ -306,7 +306,7 @@ def follow(branch: Branch, points: list[BranchPoint], X: np.ndarray, t: np.ndarr
         if locate_points and special in LOCATED:
             found = locate(branch, X, t, ds, special)
             if found is not None:
-                points.append(found)
+                points.insert(len(points) - (found[1] < 0.0), found[0])
                 tag = "none"
         points.append(BranchPoint(float(X_new[-1]), new, tag))
         if progress is not None:
@@ -337,17 +337,18 @@ def special_function(kind: str, orbit: PeriodicOrbit, t: np.ndarray) -> float:
 
 
 def locate(branch: Branch, X: np.ndarray, t: np.ndarray, ds: float, kind: str
-           ) -> BranchPoint | None:
+           ) -> tuple[BranchPoint, float] | None:
     """The special point of type ``kind`` (one of :data:`LOCATED`) between the branch point
     X (unit tangent t) and the one ds further along the arclength: the Illinois variant of
-    regula falsi on the :func:`special_function` in the arclength σ ∈ [0, ds], each iterate a
+    regula falsi on the :func:`special_function` in the arclength σ ∈ [0, ds] (or [−ds, 0]
+    when the refined test function changes sign there instead), each iterate a
     pseudo-arclength corrector from X with the multipliers refined
     (:func:`~shaftpad.analysis.orbits.orbits.refine_multipliers`), until the parameters of
     the bracket's ends are within :data:`LOCATE_TOL` (and, at a fold, |t_λ| is below
     :data:`FOLD_TANGENT`). None when a corrector fails or the test function does not change
-    sign."""
+    sign. Returns the point and its σ."""
     def at(sigma: float):
-        solved = _correct(branch, X, t, sigma) if sigma > 0.0 else solve_constrained(
+        solved = _correct(branch, X, t, sigma) if sigma != 0.0 else solve_constrained(
             branch, X, arclength_weights(t.size) * t, float(arclength_weights(t.size) * t @ X))
         if solved is None:
             return None
@@ -360,7 +361,11 @@ def locate(branch: Branch, X: np.ndarray, t: np.ndarray, ds: float, kind: str
         return None
     lo, hi = (0.0, ends[0]), (ds, ends[1])  # (σ, (Y, orbit, f)) at the bracket's ends
     if not lo[1][2] * hi[1][2] < 0.0:
-        return None
+        # the tag came from Newton's noisier multipliers: the crossing may lie just before X
+        before = at(-ds)
+        if before is None or not before[2] * lo[1][2] < 0.0:
+            return None
+        lo, hi = (-ds, before), lo
     f_lo, f_hi = lo[1][2], hi[1][2]
     best, side = ends[0], 0
     for _ in range(LOCATE_MAX):
@@ -381,7 +386,7 @@ def locate(branch: Branch, X: np.ndarray, t: np.ndarray, ds: float, kind: str
         if got[2] == 0.0 or (narrow and (kind != "fold" or abs(got[2]) <= FOLD_TANGENT)):
             break
     Y, orbit, _ = best
-    return BranchPoint(float(Y[-1]), orbit, kind, located=True)
+    return BranchPoint(float(Y[-1]), orbit, kind, located=True), float(sigma)
 
 
 def _lowest_real(orbit: PeriodicOrbit) -> float:
