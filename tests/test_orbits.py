@@ -9,16 +9,18 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from shaftpad.analysis.continuation import branch_dataset, continue_orbit
-from shaftpad.analysis.orbits import (
+from shaftpad.analysis.orbits.continuation import continue_orbit
+from shaftpad.analysis.orbits.orbits import (
     NEWTON_TOL,
     T_AUTONOMOUS,
     Section,
     find_orbit,
     return_map,
+    settle,
 )
 from shaftpad.cli import main
 from shaftpad.io.dataset import write_netcdf
+from shaftpad.io.orbit_dataset import branch_dataset
 from shaftpad.model.hybrid import HybridModel
 from shaftpad.model.modes import Mode
 from shaftpad.model.parameters import ParameterError, Parameters
@@ -114,8 +116,12 @@ def test_newton_converges_to_an_unstable_orbit():
     """At m0 = 1 the one-stick orbit has lost its stability through μ = −1 (a long run
     alternates between two return times). Newton still converges to it, and a perturbation
     along the leading eigenvector grows per period like |μ|: measured between periods 10
-    and 20, where the next multiplier (|μ| ≈ 0.5) has decayed by 1e-3."""
-    unstable = find_orbit(CYCLE.replace(m0=1.0), returns=1)
+    and 20, where the next multiplier (|μ| ≈ 0.5) has decayed by 1e-3. The guess is the
+    end of a 300 τ run from rest, which does not settle (it alternates)."""
+    params = CYCLE.replace(m0=1.0)
+    settling = settle(params, 300.0, returns=1)
+    assert not settling.settled
+    unstable = find_orbit(params, guess=settling.state, returns=1)
     assert not unstable.stable
     mu = unstable.multipliers[0]
     assert abs(mu.imag) == 0.0 and mu.real < -1.0
@@ -161,8 +167,9 @@ def test_cli_orbit_refuses_wear(tmp_path, capsys):
 @pytest.fixture(scope="module")
 def branch():
     """The one-stick orbit followed in m0 across its period doubling near m0 = 0.83."""
-    return continue_orbit(CYCLE.replace(m0=0.826), "m0", 0.832, ds=0.004, max_points=6,
-                          returns=1)
+    params = CYCLE.replace(m0=0.826)  # from rest it settles on the long cycle
+    return continue_orbit(params, "m0", 0.832, ds=0.004, max_points=6, returns=1,
+                          guess=settle(params, 300.0, returns=1).state)
 
 
 @pytest.mark.slow  # shares a continuation across a period doubling: about 10 s
@@ -179,18 +186,18 @@ def test_branch_points_are_periodic_orbits(branch):
 
 @pytest.mark.slow  # shares a continuation across a period doubling: about 10 s
 def test_branch_tags_the_period_doubling(branch):
-    """One point is tagged; the leading real multiplier crosses −1 there; and independent
-    shooting just either side of the interpolated crossing finds μ on either side of −1."""
+    """One point is tagged, the located period doubling: the leading real multiplier is
+    below −1 past it and above −1 before it, and independent shooting either side of it
+    finds μ on either side of −1."""
     tags = [p.special for p in branch]
     assert tags.count("period_doubling") == 1
     k = tags.index("period_doubling")
+    assert branch[k].located
     lowest = [float(np.min(p.orbit.multipliers.real)) for p in branch]
-    assert lowest[k - 1] > -1.0 > lowest[k]
-    a, b = branch[k - 1].value, branch[k].value
-    m_pd = a + (b - a) * (lowest[k - 1] + 1.0) / (lowest[k - 1] - lowest[k])
+    assert lowest[k - 1] > -1.0 > lowest[k + 1]
     for side, shift in ((1, -0.002), (-1, 0.002)):
-        near = find_orbit(CYCLE.replace(m0=m_pd + shift), guess=branch[k].orbit.state,
-                          returns=1)
+        near = find_orbit(CYCLE.replace(m0=branch[k].value + shift),
+                          guess=branch[k].orbit.state, returns=1)
         assert side * (float(np.min(near.multipliers.real)) + 1.0) > 0.0
 
 

@@ -512,7 +512,7 @@ def test_sundials_error_lines_never_reach_stdout(tmp_path, capfd):
 
 
 def test_a_continuation_that_stops_early_says_why_and_exits_1(tmp_path, capsys, monkeypatch):
-    import shaftpad.analysis.continuation as continuation
+    import shaftpad.analysis.orbits.continuation as continuation
 
     # no corrector step converges (as for --param m0=0.5:1e308): one point, then stuck
     monkeypatch.setattr(continuation, "_correct", lambda *args: None)

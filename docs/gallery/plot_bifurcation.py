@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 
 import shaftpad
-from shaftpad.analysis.bifurcation import diagram_dataset, sweep_diagram
+from shaftpad.analysis.orbits.bifurcation import sweep_diagram
+from shaftpad.io.orbit_dataset import diagram_dataset
 from shaftpad.plots import save_figure
 from shaftpad.plots.branch import diagram_figure
 from shaftpad.plots.style import styled

@@ -104,7 +104,19 @@ def _plot_cycles(args: argparse.Namespace, datasets: list, kinds: list, save_fig
                                  f"diagram in {diagrams[0].attrs.get('parameter')!r}")
     from shaftpad.plots.style import styled
 
-    if kinds[0] == "orbit" and len(datasets) == 1:
+    if kinds[0] == "codim2":
+        from shaftpad.plots.branch import plane_figure
+
+        maps = [ds for ds in datasets if "stick_slip_expected" in ds]
+        curves = [ds for ds, k in zip(datasets, kinds, strict=True) if k == "codim2"]
+        if len(maps) > 1 or len(maps) + len(curves) != len(datasets):
+            raise ParameterError(f"cannot draw {kinds} together: give two-parameter curves "
+                                 "and at most one stability map")
+        try:
+            fig = styled(plane_figure)(curves, maps[0] if maps else None)
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from None
+    elif kinds[0] == "orbit" and len(datasets) == 1:
         fig = styled(orbit_figure)(datasets[0])
     elif len(diagrams) + len(branches) == len(datasets) and len(diagrams) <= 1 and (
             diagrams or len(branches) == 1):
@@ -146,7 +158,7 @@ def plot(args: argparse.Namespace) -> int:
                 what = f"a {kind} file" if kind != "run" else "not the result of a [physical] case"
                 raise ParameterError(f"--units si cannot apply to '{path}': it is {what}, "
                                      "drawn in the dimensionless variables")
-    if kinds[0] in ("branch", "bifurcation", "orbit"):  # limit-cycle figures
+    if kinds[0] in ("branch", "bifurcation", "orbit", "codim2"):  # limit-cycle figures
         return _plot_cycles(args, datasets, kinds, save_figure)
     if kinds[0] in ("stability_map", "fit", "compare"):
         return _plot_analysis(args, datasets[0], kinds, save_figure)

@@ -144,9 +144,10 @@ def file_attrs(title: str, history: str, parameters: Any = None, *, method: str 
                omit: Collection[str] = ()) -> dict[str, Any]:
     """The global attributes a file of shaftpad starts with: ``title``, ``Conventions``,
     the provenance of :func:`provenance_attrs` (``history`` is the line given), ``method``
-    (when given), ``shaftpad_version``, and for a :class:`~shaftpad.model.parameters.
-    Parameters` set ``parameters`` its ``parameters_doc`` and every parameter but those in
-    ``omit`` under its own name (as :func:`netcdf_attr` stores it)."""
+    (when given), ``shaftpad_version``, and for a parameter set ``parameters``
+    (:class:`~shaftpad.model.parameters.Parameters`) its ``parameters_doc`` and every
+    parameter but those in ``omit`` under its own name (as :func:`netcdf_attr` stores
+    it)."""
     attrs: dict[str, Any] = {"title": title, "Conventions": CONVENTIONS,
                              **provenance_attrs(history)}
     if method is not None:

@@ -24,11 +24,12 @@ _SIGNATURES = {
 
 
 def file_kind(ds: xr.Dataset) -> str:
-    """``"sweep"``, ``"branch"``, ``"bifurcation"``, ``"orbit"``, ``"stability_map"``,
+    """``"sweep"``, ``"branch"``, ``"bifurcation"``, ``"orbit"``, ``"codim2"``,
+    ``"stability_map"``,
     ``"fit"``, ``"compare"``, or ``"run"`` for everything else (a run result, or a file
     that :func:`shaftpad.plots.runs.check_result` then refuses by name)."""
     kind = ds.attrs.get("kind")
-    if kind in ("sweep", "branch", "bifurcation", "orbit"):
+    if kind in ("sweep", "branch", "bifurcation", "orbit", "codim2"):
         return str(kind)
     for name, needed in _SIGNATURES.items():
         if all(v in ds.variables for v in needed):

@@ -11,7 +11,8 @@
 - :mod:`~shaftpad.analysis.stability.stability`: the analysis of one parameter set (states,
   case, roots, verdicts);
 - :mod:`~shaftpad.analysis.stability.stability_map`: the map over (m0, γ) and its check
-  against simulations;
-- :mod:`~shaftpad.analysis.stability.hopf`: the Hopf point of the sliding state and the
-  small orbits born there.
+  against simulations.
+
+The Hopf point of the sliding state, where the periodic orbits are born, is in
+:mod:`shaftpad.analysis.orbits.hopf`.
 """
