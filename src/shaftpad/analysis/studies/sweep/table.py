@@ -26,14 +26,8 @@ from shaftpad.analysis.studies.sweep.metrics import (
     PENDING,
     TRAJECTORY_VARIABLES,
 )
-from shaftpad.io.dataset import (
-    VARIABLES,
-    coordinate_attrs,
-    netcdf_attr,
-    upgrade_time_coordinate,
-)
-from shaftpad.io.provenance import parameters_doc, provenance_attrs, python_history
-from shaftpad.model.modes import FLAG_MEANINGS, FLAG_VALUES
+from shaftpad.io.dataset import netcdf_attr, upgrade_time_coordinate
+from shaftpad.io.sweep_dataset import sweep_dataset
 from shaftpad.model.parameters import ParameterError, Parameters
 from shaftpad.model.run import output_times
 
@@ -108,52 +102,10 @@ class Table:
         return {s: int(np.count_nonzero(status == s)) for s in (COMPLETED, FAILED, PENDING)}
 
     def dataset(self) -> xr.Dataset:
-        from shaftpad._version import __version__
-
-        dims = tuple(a.name for a in self.axes)
-        coords: dict[str, Any] = {
-            a.name: (a.name, np.asarray(a.values),
-                     {"long_name": Parameters.describe(a.name), "units": "1"})
-            for a in self.axes}
-        data_vars: dict[str, Any] = {}
-        for name, (long_name, kind) in METRICS.items():
-            attrs = {"long_name": long_name}
-            if kind != "s":
-                attrs["units"] = "s" if name == "wall_time" else "1"
-            if kind == "i":
-                attrs["comment"] = f"{MISSING_INT}: no value (run failed or pending)"
-            data_vars[name] = (dims, self.data[name], attrs)
-        if self.time_grid is not None:
-            coords["tau"] = ("tau", self.time_grid, coordinate_attrs()["tau"])
-            for name, arr in self.traj.items():
-                long_name, units, symbol = VARIABLES[name]
-                attrs = {"long_name": long_name, "units": units, "symbol": symbol}
-                if name == "mode":
-                    attrs.update(flag_values=np.array(FLAG_VALUES, dtype=np.int8),
-                                 flag_meanings=FLAG_MEANINGS,
-                                 comment=f"{MISSING_INT}: no value (outside the run, failed "
-                                         "or pending)")
-                data_vars[name] = (dims + ("tau",), arr, attrs)
-        counts = self.counts()
-        attrs: dict[str, Any] = {
-            "title": "shaftpad parameter sweep: thermoelastic frictional contact of a shaft "
-                     "and a braking pad",
-            "kind": "sweep",
-            "Conventions": "CF-1.10",
-            "method": "fv",
-            "shaftpad_version": __version__,
-            **provenance_attrs(python_history("shaftpad.analysis.studies.sweep.run_sweep(...)")),
-            "parameters_doc": parameters_doc(Parameters),
-            "swept_parameters": " ".join(dims),
-            "trajectories": int(self.time_grid is not None),
-            "n_runs": int(np.prod(self.shape)),
-            "n_completed": counts[COMPLETED],
-            "n_failed": counts[FAILED],
-            "n_pending": counts[PENDING],
-        }
-        attrs.update({k: netcdf_attr(v) for k, v in self.base.as_dict().items()
-                      if k not in dims})
-        return xr.Dataset(data_vars=data_vars, coords=coords, attrs=attrs)
+        """The sweep Dataset of the runs so far (:mod:`shaftpad.io.sweep_dataset`)."""
+        return sweep_dataset([(a.name, np.asarray(a.values)) for a in self.axes], self.base,
+                             METRICS, self.data, self.counts(), MISSING_INT, self.time_grid,
+                             self.traj)
 
     def reuse(self, old: xr.Dataset, path: Path, retry_failed: bool) -> int:
         """Copy the finished runs of an earlier sweep ``old`` (file ``path``) that are points
