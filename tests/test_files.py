@@ -104,7 +104,17 @@ def test_stale_temporary_folders_removed(tmp_path):
     assert not dead.exists() and live.is_dir()
 
 
-def test_a_signal_in_a_deferred_block_stops_after_it(tmp_path):
+def test_a_signal_in_a_deferred_block_stops_after_it():
+    # Python's own SIGINT handler, whatever this process inherited: a job started in the
+    # background of a shell (as CI may start it) begins with SIGINT ignored
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        _deferred_sigint_stops_after_the_block()
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _deferred_sigint_stops_after_the_block() -> None:
     done = []
     with pytest.raises(KeyboardInterrupt):
         with deferred_signals() as pending:
