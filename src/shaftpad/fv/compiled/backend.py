@@ -141,6 +141,8 @@ def choose(backend: str, linear_solver: str, predicted: float = 0.0) -> str:
         raise ValueError(f"backend = {backend!r}: must be one of {', '.join(BACKENDS)}")
     if backend == "python":
         return "python"
+    if backend == "auto" and not loaded() and max(predicted, _python_seconds[0]) <= LOAD_SECONDS:
+        return "python"  # not worth loading, so not worth importing numba to ask either
     reason = unavailable()
     if reason is not None:
         if backend == "compiled":
@@ -151,10 +153,7 @@ def choose(backend: str, linear_solver: str, predicted: float = 0.0) -> str:
         _say(f"linear solver {linear_solver!r}: the compiled backend has "
              f"{' and '.join(COMPILED_SOLVERS)} LU only; using the Python route")
         return "python"
-    if backend == "compiled" or loaded():
-        return "compiled"
-    spent = _python_seconds[0]
-    return "compiled" if max(predicted, spent) > LOAD_SECONDS else "python"
+    return "compiled"
 
 
 class _TimedSegmentSolver(SegmentSolver):
