@@ -526,6 +526,26 @@ def test_a_continuation_that_stops_early_says_why_and_exits_1(tmp_path, capsys, 
     assert xr.load_dataset(out).sizes["point"] == 1 and f"written {out}" in printed
 
 
+def test_a_continuation_to_1e308_stops_in_one_line_without_numpy_warnings(tmp_path):
+    """The issue's own case, in a process of its own so that its stderr is what a user
+    sees: the overflows on the way stay silent, the one line says where it stopped."""
+    import subprocess
+    import sys
+
+    case = tmp_path / "cycle.toml"
+    case.write_text("m0 = 0.5\nomega1_0 = 0.0\nk_z = 0.0\nn_cells = 8\noutput_step = 0.05\n",
+                    encoding="utf-8")
+    out = tmp_path / "b.nc"
+    proc = subprocess.run([sys.executable, "-m", "shaftpad.cli", "continue", str(case),
+                           "--param", "m0=0.5:1e308", "-q", "-o", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        f"shaftpad continue: failed: the branch stopped at m0 = 0.5, before the end "
+        f"m0 = 1e+308: no orbit converged at the smallest step (1 points written to {out})"]
+    assert "IDASolve" not in proc.stdout and xr.load_dataset(out).sizes["point"] == 1
+
+
 # --- the small things: closed pipes, missing files, near names, empty results, --units ------
 
 

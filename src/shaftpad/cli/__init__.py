@@ -18,6 +18,7 @@ import re
 import signal
 import sys
 import threading
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -77,7 +78,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = {s: signal.signal(s, _stop) for s in STOP_SIGNALS} if in_main_thread else {}
     try:
         check_path_arguments(args)
-        with backend_environment(args):
+        with backend_environment(args), warnings.catch_warnings():
+            # an overflow in our own arithmetic ends as a documented error or a rejected
+            # step; numpy's warning about it on the way is not a message for the user
+            warnings.filterwarnings("ignore", category=RuntimeWarning, module=r"shaftpad\.")
             code = int(args.func(args) or EXIT_OK)
         sys.stdout.flush()  # a closed pipe shows here, not at the interpreter's exit
         return code
