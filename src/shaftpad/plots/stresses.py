@@ -13,18 +13,9 @@ from matplotlib.colors import PowerNorm
 from matplotlib.figure import Figure
 
 from shaftpad.model.parameters import ParameterError
-from shaftpad.plots.runs import (
-    DOUBLE_WIDTH,
-    FONT_SIZE,
-    LABELS,
-    OKABE_ITO,
-    _legend,
-    _log_time_window,
-    _new_figure,
-    _require,
-    _style,
-)
-from shaftpad.plots.style import styled
+from shaftpad.plots.labels import LABELS, _require
+from shaftpad.plots.panels import _legend, _log_time_window, _new_figure, _style
+from shaftpad.plots.style import DOUBLE_WIDTH, FONT_SIZE, OKABE_ITO, styled
 
 __all__ = ["STRESS_LABELS", "peak_row", "stress_figure"]
 
