@@ -53,9 +53,10 @@ compiled callbacks, the same compiled loop).
 
 Start-up
 --------
-The compiled backend's once-per-process cost, each in a fresh process: importing numba,
-and loading its machine code from an empty cache directory (cold: compiling) and from a
-warm one; then ``shaftpad run cases/acceleration.toml`` end to end on each backend.
+The compiled backend's once-per-process cost, each in a fresh process: its machine code
+from an empty cache directory (cold: numba compiles it) and from a warm one (the image
+linked without numba), and its first solves; then ``shaftpad run cases/acceleration.toml``
+end to end on each backend.
 """
 
 from __future__ import annotations
@@ -727,26 +728,30 @@ def output_share(base: shaftpad.Parameters, grids, backend: str, repeats: int = 
     return out
 
 
-#: one fresh process's start-up: the package, numba, the compiled backend (load or compile)
+#: one fresh process's start-up: the package, the compiled backend's machine code (linked
+#: from the image, or compiled), its first solves (the SUNDIALS libraries loaded); and
+#: whether numba was imported
 STARTUP = """
-import time
+import sys, time
 t0 = time.perf_counter()
 import shaftpad.simulation
 t1 = time.perf_counter()
-import numba
+from shaftpad.fv.compiled.image import entries
+entries()
 t2 = time.perf_counter()
 from shaftpad.fv.compiled.backend import preload
 preload()
 t3 = time.perf_counter()
-print(t1 - t0, t2 - t1, t3 - t2)
+print(t1 - t0, t2 - t1, t3 - t2, int("numba" in sys.modules))
 """
 
 
 def startup(repeats: int) -> dict:
-    """The compiled backend's once-per-process cost, in fresh processes: importing numba
-    and loading its machine code, from an empty cache directory (cold: numba compiles) and
-    from the warm one (fastest of ``repeats``); then ``shaftpad run`` of the acceleration
-    case end to end on each backend, with the user's (warm) cache."""
+    """The compiled backend's once-per-process cost, in fresh processes: its machine code,
+    from an empty cache directory (cold: numba compiles it) and from the warm one (the
+    image linked without numba; fastest of ``repeats``), and its first solves; then
+    ``shaftpad run`` of the acceleration case end to end on each backend, with the user's
+    (warm) cache."""
     import subprocess
     import tempfile
 
@@ -761,10 +766,12 @@ def startup(repeats: int) -> dict:
         env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
         env["SHAFTPAD_CACHE_DIR"] = tmp
         cold = probe(env)
-        warm = min((probe(env) for _ in range(repeats)), key=lambda r: r[2])
-    print(f"{'cache':>8} {'import shaftpad':>15} {'import numba':>13} {'load/compile':>13}")
+        warm = min((probe(env) for _ in range(repeats)), key=lambda r: r[1] + r[2])
+    print(f"{'cache':>8} {'import shaftpad':>15} {'machine code':>13} {'first solves':>13} "
+          f"{'numba imported':>15}")
     for name, row in (("cold", cold), ("warm", warm)):
-        print(f"{name:>8} {row[0]:15.2f} {row[1]:13.2f} {row[2]:13.2f}")
+        print(f"{name:>8} {row[0]:15.2f} {row[1]:13.2f} {row[2]:13.2f} "
+              f"{'yes' if row[3] else 'no':>15}")
         out[name] = row
     script = Path(sys.executable).with_name("shaftpad")
     case = Path(__file__).resolve().parents[1] / "cases" / "acceleration.toml"

@@ -18,7 +18,7 @@ import shaftpad
 from shaftpad import _software
 from shaftpad.cli import main as cli_main
 from shaftpad.fv.compiled import backend as bk
-from shaftpad.fv.compiled import sundials
+from shaftpad.fv.compiled import image, sundials
 from shaftpad.fv.driver import FVIntegrator
 from shaftpad.model.parameters import ParameterError, Parameters
 
@@ -155,6 +155,7 @@ def fresh_checks(monkeypatch):
     """The once-per-process checks, forgotten for one test and restored afterwards."""
     bk.unavailable.cache_clear()
     sundials.load.cache_clear()
+    image.entries.cache_clear()
     bk._said.clear()
     monkeypatch.setattr(bk, "_loaded", [False])
     monkeypatch.setattr(bk, "_python_seconds", [0.0])
@@ -162,6 +163,7 @@ def fresh_checks(monkeypatch):
     yield
     bk.unavailable.cache_clear()
     sundials.load.cache_clear()
+    image.entries.cache_clear()
     bk._said.clear()
 
 
@@ -254,14 +256,31 @@ def test_a_sweep_announces_its_runs(fresh_checks, monkeypatch, points, compiled)
 
 
 def test_auto_takes_compiled_where_it_wins(fresh_checks):
-    assert bk.choose("auto", "dense", predicted=0.1) == "python"  # cheaper than the load
+    short = 0.5 * bk.LOAD_SECONDS
+    assert bk.choose("auto", "dense", predicted=short) == "python"  # cheaper than the load
     assert bk.choose("auto", "dense", predicted=2 * bk.LOAD_SECONDS) == "compiled"
+    bk._loaded[0] = False
     bk.python_time(bk.LOAD_SECONDS * 1.01)  # the rent paid so far equals the price
-    assert bk.choose("auto", "dense", predicted=0.1) == "compiled"
+    assert bk.choose("auto", "dense", predicted=short) == "compiled"
     bk._python_seconds[0] = 0.0
     bk._loaded[0] = True  # already paid in this process
     assert bk.choose("auto", "band", predicted=0.0) == "compiled"
     assert bk.choose("python", "dense", predicted=1e9) == "python"
+
+
+def test_without_an_image_auto_weighs_runs_against_the_build(fresh_checks, monkeypatch,
+                                                               tmp_path):
+    """On a machine with no machine code yet, a run worth the load but not the build takes
+    the Python route (the first run of a short case does not compile for most of a
+    minute); one worth the build, or runs announced together, build it."""
+    monkeypatch.setenv("SHAFTPAD_CACHE_DIR", str(tmp_path))  # an empty cache
+    assert not bk.image_ready()
+    assert bk.BUILD_SECONDS > 10 * bk.LOAD_SECONDS
+    middle = 0.5 * bk.BUILD_SECONDS
+    assert bk.choose("auto", "dense", predicted=middle) == "python"
+    bk.plan(2 * bk.BUILD_SECONDS)  # announced runs worth the build: it is built
+    assert bk.choose("auto", "dense", predicted=0.0) == "compiled"
+    assert bk.image_ready() and len(list(tmp_path.glob("compiled-*.image"))) == 1
 
 
 def test_backend_values_are_checked(monkeypatch):
@@ -355,29 +374,46 @@ def test_the_build_report_is_kept_in_the_cache_while_its_file_is_unchanged(monke
     monkeypatch.setenv("SHAFTPAD_CACHE_DIR", str(tmp_path))
     first = _software.reported_build()
     assert first == ("7.9.0", "int", "double")
-    saved = json.loads((tmp_path / _software.BUILD_CACHE).read_text())
+    saved = json.loads(_software._build_cache_file().read_text())
     assert saved["key"] == _software._build_key() and tuple(saved["build"]) == first
     saved["build"][0] = "7.1.1"  # as if the file now came from another build
-    (tmp_path / _software.BUILD_CACHE).write_text(json.dumps(saved))
+    _software._build_cache_file().write_text(json.dumps(saved))
     with pytest.raises(sundials.SundialsUnavailable, match="SUNDIALS is 7.1.1"):
         sundials._check_build()
     key = _software._build_key()
     monkeypatch.setattr(_software, "_build_key", lambda: [key[0], key[1], key[2] + 1])
     assert _software.reported_build() == first  # asked again, and cached again
-    assert json.loads((tmp_path / _software.BUILD_CACHE).read_text())["key"][2] == key[2] + 1
+    assert json.loads(_software._build_cache_file().read_text())["key"][2] == key[2] + 1
 
 
-def test_a_compiled_run_does_not_import_scikit_sundae_or_scipy_optimize():
-    """The compiled route needs neither (together about a second of start-up): a fresh
-    process that runs it has imported neither, and the file's provenance still names
-    scikit-sundae's and SUNDIALS's versions."""
+def test_a_compiled_run_imports_neither_numba_nor_scikit_sundae_nor_scipy_optimize():
+    """The compiled route needs none of them in a process (together over a second of
+    start-up): a fresh process that runs it, with its machine code already built, has
+    imported none, and the file's provenance still names scikit-sundae's and SUNDIALS's
+    versions."""
     code = ("import sys, shaftpad\n"
             "ds = shaftpad.simulate(shaftpad.Parameters(n_cells=8, t_end=2.0),"
             " backend='compiled')\n"
-            "print(ds.attrs['backend'], 'sksundae' in sys.modules,"
+            "print(ds.attrs['backend'], 'numba' in sys.modules, 'sksundae' in sys.modules,"
             " 'scipy.optimize' in sys.modules)\n"
             "print(ds.attrs['source'])\n")
+    image.entries()  # built (if this machine had no image yet) before the fresh process
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=600).stdout.splitlines()
-    assert out[0] == "compiled False False"
+    assert out[0] == "compiled False False False"
     assert "scikit-sundae " in out[1] and "SUNDIALS 7.9.0" in out[1]
+
+
+def test_each_installation_keeps_its_own_build_report(monkeypatch, tmp_path):
+    """Two environments used in turn (another scikit-sundae file) keep one cache file each,
+    so neither asks scikit-sundae again after the other ran."""
+    monkeypatch.setenv("SHAFTPAD_CACHE_DIR", str(tmp_path))
+    key = _software._build_key()
+    here = _software.reported_build()
+    elsewhere = [key[0] + ".elsewhere", key[1], key[2]]
+    monkeypatch.setattr(_software, "_build_key", lambda: elsewhere)
+    assert _software.reported_build() == here
+    files = sorted(tmp_path.glob(f"{_software.BUILD_CACHE}-*.json"))
+    assert len(files) == 2
+    assert sorted(json.loads(f.read_text())["key"][0] for f in files) == sorted(
+        [key[0], elsewhere[0]])

@@ -13,6 +13,7 @@ cache directory. Nothing of shaftpad is imported here.
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import json
 import os
@@ -53,8 +54,10 @@ def cache_dir() -> Path | None:
     return None
 
 
-#: the file in the user cache directory that remembers what scikit-sundae's build reports
-BUILD_CACHE = "sundials-build.json"
+#: the files in the user cache directory that remember what scikit-sundae's build reports:
+#: one per installation (``sundials-build-<hash of its path>.json``), so that environments
+#: used in turn do not ask again at every switch
+BUILD_CACHE = "sundials-build"
 
 
 def reported_build() -> tuple[str | None, str | None, str | None]:
@@ -65,7 +68,7 @@ def reported_build() -> tuple[str | None, str | None, str | None]:
     size and modification time of the extension module that reports it, and read from
     there while that file is unchanged."""
     key = _build_key()
-    cache = _build_cache_file()
+    cache = _build_cache_file(key)
     if key is not None and cache is not None:
         try:
             saved = json.loads(cache.read_text())
@@ -102,6 +105,11 @@ def _build_key() -> list | None:
     return [str(found[0]), stat.st_size, stat.st_mtime_ns]
 
 
-def _build_cache_file() -> Path | None:
+def _build_cache_file(key: list | None = None) -> Path | None:
+    """The cache file of the installation ``key`` identifies (:func:`_build_key`)."""
     directory = cache_dir()
-    return None if directory is None else directory / BUILD_CACHE
+    key = _build_key() if key is None else key
+    if directory is None or key is None:
+        return None
+    digest = hashlib.sha256(str(key[0]).encode()).hexdigest()[:16]
+    return directory / f"{BUILD_CACHE}-{digest}.json"

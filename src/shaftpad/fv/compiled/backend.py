@@ -8,9 +8,10 @@ Two backends solve the same DAE with the same IDA settings:
   (:class:`shaftpad.fv.compiled.engine.CompiledSegmentSolver`); dense and band LU.
 
 ``"auto"`` (the default) takes the compiled backend where it wins end to end. Its cost is
-paid once per process: importing numba and loading the machine code from numba's cache
-(:data:`LOAD_SECONDS`; a first run ever compiles, a few seconds more). It then saves most
-of every run's time, so ``auto`` uses it
+paid once per process: linking the machine code kept in the user cache
+(:mod:`shaftpad.fv.compiled.image`, :data:`LOAD_SECONDS`), or once per machine, while it
+has none yet, building it (:data:`BUILD_SECONDS`). It then saves most of every run's time,
+so ``auto`` uses it
 
 * when it is already loaded in this process;
 * when a run's predicted Python-route time (:func:`predicted_seconds`) exceeds the load;
@@ -18,11 +19,14 @@ of every run's time, so ``auto`` uses it
   Python-route time together exceeds the load;
 * once the Python-route runs of this process have together taken as long as the load
   (a fit, a continuation of short runs, runs nobody announced: renting until the price
-  of buying is spent costs at most twice the best choice in hindsight).
+  of buying is spent costs at most twice the best choice in hindsight);
 
-The compiled backend is checked once per process (:func:`unavailable`): numba must import,
-the bundled SUNDIALS libraries must be found with the version and index type it is built
-for. When it cannot run, ``auto`` falls back to ``"python"`` with one logged line saying why;
+each time weighed against the build instead of the load while the machine has no image.
+
+The compiled backend is checked once per process (:func:`unavailable`): the bundled
+SUNDIALS libraries must be found with the version and index type it is built for, and its
+machine code must load (numba installed to build it, llvmlite to link it). When it cannot
+run, ``auto`` falls back to ``"python"`` with one logged line saying why;
 an explicit ``"compiled"`` is refused with that reason. Problems solved by GMRES (above the
 band LU's memory bound) run on the Python route, also with one line. A segment that fails
 on the compiled backend is solved again on the Python route, so that a failure (IDA's flag,
@@ -50,9 +54,9 @@ if TYPE_CHECKING:
     from shaftpad.fv.compiled.engine import CompiledSegmentSolver
     from shaftpad.fv.dae import ShaftPadDAE
 
-__all__ = ["BACKENDS", "BACKEND_ENV", "INTEGRATORS", "LOAD_SECONDS", "choose", "loaded",
-           "plan", "predicted_seconds", "preload", "python_time", "requested", "segment_solver",
-           "unavailable"]
+__all__ = ["BACKENDS", "BACKEND_ENV", "BUILD_SECONDS", "INTEGRATORS", "LOAD_SECONDS", "choose",
+           "image_ready", "loaded", "plan", "predicted_seconds", "preload", "python_time",
+           "requested", "segment_solver", "unavailable"]
 
 BACKENDS = ("auto", "compiled", "python")
 #: the environment variable holding this process's default backend: the command line's
@@ -67,8 +71,13 @@ INTEGRATORS = {
 #: the linear solvers the compiled backend has
 COMPILED_SOLVERS = ("dense", "band")
 #: the once-per-process cost of the compiled backend with a warm cache, in seconds (import
-#: numba, load the cached machine code; benchmarks/bench_solvers.py measures it)
-LOAD_SECONDS = 1.2
+#: llvmlite, link the cached machine code, load the SUNDIALS libraries;
+#: benchmarks/bench_solvers.py measures it)
+LOAD_SECONDS = 0.1
+#: the once-per-machine cost of building the machine code, in seconds (numba compiles it,
+#: from an empty cache; benchmarks/bench_solvers.py measures it): ``auto`` weighs a run
+#: against this instead while this machine has no image yet
+BUILD_SECONDS = 20.0
 #: Python-route seconds per IDA step and cell and per step (benchmarks/bench_solvers.py,
 #: including the output work), and IDA steps per unit of τ (the paper's cases: 21–30)
 PYTHON_STEP_SECONDS = (90e-6, 0.3e-6)
@@ -92,11 +101,11 @@ def _say(reason: str) -> None:
 
 @functools.cache
 def unavailable() -> str | None:
-    """Why the compiled backend cannot run here (one line), None if it can; checked once."""
-    try:
-        import numba  # noqa: F401
-    except ImportError as exc:
-        return f"numba cannot be imported ({exc})"
+    """Why the compiled backend cannot run here (one line), None if it can; checked once.
+
+    The check loads it: the SUNDIALS libraries, and the machine code (built first if this
+    machine has none yet)."""
+    from shaftpad.fv.compiled.image import ImageUnavailable, entries
     from shaftpad.fv.compiled.sundials import SundialsUnavailable, load
 
     try:
@@ -105,7 +114,23 @@ def unavailable() -> str | None:
         return str(exc)
     except OSError as exc:
         return f"the SUNDIALS libraries cannot be loaded ({exc})"
+    try:
+        entries()
+    except ImageUnavailable as exc:
+        return str(exc)
     return None
+
+
+def image_ready() -> bool:
+    """Whether this machine has the compiled backend's machine code already (else the
+    first compiled run builds it, :data:`BUILD_SECONDS`)."""
+    from shaftpad.fv.compiled.image import ImageUnavailable, image_path, key
+
+    try:
+        path = image_path(key())
+    except (ImportError, ImageUnavailable):
+        return False  # the check that loads it says why
+    return path is not None and path.is_file()
 
 
 def requested(backend: str | None) -> str:
@@ -153,9 +178,10 @@ def choose(backend: str, linear_solver: str, predicted: float = 0.0) -> str:
         raise ValueError(f"backend = {backend!r}: must be one of {', '.join(BACKENDS)}")
     if backend == "python":
         return "python"
-    if backend == "auto" and not loaded() and max(predicted, _python_seconds[0],
-                                                  _planned[0]) <= LOAD_SECONDS:
-        return "python"  # not worth loading, so not worth importing numba to ask either
+    if backend == "auto" and not loaded():
+        work = max(predicted, _python_seconds[0], _planned[0])
+        if work <= LOAD_SECONDS or (work <= BUILD_SECONDS and not image_ready()):
+            return "python"  # not worth loading (or building), so not worth asking either
     reason = unavailable()
     if reason is not None:
         if backend == "compiled":
@@ -206,8 +232,7 @@ def _compiled_solver(dae: ShaftPadDAE, linear_solver: str, section_direction: in
                      section: Callable[[], tuple[np.ndarray, float, bool]]
                      ) -> CompiledSegmentSolver:
     started = time.perf_counter()
-    from shaftpad.fv.compiled import callbacks
-    from shaftpad.fv.compiled.engine import CompiledSegmentSolver
+    from shaftpad.fv.compiled.engine import CompiledSegmentSolver, problem
     from shaftpad.fv.compiled.pack import pack, set_mode, set_section
 
     pr = dae.params
@@ -235,13 +260,13 @@ def _compiled_solver(dae: ShaftPadDAE, linear_solver: str, section_direction: in
     terminal = [*(slot.terminal for slot in SLOTS), True]
     common = {"directions": directions, "terminal": terminal, "before_solve": before_solve,
               "on_failure": on_failure}
-    problem = callbacks.problem(data, band=system is not None)
+    compiled = problem(data, band=system is not None)
     if system is None:
-        solver = CompiledSegmentSolver(problem, dae.layout.size, rtol=pr.rtol, atol=pr.atol,
+        solver = CompiledSegmentSolver(compiled, dae.layout.size, rtol=pr.rtol, atol=pr.atol,
                                        algebraic=dae.layout.algebraic, **common)
     else:
         rtol, atol = system.tolerances(pr.rtol, pr.atol)
-        solver = CompiledSegmentSolver(problem, system.size, rtol=rtol, atol=atol,
+        solver = CompiledSegmentSolver(compiled, system.size, rtol=rtol, atol=atol,
                                        algebraic=system.algebraic,
                                        band=(system.uband, system.lband), to_z=system.to_z,
                                        to_y=system.to_y, **common)

@@ -1,5 +1,7 @@
-"""Where numba keeps the compiled backend's machine code: the user cache directory of
-:func:`shaftpad._software.cache_dir`.
+"""Where numba keeps its cache of the compiled kernels: the user cache directory of
+:func:`shaftpad._software.cache_dir`, beside the image of the machine code
+(:mod:`shaftpad.fv.compiled.image`). numba compiles only when the image is built: with its
+cache, a new image (another version of shaftpad's sources) compiles only what changed.
 
 :func:`configure` must run before numba is imported, as numba reads ``NUMBA_CACHE_DIR``
 once, at import; a numba imported earlier is set through its ``config`` instead. A

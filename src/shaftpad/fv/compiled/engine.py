@@ -7,8 +7,9 @@ found, how it ended), with the same rules:
 
 * the IDA object is created once and re-initialised (``IDAReInit``) at every segment, with
   the end time as IDA's stop time;
-* IDA runs in ``IDA_ONE_STEP`` mode inside :func:`step_loop`, compiled by numba, which
-  calls ``IDASolve`` through its address: no Python runs during a segment;
+* IDA runs in ``IDA_ONE_STEP`` mode inside the compiled step loop
+  (:func:`shaftpad.fv.compiled.callbacks.step_loop`), which calls ``IDASolve`` through its
+  address: no Python runs during a segment;
 * a root of a non-terminal function is recorded and the loop goes on; a terminal one ends
   the segment with status ``IDA_ROOT_RETURN``, its state the segment's last row;
 * ``budget`` steps, or more than :data:`~shaftpad.fv.sundae.MAX_STALLED_STEPS` steps in a
@@ -16,56 +17,38 @@ found, how it ended), with the same rules:
   terminal root, as the step-budget root function of the Python route does.
 
 The problem is a :class:`Problem`: the addresses of its compiled residual, root and
-Jacobian callbacks (numba ``cfunc``\\ s with IDA's C signatures, whose user data is the
-header of :mod:`shaftpad.fv.compiled.native`) and its data buffer.
+Jacobian callbacks (C functions with IDA's signatures, whose user data is laid out in
+:mod:`shaftpad.fv.compiled.layout`) and its data buffer. The step loop and the
+interpolation come from the image of :mod:`shaftpad.fv.compiled.image` and are called
+through ctypes, so this module imports no numba.
 """
 
 from __future__ import annotations
 
+import ctypes
 import functools
 import weakref
 from collections.abc import Callable, Sequence
-from ctypes import byref, c_long, c_void_p
+from ctypes import byref, c_double, c_int32, c_long, c_void_p
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, types
 
-from shaftpad.fv.compiled import native
-from shaftpad.fv.compiled.native import ida_solve, int_call
+from shaftpad.fv.compiled import layout as L
+from shaftpad.fv.compiled.image import entries
 from shaftpad.fv.compiled.sundials import load
 from shaftpad.fv.sundae import (
     IDA_ROOT_RETURN,
     IDA_SUCCESS,
     IDA_TSTOP_RETURN,
-    MAX_STALLED_STEPS,
     Segment,
 )
 from shaftpad.model.errors import SimulationError
 
-__all__ = ["JAC_SIGNATURE", "RES_SIGNATURE", "ROOT_SIGNATURE", "CompiledSegmentSolver",
-           "Problem", "hermite_rows", "step_loop"]
+__all__ = ["CompiledSegmentSolver", "Problem", "hermite_rows", "problem"]
 
-#: IDA's C signatures: IDAResFn, IDARootFn, IDALsJacFn
-RES_SIGNATURE = types.intc(types.double, types.voidptr, types.voidptr, types.voidptr,
-                           types.voidptr)
-ROOT_SIGNATURE = types.intc(types.double, types.voidptr, types.voidptr,
-                            types.CPointer(types.double), types.voidptr)
-JAC_SIGNATURE = types.intc(types.double, types.double, *(types.voidptr,) * 8)
-
-#: IDA's return codes and task (sundials/ida.h)
+#: IDA's return code for a step that succeeded with a warning (sundials/ida.h)
 IDA_WARNING = 99
-IDA_ONE_STEP = 2
-
-#: the slots of the loop's addresses: IDASolve, IDAGetRootInfo, the IDA object, the output
-#: N_Vectors y and ẏ (whose data are the loop's ``y`` and ``yp``), the returned time, the
-#: root flags
-A_SOLVE, A_ROOT_INFO, A_MEM, A_Y, A_YP, A_TRET, A_ROOTS = range(7)
-#: the slots of the loop's counters: rows and roots written, steps taken, steps in a row
-#: without progress, the status, the budget spent, stalled
-S_ROWS, S_ROOTS, S_STEPS, S_STILL, S_STATUS, S_SPENT, S_STALLED = range(7)
-#: the loop's return codes: the segment ended, the row arrays are full, the root arrays are
-LOOP_DONE, LOOP_ROWS_FULL, LOOP_ROOTS_FULL = 0, 1, 2
 #: the root arrays' first capacity (doubled when full)
 ROOT_CAPACITY = 16
 #: the step arrays' first capacity (doubled when full, up to the segment's budget): a
@@ -74,60 +57,13 @@ ROOT_CAPACITY = 16
 ROW_CAPACITY = 256
 
 
-@njit(cache=True)
-def step_loop(addr, t1, y, yp, flags, terminal, budget, clock, state, out_t, out_y, out_yp,
-              root_t, root_y, root_yp, root_flags):
-    """IDA's steps toward t1, each appended to ``out_*``, until the segment ends (returns
-    :data:`LOOP_DONE`) or an output array is full (:data:`LOOP_ROWS_FULL`,
-    :data:`LOOP_ROOTS_FULL`: call again with room, the counters in ``state`` carry on).
-
-    ``y``, ``yp``, ``flags`` are the arrays behind IDA's output vectors and root flags
-    (addresses ``addr``); ``clock`` = [the returned time, the furthest time reached]."""
-    rows, n_roots, steps, still = state[S_ROWS], state[S_ROOTS], state[S_STEPS], state[S_STILL]
-    code = LOOP_DONE
-    while True:
-        if rows >= out_t.size:
-            code = LOOP_ROWS_FULL
-            break
-        if n_roots >= root_t.size:
-            code = LOOP_ROOTS_FULL
-            break
-        flag = ida_solve(addr[A_SOLVE], addr[A_MEM], t1, addr[A_TRET], addr[A_Y], addr[A_YP],
-                         IDA_ONE_STEP)
-        t = clock[0]
-        if flag == IDA_ROOT_RETURN:
-            int_call(addr[A_ROOT_INFO], addr[A_MEM], addr[A_ROOTS])
-            root_t[n_roots] = t
-            root_y[n_roots] = y
-            root_yp[n_roots] = yp
-            root_flags[n_roots] = flags
-            n_roots += 1
-            ends = False
-            for i in range(terminal.size):
-                ends = ends or (flags[i] != 0 and terminal[i])
-            if not ends:  # a non-terminal root lies inside the step: go on
-                continue
-        out_t[rows] = t
-        out_y[rows] = y
-        out_yp[rows] = yp
-        rows += 1
-        if flag != IDA_SUCCESS and flag != IDA_WARNING:  # the stop time, a root, a failure
-            state[S_STATUS] = flag
-            break
-        steps += 1
-        if t > clock[1]:
-            clock[1] = t
-            still = 0
-        else:
-            still += 1
-        if still > MAX_STALLED_STEPS:
-            state[S_STATUS], state[S_STALLED] = IDA_ROOT_RETURN, 1
-            break
-        if steps >= budget:
-            state[S_STATUS], state[S_SPENT] = IDA_ROOT_RETURN, 1
-            break
-    state[S_ROWS], state[S_ROOTS], state[S_STEPS], state[S_STILL] = rows, n_roots, steps, still
-    return code
+@functools.cache
+def _calls() -> tuple[Callable[..., int], Callable[..., int]]:
+    """The compiled step loop and interpolation as ctypes functions."""
+    found = entries()
+    loop = ctypes.CFUNCTYPE(c_int32, c_double, c_void_p)(found["step_loop"])
+    rows = ctypes.CFUNCTYPE(c_int32, c_void_p)(found["hermite_rows"])
+    return loop, rows
 
 
 @dataclass(frozen=True)
@@ -140,6 +76,14 @@ class Problem:
     jacobian: int
     data: np.ndarray
     n_roots: int
+
+
+def problem(data: np.ndarray, band: bool) -> Problem:
+    """The shaft–pad DAE of the data buffer ``data`` (:func:`~shaftpad.fv.compiled.pack.pack`)
+    as a :class:`Problem`, with the band or dense Jacobian of the compiled image."""
+    found = entries()
+    return Problem(found["residual"], found["roots"],
+                   found["jac_band" if band else "jac_dense"], data, L.N_ROOTS)
 
 
 @functools.cache
@@ -200,9 +144,9 @@ class CompiledSegmentSolver:
         self.atol = np.broadcast_to(np.asarray(atol, dtype=float), (size,)).copy()
         self.flags = np.zeros(self.n_roots, dtype=np.int32)
         self.directions = np.asarray(directions, dtype=np.int32)
-        self.terminal = np.asarray(terminal, dtype=np.bool_)
+        self.terminal = np.asarray(terminal, dtype=np.uint8)
         self.tret = np.zeros(2)  # [IDASolve's returned time, the furthest time reached]
-        self.state = np.zeros(7, dtype=np.int64)
+        self.state = np.zeros(L.COUNTERS, dtype=np.int64)
 
         ctx = c_void_p()
         _check(lib.SUNContext_Create(0, byref(ctx)), "SUNContext_Create")
@@ -223,9 +167,9 @@ class CompiledSegmentSolver:
             smu = min(size - 1, mu + ml)  # SUNBandMatrix's storage upper bandwidth
             ldim = smu + ml + 1
         self._matrix, self._linsol = matrix, solver
-        self.header = np.zeros(native.HEADER, dtype=np.int64)
-        self.header[[native.H_GET_ARRAY, native.H_MATRIX_DATA, native.H_DATA, native.H_N_DATA,
-                     native.H_SIZE, native.H_ROOTS, native.H_SMU, native.H_LDIM]] = [
+        self.header = np.zeros(L.USER_DATA, dtype=np.int64)
+        self.header[[L.H_GET_ARRAY, L.H_MATRIX_DATA, L.H_DATA, L.H_N_DATA,
+                     L.H_SIZE, L.H_ROOTS, L.H_SMU, L.H_LDIM]] = [
             lib.address("N_VGetArrayPointer"), lib.address(data_fn),
             problem.data.ctypes.data, problem.data.size, size, self.n_roots, smu, ldim]
         mem = c_void_p(lib.IDACreate(ctx))
@@ -242,15 +186,33 @@ class CompiledSegmentSolver:
         self.addr = np.array([lib.address("IDASolve"), lib.address("IDAGetRootInfo"),
                               mem.value, vec[0], vec[1],
                               self.tret.ctypes.data, self.flags.ctypes.data], dtype=np.int64)
+        #: the step loop's frame: the addresses of the arrays above, then per call those
+        #: of the output arrays (:meth:`_point`)
+        self.frame = np.zeros(L.FRAME, dtype=np.int64)
+        self.frame[[L.F_ADDRESSES, L.F_Y, L.F_YP, L.F_FLAGS, L.F_TERMINAL, L.F_CLOCK,
+                    L.F_STATE, L.F_SIZE, L.F_N_ROOTS]] = [
+            self.addr.ctypes.data, self.y.ctypes.data, self.yp.ctypes.data,
+            self.flags.ctypes.data, self.terminal.ctypes.data, self.tret.ctypes.data,
+            self.state.ctypes.data, size, self.n_roots]
         self._free = weakref.finalize(self, _free, lib, mem, solver, matrix, vec, ctx,
                                       self.header, problem.data)
+
+    def _point(self, out_t: np.ndarray, out_y: np.ndarray, out_yp: np.ndarray,
+               roots: tuple[np.ndarray, ...]) -> None:
+        """Point the frame at the output arrays of this call of the loop (C-contiguous, as
+        allocated by :meth:`solve`)."""
+        frame = self.frame
+        frame[[L.F_OUT_T, L.F_OUT_Y, L.F_OUT_YP, L.F_ROOT_T, L.F_ROOT_Y, L.F_ROOT_YP,
+               L.F_ROOT_FLAGS, L.F_ROWS, L.F_ROOT_ROWS]] = [
+            out_t.ctypes.data, out_y.ctypes.data, out_yp.ctypes.data,
+            *(a.ctypes.data for a in roots), out_t.size, roots[0].size]
 
     def solve(self, t0: float, t1: float, y0: np.ndarray, yp0: np.ndarray, budget: int,
               where: str) -> Segment:
         """Integrate from (t0, y0, ẏ0) (consistent) to t1, a terminal root, or ``budget``
         steps; ``where`` describes the mode for error messages."""
         lib, mem, n = self.lib, self._mem, self.size
-        t0, t1, budget = float(t0), float(t1), int(budget)  # one compiled signature
+        t0, t1, budget = float(t0), float(t1), int(budget)  # the C loop's types
         if self.before_solve is not None:
             self.before_solve()
         given = (t0, t1, y0, yp0, budget, where)
@@ -267,28 +229,31 @@ class CompiledSegmentSolver:
                  np.empty((ROOT_CAPACITY, n)), np.empty((ROOT_CAPACITY, self.n_roots), np.int32))
         state = self.state
         state[:] = 0
-        state[S_ROWS] = 1  # one row: the start
+        state[L.S_ROWS] = 1  # one row: the start
         self.tret[:] = t0
+        frame = self.frame
+        frame[L.F_BUDGET] = budget
+        loop = _calls()[0]
         while True:
-            code = step_loop(self.addr, t1, self.y, self.yp, self.flags, self.terminal, budget,
-                             self.tret, state, out_t, out_y, out_yp, *roots)
-            if code == LOOP_DONE:
+            self._point(out_t, out_y, out_yp, roots)
+            code = loop(t1, frame.ctypes.data)
+            if code == L.LOOP_DONE:
                 break
-            if code == LOOP_ROOTS_FULL:
+            if code == L.LOOP_ROOTS_FULL:
                 roots = tuple(np.concatenate([a, np.empty_like(a)]) for a in roots)
             elif out_t.size < budget + 2:
                 capacity = min(budget + 2, 2 * out_t.size)
                 out_t, out_y, out_yp = (_grown(a, capacity) for a in (out_t, out_y, out_yp))
             else:  # (cannot happen: the rows hold every step of the budget)
                 raise SimulationError(f"IDA took more steps than its budget in {where}")
-        rows, n_roots = int(state[S_ROWS]), int(state[S_ROOTS])
+        rows, n_roots = int(state[L.S_ROWS]), int(state[L.S_ROOTS])
         to_y = self.to_y
         found = []
         for t, y, yp, info in zip(*(a[:n_roots] for a in roots), strict=True):
             if to_y is not None:
                 y, yp = to_y(y), to_y(yp)
             found.append((float(t), y, yp, info))
-        status = int(state[S_STATUS])
+        status = int(state[L.S_STATUS])
         if self.on_failure is not None and (status < 0
                                             or not np.isfinite(out_y[rows - 1]).all()):
             return self.on_failure(*given)
@@ -298,7 +263,7 @@ class CompiledSegmentSolver:
         message = (_ida_messages().get(status, f"IDA flag {status}") if status < 0
                    else _ENDINGS.get(status, f"IDA flag {status}"))
         return Segment(out_t[:rows], out_y[:rows], out_yp[:rows], status, message, found,
-                       bool(state[S_STALLED]), nfev.value, njev.value,
+                       bool(state[L.S_STALLED]), nfev.value, njev.value,
                        *(() if to_y is None else (to_y,)))
 
 
@@ -309,24 +274,18 @@ def _grown(a: np.ndarray, capacity: int) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
-def hermite_rows(t, y, yp, times):
-    """:func:`shaftpad.fv.driver.hermite_rows` compiled: the same interpolant, the same
+def hermite_rows(t: np.ndarray, y: np.ndarray, yp: np.ndarray,
+                 times: np.ndarray) -> np.ndarray:
+    """:func:`shaftpad.fv.driver.hermite_rows` compiled
+    (:func:`shaftpad.fv.compiled.callbacks.hermite_rows`): the same interpolant, the same
     floating-point operations in the same order, one pass over the output with no
     temporaries (the numpy version makes eleven over blocks of rows)."""
+    t, times = (np.ascontiguousarray(a, dtype=float) for a in (t, times))
+    y, yp = (np.ascontiguousarray(a, dtype=float) for a in (y, yp))
     out = np.empty((times.size, y.shape[1]))
-    last = t.size - 1
-    for k in range(times.size):
-        i = min(max(np.searchsorted(t, times[k]), 1), last)
-        ta = t[i - 1]
-        h = t[i] - ta
-        x = (times[k] - ta) / h if h > 0.0 else 0.0
-        x2, x1 = x * x, 1.0 - x
-        w0, w1 = (1.0 + 2.0 * x) * x1 * x1, x * x1 * x1 * h
-        w2, w3 = x2 * (3.0 - 2.0 * x), x2 * (x - 1.0) * h
-        for c in range(y.shape[1]):
-            out[k, c] = (y[i - 1, c] * w0 + yp[i - 1, c] * w1 + y[i, c] * w2
-                         + yp[i, c] * w3)
+    frame = np.array([t.ctypes.data, y.ctypes.data, yp.ctypes.data, times.ctypes.data,
+                      out.ctypes.data, t.size, y.shape[1], times.size], dtype=np.int64)
+    _calls()[1](frame.ctypes.data)
     return out
 
 

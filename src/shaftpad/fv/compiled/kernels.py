@@ -31,22 +31,54 @@ import types
 import numba
 import numpy as np
 
+from shaftpad.fv.compiled.layout import (  # the data buffer's slots
+    A_M,
+    ALPHA,
+    ARCHARD,
+    BETA,
+    BI,
+    BLOCK,
+    C_N,
+    C_NM1,
+    C_S,
+    DELTA,
+    EPS0,
+    EPSILON,
+    F0,
+    GAMMA,
+    HEADER,
+    I_LAM,
+    I_OMEGA2,
+    I_P,
+    I_PHI1,
+    I_PHI2,
+    I_TS,
+    I_UZ,
+    I_W,
+    K_Z,
+    KAPPA,
+    M0,
+    MARGIN,
+    MODE,
+    N_BLOCKS,
+    N_CELLS,
+    N_ROOTS,
+    RF_N,
+    SEC_ACTIVE,
+    SEC_COUNT,
+    SEC_OFFSET,
+    SET_VALUED,
+    SIZE,
+    STRIDE,
+    THETA0,
+    WEAR_M,
+    WEAR_N,
+    H,
+)
 from shaftpad.model import formulas as _formulas
-from shaftpad.model.hybrid import SLOTS
 
 __all__ = ["N_ROOTS", "jac_band", "jac_dense", "residual", "roots"]
 
-#: root functions: the model's switching slots (the runaway bound the last), the section
-N_ROOTS = len(SLOTS) + 1
-#: slots of the header of ``data`` (:mod:`shaftpad.fv.compiled.pack` fills them)
-(MODE, SET_VALUED, ARCHARD, N_CELLS, BLOCK, N_BLOCKS, STRIDE, THETA0,
- I_PHI1, I_PHI2, I_OMEGA2, I_W, I_UZ, I_TS, I_P, I_LAM,
- EPSILON, A_M, BI, GAMMA, H, DELTA, M0, K_Z, WEAR_M, WEAR_N, KAPPA, F0, ALPHA, BETA, EPS0,
- MARGIN, C_S, C_N, C_NM1, RF_N,
- SEC_ACTIVE, SEC_OFFSET, SEC_COUNT, SIZE) = range(40)
-#: the header's length; then the arrays volumes, low, diag, up (N each; the heat
-#: operator's bands, low[0] = up[N − 1] = 0), section positions and weights (SIZE each)
-HEADER = 48
 
 
 def _compile_formulas() -> types.ModuleType:

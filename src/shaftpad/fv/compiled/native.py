@@ -1,12 +1,12 @@
 """Calls into C from numba-compiled code, by address: the few numba intrinsics that the
-compiled callbacks and step loop need.
+compiled callbacks and step loop need, and IDA's C signatures.
 
 A C function is called through its address passed at run time, never a ctypes object
 captured by the compiled code: a captured object (or address constant) would be frozen into
-the machine code, which numba then refuses to cache, and addresses differ between processes.
-The user data that IDA hands to every callback is a :data:`HEADER`-long int64 array of
-addresses and sizes (:func:`header`), so the compiled code depends on neither the problem's
-size nor its parameters.
+the machine code, which then could not be kept for another process, as addresses differ
+between processes. The user data that IDA hands to every callback is a
+:data:`~shaftpad.fv.compiled.layout.USER_DATA`-long int64 array of addresses and sizes, so
+the compiled code depends on neither the problem's size nor its parameters.
 """
 
 from __future__ import annotations
@@ -17,16 +17,27 @@ from numba import carray, njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-__all__ = ["H_DATA", "H_GET_ARRAY", "H_MATRIX_DATA", "H_N_DATA", "H_ROOTS", "H_SIZE",
-           "H_SMU", "HEADER", "ida_solve", "int_call", "jacobian_args", "residual_args",
-           "roots_args"]
+from shaftpad.fv.compiled.layout import (
+    H_DATA,
+    H_GET_ARRAY,
+    H_LDIM,
+    H_MATRIX_DATA,
+    H_N_DATA,
+    H_ROOTS,
+    H_SIZE,
+    H_SMU,
+    USER_DATA,
+)
 
-#: the slots of the callbacks' user data (int64): N_VGetArrayPointer's address, the matrix
-#: data accessor's (SUNDenseMatrix_Data or SUNBandMatrix_Data), the data buffer and its
-#: length, the unknowns, the root functions, the band storage's upper bandwidth and column
-#: length (0 for dense)
-H_GET_ARRAY, H_MATRIX_DATA, H_DATA, H_N_DATA, H_SIZE, H_ROOTS, H_SMU, H_LDIM = range(8)
-HEADER = 8
+__all__ = ["JAC_SIGNATURE", "RES_SIGNATURE", "ROOT_SIGNATURE", "array_at", "ida_solve",
+           "int_call", "jacobian_args", "residual_args", "roots_args"]
+
+#: IDA's C signatures: IDAResFn, IDARootFn, IDALsJacFn
+RES_SIGNATURE = types.intc(types.double, types.voidptr, types.voidptr, types.voidptr,
+                           types.voidptr)
+ROOT_SIGNATURE = types.intc(types.double, types.voidptr, types.voidptr,
+                            types.CPointer(types.double), types.voidptr)
+JAC_SIGNATURE = types.intc(types.double, types.double, *(types.voidptr,) * 8)
 
 _void_p = cgutils.voidptr_t
 
@@ -91,10 +102,27 @@ def ida_solve(typingctx, function, mem, tout, tret, yret, ypret, itask):
     return sig, codegen
 
 
+@intrinsic
+def _void_pointer(typingctx, address):
+    """The untyped pointer at an int64 address."""
+    sig = types.voidptr(types.int64)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], _void_p)
+
+    return sig, codegen
+
+
+@njit(cache=True, inline="always")
+def array_at(address, shape, dtype):
+    """The array of ``shape`` and ``dtype`` whose data start at the int64 ``address``."""
+    return carray(_void_pointer(address), shape, dtype)
+
+
 @njit(cache=True, inline="always")
 def header_of(user_data):
     """The user data's int64 slots."""
-    return carray(user_data, HEADER, np.int64)
+    return carray(user_data, USER_DATA, np.int64)
 
 
 @njit(cache=True, inline="always")

@@ -1,11 +1,12 @@
-"""One float64 buffer ``data`` holding everything the kernels of
-:mod:`shaftpad.fv.compiled.kernels` read: parameters, mesh and heat-operator coefficients,
-the positions of the unknowns, the mode and the stopping section.
+"""One float64 buffer ``data`` (laid out in :mod:`shaftpad.fv.compiled.layout`) holding
+everything the kernels of :mod:`shaftpad.fv.compiled.kernels` read: parameters, mesh and
+heat-operator coefficients, the positions of the unknowns, the mode and the stopping
+section.
 
 The engine hands ``data`` to IDA as its user data; the compiled code therefore depends on
-neither the number of cells nor the parameters, and numba compiles it once per process
-(or loads it from its cache). Between segments the engine changes the mode and the section
-in place (:func:`set_mode`, :func:`set_section`).
+neither the number of cells nor the parameters, and is compiled once per machine
+(:mod:`shaftpad.fv.compiled.image`). Between segments the engine changes the mode and the
+section in place (:func:`set_mode`, :func:`set_section`).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from shaftpad.fv.banded import BandedSystem
-from shaftpad.fv.compiled import kernels as k
+from shaftpad.fv.compiled import layout as k
 from shaftpad.fv.dae import OMEGA2, PHI1, PHI2, THETA0, UZ, ShaftPadDAE, W
 from shaftpad.model.modes import Mode
 

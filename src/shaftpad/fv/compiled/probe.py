@@ -16,13 +16,15 @@ from __future__ import annotations
 import numpy as np
 from numba import cfunc, njit
 
-from shaftpad.fv.compiled.engine import (
+from shaftpad.fv.compiled.engine import Problem
+from shaftpad.fv.compiled.native import (
     JAC_SIGNATURE,
     RES_SIGNATURE,
     ROOT_SIGNATURE,
-    Problem,
+    jacobian_args,
+    residual_args,
+    roots_args,
 )
-from shaftpad.fv.compiled.native import jacobian_args, residual_args, roots_args
 
 __all__ = ["N_ROOTS", "data", "problem"]
 
