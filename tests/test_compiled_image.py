@@ -10,6 +10,7 @@ import os
 import shutil
 import subprocess
 import sys
+import types
 from pathlib import Path
 
 import pytest
@@ -112,6 +113,36 @@ def test_numba_helpers_get_the_addresses_numba_gives_them():
     assert image._helper("_Py_NoneStruct") == id(None)
     assert image._helper("exp") == _helperlib.c_helpers["exp"]
     assert image._helper("PyExc_print") is None and image._helper("PyLong_FromLong") is None
+
+
+@pytest.fixture
+def fresh_image(monkeypatch, tmp_path):
+    """An empty cache directory, and this process's linked image forgotten (and restored
+    afterwards)."""
+    monkeypatch.setenv("SHAFTPAD_CACHE_DIR", str(tmp_path))
+    image.entries.cache_clear()
+    yield tmp_path
+    image.entries.cache_clear()
+
+
+def test_a_build_that_fails_is_a_reason_not_a_crash(fresh_image, monkeypatch):
+    broken = types.ModuleType("shaftpad.fv.compiled.callbacks")
+
+    def objects():
+        raise TypeError("cannot type this\nand more lines of numba's report")
+
+    broken.objects = objects
+    monkeypatch.setitem(sys.modules, "shaftpad.fv.compiled.callbacks", broken)
+    with pytest.raises(ImageUnavailable, match=r"^the compiled code cannot be built here "
+                                               r"\(TypeError: cannot type this\)$"):
+        image.entries()
+    assert not list(fresh_image.glob("*.image"))  # nothing kept
+
+
+def test_without_numba_nothing_is_built_or_linked(fresh_image, monkeypatch):
+    monkeypatch.setitem(sys.modules, "numba", None)  # import numba raises ImportError
+    with pytest.raises(ImageUnavailable, match="numba cannot be imported"):
+        image.entries()
 
 
 RUN = """

@@ -159,10 +159,17 @@ def _write(path: Path, digest: str, image: dict) -> None:
 
 def _build() -> dict[str, tuple[bytes, str, list[str]]]:
     try:
-        from shaftpad.fv.compiled import callbacks
+        import numba  # noqa: F401
     except ImportError as exc:
         raise ImageUnavailable(f"numba cannot be imported ({exc})") from exc
-    return callbacks.objects()
+    try:
+        from shaftpad.fv.compiled import callbacks
+
+        return callbacks.objects()
+    except Exception as exc:  # any failure to compile here is a reason to fall back
+        first = next(iter(str(exc).splitlines()), "")
+        raise ImageUnavailable("the compiled code cannot be built here "
+                               f"({type(exc).__name__}: {first})") from exc
 
 
 def _numba_extension(name: str) -> ModuleType:
@@ -218,9 +225,12 @@ def _link(image: dict[str, tuple[bytes, str, list[str]]]) -> dict[str, int]:
         elif not llb.address_of_symbol(symbol):
             raise ImageUnavailable(f"the compiled code needs the symbol {symbol}, which this "
                                    "process does not have")
-    for code, _, _ in image.values():
-        engine.add_object_file(llb.ObjectFileRef.from_data(code))
-    engine.finalize_object()
+    try:
+        for code, _, _ in image.values():
+            engine.add_object_file(llb.ObjectFileRef.from_data(code))
+        engine.finalize_object()
+    except (OSError, RuntimeError) as exc:  # an object file this platform cannot load
+        raise ImageUnavailable(f"the compiled code cannot be linked here ({exc})") from exc
     _engines.append(engine)
     addresses = {name: engine.get_function_address(symbol)
                  for name, (_, symbol, _) in image.items()}
