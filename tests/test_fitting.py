@@ -9,6 +9,8 @@ the output grid, with Gaussian noise of known σ from a fixed seed.
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -434,3 +436,16 @@ def test_model_record_equals_the_one_read_from_the_dataset():
     switches = tuple(zip(ds.event_mode_before.values.tolist(),
                          ds.event_mode_after.values.tolist(), strict=True))
     assert record["switches"] == switches and len(switches) > 0
+
+
+def test_a_fit_without_a_figure_does_not_import_matplotlib(case_and_data, tmp_path):
+    """matplotlib is most of a second of a short fit's start-up: a fit imports it only
+    for --figure."""
+    case, data = case_and_data
+    argv = ["fit", str(case), "--data", str(data), "--free", "F0", "--sigma", "omega1=0.02",
+            "-o", str(tmp_path / "fit.nc"), "--json"]
+    code = ("import sys\nfrom shaftpad.cli import main\n"
+            f"code = main({argv!r})\nprint(code, 'matplotlib' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=600, check=True)
+    assert done.stdout.split()[-2:] == ["0", "False"], done.stderr

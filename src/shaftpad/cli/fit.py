@@ -73,13 +73,14 @@ def run(args: argparse.Namespace) -> int:
     from shaftpad.io.files import check_outputs
     from shaftpad.io.fit_dataset import fit_dataset
     from shaftpad.model.casefile import load_physical
-    from shaftpad.plots.runs import figure_format, save_figure
 
     params = parameters_from_args(args)
     physical = load_physical(args.case)
     inputs = [*case_inputs(args), args.data]
     outputs = [path for path in (args.output, args.figure) if path]
-    if args.figure:
+    if args.figure:  # matplotlib only for a figure: most of a second of a short fit
+        from shaftpad.plots.runs import figure_format, save_figure
+
         figure_format(args.figure)  # refuse a bad suffix before any work
     check_outputs(outputs, inputs)  # fail before the fit, not after it
     data = read_measurements(args.data, physical)
