@@ -31,7 +31,7 @@ from shaftpad.analysis.stability.linearised import (
     perturbed_run,
     stationary_dae_state,
 )
-from shaftpad.analysis.stability.rootfinding import ContourError
+from shaftpad.analysis.stability.rootfinding import ContourError, rectangle, winding_number
 from shaftpad.analysis.stability.stationary import C_MAX, NO_STATE, classify, stationary_states
 from shaftpad.cli import main
 from shaftpad.fv.dae import Layout
@@ -198,6 +198,36 @@ def test_right_half_plane_count_matches_dae(case):
     for st in stationary_states(pr):
         ev = dae_eigenvalues(pr, st, 40)
         assert unstable_count(st, pr) == int(np.count_nonzero(ev.real > 0))
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_the_half_contour_counts_as_the_whole(case):
+    """D is real on the real axis, so sampling the upper half of a symmetric rectangle
+    counts what the whole contour counts, on rectangles that hold roots and on ones that
+    do not."""
+    pr = PAPER.replace(**CASES[case])
+    for st in stationary_states(pr):
+        def f(s, st=st):
+            return characteristic(s, st, pr)
+
+        for box in ((0.0, 3.0, 3.0), (-0.5, 1.0, 2.0), (-3.0, 0.5, 5.0), (0.1, 0.2, 0.3)):
+            corners = rectangle(box[0], box[1], -box[2], box[2])
+            whole = winding_number(f, corners, pr.omega_tilde)
+            assert winding_number(f, corners, pr.omega_tilde, real_on_real_axis=True) == whole
+
+
+def test_the_half_contour_on_a_polynomial():
+    """(s − 1 ∓ 2i)(s + 0.5)(s − 4): three roots in [−1, 2] × [−3, 3], one more with x1 = 5;
+    a rectangle not symmetric about the real axis is refused."""
+    def f(s):
+        return (s * s - 2.0 * s + 5.0) * (s + 0.5) * (s - 4.0)
+
+    for x1, n in ((2.0, 3), (5.0, 4)):
+        corners = rectangle(-1.0, x1, -3.0, 3.0)
+        assert winding_number(f, corners) == n
+        assert winding_number(f, corners, real_on_real_axis=True) == n
+    with pytest.raises(ValueError, match="symmetric about the real axis"):
+        winding_number(f, rectangle(-1.0, 2.0, -3.0, 2.0), real_on_real_axis=True)
 
 
 def test_stick_state_root_is_the_stick_oscillator():

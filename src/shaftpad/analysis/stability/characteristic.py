@@ -192,7 +192,7 @@ def series_check(state: StationaryState, params: Parameters, roots: np.ndarray,
 def count_roots(state: StationaryState, params: Parameters, box: Box) -> int:
     """Number of roots of (26) in ``box`` (with multiplicity), by the argument principle."""
     return winding_number(lambda s: characteristic(s, state, params), box.corners,
-                          params.omega_tilde)
+                          params.omega_tilde, real_on_real_axis=True)
 
 
 def find_roots(state: StationaryState, params: Parameters, box: Box,
@@ -241,7 +241,9 @@ def unstable_count(state: StationaryState, params: Parameters) -> int:
         raise ContourError(f"{what}: R is beyond the {RADIUS_LIMIT:g} the contour sampling "
                            "resolves")
     try:
+        # D is real on the real axis (real coefficients, real Bessel terms there)
         return winding_number(lambda s: characteristic(s, state, params),
-                              rectangle(0.0, R, -R, R), params.omega_tilde)
+                              rectangle(0.0, R, -R, R), params.omega_tilde,
+                              real_on_real_axis=True)
     except ContourError as exc:
         raise ContourError(f"{what}: {exc}") from None

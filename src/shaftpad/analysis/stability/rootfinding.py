@@ -68,12 +68,27 @@ def _edge_log_change(f: Function, a: complex, b: complex, scale: float) -> float
         t, v = t[order], v[order]
 
 
-def winding_number(f: Function, corners: Sequence[complex], scale: float = 1.0) -> int:
+def winding_number(f: Function, corners: Sequence[complex], scale: float = 1.0,
+                   real_on_real_axis: bool = False) -> int:
     """(1/2π) Δ arg f around the closed polygon ``corners`` (counter-clockwise): the number
     of zeros of an entire f inside (argument principle). ``scale`` sets the initial sampling
-    (see :func:`_edge_log_change`)."""
-    total = sum(_edge_log_change(f, corners[k], corners[(k + 1) % len(corners)], scale)
-                for k in range(len(corners)))
+    (see :func:`_edge_log_change`).
+
+    With ``real_on_real_axis`` (f(s̄) = conj f(s), and ``corners`` a rectangle symmetric
+    about the real axis, as from :func:`rectangle` with y0 = −y1) only the upper half of the
+    contour is sampled: its mirror image, run the other way, has f conjugated, so the lower
+    half turns arg f by as much as the upper one, and the count is twice the upper half's."""
+    if real_on_real_axis:
+        (x0, y0), (x1, y1) = (corners[0].real, corners[0].imag), (corners[2].real,
+                                                                  corners[2].imag)
+        if len(corners) != 4 or y0 != -y1 or rectangle(x0, x1, y0, y1) != list(corners):
+            raise ValueError("real_on_real_axis needs a rectangle symmetric about the real "
+                             "axis")
+        half = [complex(x1, 0.0), complex(x1, y1), complex(x0, y1), complex(x0, 0.0)]
+        total = 2.0 * sum(_edge_log_change(f, half[k], half[k + 1], scale) for k in range(3))
+    else:
+        total = sum(_edge_log_change(f, corners[k], corners[(k + 1) % len(corners)], scale)
+                    for k in range(len(corners)))
     n = total / (2.0 * math.pi)
     if abs(n - round(n)) > 1e-3:
         raise ContourError(f"winding number {n:.4f} is not an integer")
