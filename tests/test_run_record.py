@@ -45,8 +45,9 @@ def test_row_array_equals_the_row_list(expected_rows):
     fill(packed, np.random.default_rng(5))
     np.testing.assert_array_equal(packed.row_array(), np.array(listed.rows))
     np.testing.assert_array_equal(packed.row_array(), np.array(rows))
-    assert packed.times == listed.times == times
-    assert packed.modes == listed.modes
+    np.testing.assert_array_equal(packed.times, times)
+    np.testing.assert_array_equal(listed.times, times)
+    np.testing.assert_array_equal(packed.modes, listed.modes)
     assert packed.row_array().shape == (len(times), 5)
 
 

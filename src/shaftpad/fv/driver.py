@@ -350,7 +350,7 @@ class _Segments:
             "backend": self.integ.backend_used,
         }
         final = (self.dae.hybrid_state(record.times[-1], Y[-1], self.dae.mode)
-                 if record.times else None)
+                 if record.n_rows else None)
         return fields, counters, info, final
 
 

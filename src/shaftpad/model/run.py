@@ -16,6 +16,7 @@ subclass):
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -220,71 +221,94 @@ class RunRecord:
     A row at the time of the last one replaces it; one before it is skipped, so the rows are
     strictly increasing in time whatever order the integrator reports them in.
 
-    With ``row_size``, rows are float arrays of that length, kept in one growing 2-D array
-    (:meth:`row_array`) of ``expected_rows`` rows to start with: a block of rows is one copy,
-    and the result needs no gathering of row objects. Without it, :attr:`rows` is a list of
-    whatever the integrator keeps.
+    Times and modes are kept in growing arrays (:attr:`times`, :attr:`modes`: views of the
+    rows so far), so that a block of rows costs one copy and the result no conversion of
+    Python lists. With ``row_size``, rows are float arrays of that length, kept likewise in
+    one growing 2-D array (:meth:`row_array`); ``expected_rows`` is the first capacity.
+    Without it, :attr:`rows` is a list of whatever the integrator keeps.
     """
 
     def __init__(self, params: Parameters, row_size: int | None = None,
                  expected_rows: int = 64, *, chatter_count: int = CHATTER_COUNT,
                  chatter_dwell: float = CHATTER_DWELL) -> None:
         self.params = params
-        self.times: list[float] = []
         self.rows: list[Any] = []
-        self.modes: list[int] = []
         self.events: list[tuple[float, int, int]] = []
         self.book = SwitchBook(params, self.events, chatter_count, chatter_dwell)
         self.status = "completed"
         self.wall_time = 0.0
-        self._buffer = (None if row_size is None
-                        else np.empty((max(int(expected_rows), 1), int(row_size))))
+        capacity = max(int(expected_rows), 1)
+        #: rows recorded, and the time of the last one (a float: compared at every row)
+        self.n_rows, self._last_time = 0, -math.inf
+        self._times = np.empty(capacity)
+        self._modes = np.empty(capacity, dtype=np.int8)
+        self._buffer = None if row_size is None else np.empty((capacity, int(row_size)))
+
+    @property
+    def times(self) -> np.ndarray:
+        """The times of the rows so far (a view)."""
+        return self._times[:self.n_rows]
+
+    @property
+    def modes(self) -> np.ndarray:
+        """The output modes of the rows so far (a view, int8 codes of :class:`Mode`)."""
+        return self._modes[:self.n_rows]
 
     def row_array(self) -> np.ndarray:
         """The rows so far as one (rows, row_size) array (a view; needs ``row_size``)."""
         if self._buffer is None:
             raise TypeError("this record keeps row objects: it was made without row_size")
-        return self._buffer[:len(self.times)]
+        return self._buffer[:self.n_rows]
 
-    def _reserve(self, extra: int) -> np.ndarray:
-        """The buffer, grown (doubling) to hold ``extra`` more rows."""
-        buffer, n = self._buffer, len(self.times)
-        if n + extra > buffer.shape[0]:
-            grown = np.empty((max(2 * buffer.shape[0], n + extra), buffer.shape[1]))
-            grown[:n] = buffer[:n]
-            self._buffer = buffer = grown
-        return buffer
+    def _reserve(self, extra: int) -> None:
+        """Grow (doubling) the arrays to hold ``extra`` more rows."""
+        n, capacity = self.n_rows, self._times.size
+        if n + extra <= capacity:
+            return
+        capacity = max(2 * capacity, n + extra)
+        self._times, self._modes = (_grown(a, n, capacity) for a in (self._times, self._modes))
+        if self._buffer is not None:
+            self._buffer = _grown(self._buffer, n, capacity)
 
     def append(self, t: float, row: Any, mode: Mode | int) -> None:
         """Add one output row."""
-        if self.times and t <= self.times[-1]:
-            if t == self.times[-1]:
+        n = self.n_rows
+        if n and t <= self._last_time:
+            if t == self._last_time:
                 if self._buffer is None:
                     self.rows[-1] = row
                 else:
-                    self._buffer[len(self.times) - 1] = row
-                self.modes[-1] = int(mode)
+                    self._buffer[n - 1] = row
+                self._modes[n - 1] = mode
             return
+        self._reserve(1)
         if self._buffer is None:
             self.rows.append(row)
         else:
-            self._reserve(1)[len(self.times)] = row
-        self.times.append(float(t))
-        self.modes.append(int(mode))
+            self._buffer[n] = row
+        self._times[n] = self._last_time = float(t)
+        self._modes[n] = mode
+        self.n_rows = n + 1
 
     def extend(self, times: np.ndarray, rows: Any, mode: Mode | int) -> None:
         """Add rows at increasing ``times`` (``rows``: a sequence of rows; with ``row_size``
         a 2-D array, copied)."""
-        if times.size and self.times and times[0] <= self.times[-1]:
+        if times.size and self.n_rows and times[0] <= self._last_time:
             self.append(float(times[0]), rows[0], mode)
             times, rows = times[1:], rows[1:]
+        size = times.size
+        if not size:
+            return
+        self._reserve(size)
+        n = self.n_rows
         if self._buffer is None:
             self.rows.extend(rows)
         else:
-            n = len(self.times)
-            self._reserve(times.size)[n:n + times.size] = rows
-        self.times.extend(times.tolist())
-        self.modes.extend([int(mode)] * times.size)
+            self._buffer[n:n + size] = rows
+        self._times[n:n + size] = times
+        self._modes[n:n + size] = mode
+        self.n_rows = n + size
+        self._last_time = float(times[-1])
 
     def switch(self, t: float, before: Mode, after: Mode) -> None:
         """Record a switch in the table (bounds: :class:`SwitchBook`)."""
@@ -301,9 +325,16 @@ class RunRecord:
         if unknown:
             raise ValueError(f"counters {unknown} are not in the counter schema of method "
                              f"{method!r}")
-        modes = np.asarray(self.modes, dtype=np.int8)
+        modes = self.modes.copy()
         fields = dict(fields)
         fields["mode"] = modes
         fields["wear"] = monotone_wear(fields["wear"], modes, stick_is_mode)
-        return RunResult(method, np.asarray(self.times, dtype=float), fields, list(self.events),
+        return RunResult(method, self.times.copy(), fields, list(self.events),
                          self.status, dict(counters), self.wall_time, dict(info), final)
+
+
+def _grown(a: np.ndarray, n: int, capacity: int) -> np.ndarray:
+    """The first ``n`` rows of ``a`` in a new array of ``capacity`` rows."""
+    grown = np.empty((capacity, *a.shape[1:]), dtype=a.dtype)
+    grown[:n] = a[:n]
+    return grown
