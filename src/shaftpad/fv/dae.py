@@ -143,6 +143,7 @@ class ShaftPadDAE:
         self.layout = Layout(self.mesh.n_cells)
         self._n = self.mesh.n_cells
         self._n_differential = self.layout.differential.stop  # θ_s, p, λ are the last three
+        self._theta, self._volumes = self.layout.theta, self.mesh.volumes
         #: the rows of w, θ_N, θ_s, u_z and λ, where :meth:`add_sources` writes
         self._source_rows = (W, self.layout.theta_s - 1, self.layout.theta_s, UZ,
                              self.layout.lam)
@@ -153,6 +154,7 @@ class ShaftPadDAE:
         self._moment = params.a_M * params.m0
         self._two_Bi = 2.0 * params.Bi
         self._gamma, self._delta = params.gamma, params.delta
+        self._rest = self.model.restart
         self._build_pattern()
         #: A_mode of :meth:`residual` for each mode used so far (built on first use)
         self._linear: dict[Mode, np.ndarray | CSRProduct] = {}
@@ -166,7 +168,7 @@ class ShaftPadDAE:
     # --- mode-dependent pieces ---------------------------------------------------------
     def gap(self, y: np.ndarray) -> float:
         """Σ V_i θ_i − u_z: the pressure the bodies would have in contact."""
-        return float(y[self.layout.theta] @ self.mesh.volumes - y[UZ])
+        return float(y[self._theta] @ self._volumes - y[UZ])
 
     # --- residual ------------------------------------------------------------------------
     @property
@@ -296,7 +298,7 @@ class ShaftPadDAE:
                                  (lam, PHI2): -1.0})
             else:  # λ − F(w) p: its linear part here, the rest in jacobian_values
                 constant[(lam, lam)] = 1.0
-        J[[self.entry(*rc) for rc in constant]] = list(constant.values())
+        J[_positions(self._n, self._wear_theta, tuple(constant))] = list(constant.values())
         J[self._s_th_diag] = -self._th_diag
         J[self._s_th_low] = -self._th_low
         J[self._s_th_up] = -self._th_up
@@ -358,16 +360,19 @@ class ShaftPadDAE:
 
     def switch_state(self, t: float, y: np.ndarray) -> SwitchState:
         """The state view the hybrid rules read, at (t, y)."""
-        lay = self.layout
-        return SwitchState(t, float(y[W]), float(y[lay.p]), float(y[lay.lam]), self.gap(y),
-                           self.separated_gap_rate(t, y), float(y[PHI2]), float(y[OMEGA2]))
+        gap = self.gap(y)
+        return SwitchState(t, y.item(W), y.item(self._i_p), y.item(self._i_lam), gap,
+                           self._separated_gap_rate(t, y, gap), y.item(PHI2), y.item(OMEGA2))
 
     def separated_gap_rate(self, t: float, y: np.ndarray) -> float:
         """d/dτ (Σ V_i θ_i − u_z) if the bodies were apart at (t, y): −ω̃ Bi (θ_s − h_T)
         summed through the cells (no frictional heat, no wear). The rates are those of the
         separated mode's consistent state (:meth:`rates`); the current mode is kept."""
-        _, yp = self.rates(t, y, Mode.SEPARATED)
-        return float(yp[self.layout.theta] @ self.mesh.volumes - yp[UZ])
+        return self._separated_gap_rate(t, y, self.gap(y))
+
+    def _separated_gap_rate(self, t: float, y: np.ndarray, gap: float) -> float:
+        _, yp = self._rates(t, y, Mode.SEPARATED, gap)
+        return float(yp[self._theta] @ self._volumes - yp[UZ])
 
     # --- consistent states -----------------------------------------------------------------
     def consistent(self, t: float, y: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
@@ -384,16 +389,18 @@ class ShaftPadDAE:
         (11) in closed form; ẏ of the differential unknowns is F(τ, y, 0) in ``mode`` with
         the sign changed, and ṗ = Σ V_i θ̇_i − u̇_z in contact.
         """
-        pr, lay = self.params, self.layout
-        mode = Mode(mode)
+        return self._rates(t, y, Mode(mode), self.gap(y))
+
+    def _rates(self, t: float, y: np.ndarray, mode: Mode,
+               gap: float) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`rates` with the gap of y (:meth:`gap`) given."""
         y = np.array(y, dtype=float)
-        mech = self.model.restart(mode, t, float(y[W]), self.gap(y), float(y[PHI2]),
-                                  float(y[OMEGA2]))
-        y[W], y[lay.p], y[lay.lam] = mech.w, mech.p, mech.lam
-        ht = float(h_T(t, pr.delta))
-        y[lay.theta_s] = self.heat.surface_temperature(
-            y[lay.theta], pr.gamma * y[lay.lam] * y[W], ht
-        )
+        mech = self._rest(mode, t, y.item(W), gap, y.item(PHI2), y.item(OMEGA2))
+        k = self._n_differential  # θ_s, p, λ follow: the algebraic unknowns
+        y[W], y[self._i_p], y[self._i_lam] = mech.w, mech.p, mech.lam
+        # γ λ w with the stored values (a float's round trip through y keeps it)
+        y[k] = self.heat.surface_temperature(y[self._theta], self._gamma * mech.lam * mech.w,
+                                             float(h_T(t, self._delta)))
         # −ẏ = F(τ, y, 0) in ``mode``: A_mode y and the scalar terms, as residual() forms them
         res = np.empty_like(y)
         A = self._linear_for(mode)
@@ -401,12 +408,12 @@ class ShaftPadDAE:
             A.dot(y, out=res)
         else:
             A(y, res)
-        theta_s, p, lam = y[self._n_differential:].tolist()
+        theta_s, p, lam = y[k:].tolist()
         self.add_sources(t, res, y.item(W), p, lam, theta_s, self._source_rows, mode)
-        yp = -res
-        yp[lay.algebraic] = 0.0
+        yp = np.negative(res, out=res)
+        yp[k:] = 0.0
         if mode.in_contact:
-            yp[lay.p] = yp[lay.theta] @ self.mesh.volumes - yp[UZ]
+            yp[self._i_p] = yp[self._theta] @ self._volumes - yp[UZ]
         return y, yp
 
     def close_friction(self, times: np.ndarray, rows: np.ndarray) -> None:
@@ -417,9 +424,9 @@ class ShaftPadDAE:
         regularised band: λ of :meth:`HybridModel.friction_force` is imposed row by row, so
         that |λ| ≤ F0 p holds in every stick row to round-off.
         """
-        lay, mode = self.layout, self._mode
-        rows[:, lay.lam] = self.model.friction_force(mode, times, rows[:, W], rows[:, lay.p],
-                                                     rows[:, PHI2], rows[:, OMEGA2])
+        rows[:, self._i_lam] = self.model.friction_force(self._mode, times, rows[:, W],
+                                                         rows[:, self._i_p], rows[:, PHI2],
+                                                         rows[:, OMEGA2])
 
     def state_vector(self, state: HybridState) -> np.ndarray:
         """y of a full state (its algebraic unknowns are set by :meth:`consistent`)."""
@@ -436,6 +443,16 @@ class ShaftPadDAE:
         """The full state of y at τ = t in ``mode``."""
         return HybridState(float(t), mode, float(y[PHI1]), float(y[PHI2]), float(y[OMEGA2]),
                            float(y[W]), float(y[UZ]), np.array(y[self.layout.theta]))
+
+
+@functools.lru_cache(maxsize=64)
+def _positions(n: int, wear_theta: bool, entries: tuple[tuple[int, int], ...]) -> np.ndarray:
+    """The positions in the pattern of ``entries`` (row, column) (the same few lists for
+    every DAE of ``n`` cells: one per mode)."""
+    position = _jacobian_pattern(n, wear_theta)["_position"]
+    positions = np.array([position[rc] for rc in entries])
+    positions.flags.writeable = False
+    return positions
 
 
 @functools.lru_cache(maxsize=16)

@@ -54,6 +54,8 @@ __all__ = ["FVIntegrator", "hermite_rows", "integrate_fv", "segment_step_limit"]
 
 #: the driver's root function after the model's: the stopping section
 SECTION = len(SLOTS)
+#: whether a root of each function ends a segment: the model's terminal slots, the section
+ENDS_SEGMENT = (*(slot.terminal for slot in SLOTS), True)
 #: the step states one solver call may hold (y and ẏ, 8 bytes each): the chunk limit
 SEGMENT_BYTES = 32 * 2**20
 
@@ -228,8 +230,9 @@ class _Segments:
         return self.dae.switch_state(self.t, self.y)
 
     def restart(self, mode: Mode, zero_slip: bool) -> None:
-        y = np.array(self.y)
+        y = self.y  # (consistent() copies it)
         if zero_slip:
+            y = y.copy()
             y[W] = 0.0
         self._restart_at(self.t, y, mode)
 
@@ -249,7 +252,7 @@ class _Segments:
             t_root, y_root, info = self._pending.pop(0)
             self._fill(seg, t_root, before_root=True)
             self.t, self.y = t_root, np.array(y_root)
-            return Advance(t_root, ROOT, tuple(np.flatnonzero(info[:SECTION]).tolist()))
+            return Advance(t_root, ROOT, _fired(info))
         end, self._end, self._seg = self._end, None, None
         return end()
 
@@ -265,14 +268,13 @@ class _Segments:
         error: SimulationError | None = None
         terminal = None
         if seg.status == IDA_ROOT_RETURN and seg.roots and seg.roots[-1][0] == seg.t[last] \
-                and any(i == SECTION or SLOTS[i].terminal
-                        for i in np.flatnonzero(seg.roots[-1][3])):
+                and any(f and e for f, e in zip(seg.roots[-1][3].tolist(), ENDS_SEGMENT,
+                                                strict=True)):
             terminal = seg.roots[-1]
         chunk_end = seg.status == IDA_ROOT_RETURN and terminal is None
-        finite = np.isfinite(seg.z).all(axis=1)
         over = False
-        if not finite.all():
-            last = int(np.argmin(finite)) - 1
+        if not np.isfinite(seg.z).all():  # (one pass over the states; rows only then)
+            last = int(np.argmin(np.isfinite(seg.z).all(axis=1))) - 1
             terminal, chunk_end = None, False
             error = SimulationError(
                 f"non-finite state at τ = {seg.t[last + 1]:.6g} in mode "
@@ -316,8 +318,7 @@ class _Segments:
                 return Advance(t_stop, END)
             t_root, y_root, _, info = terminal
             self.t, self.y, self.yp = t_root, np.array(y_root), None
-            return Advance(t_root, ROOT, tuple(np.flatnonzero(info[:SECTION]).tolist()),
-                           section=bool(info[SECTION]))
+            return Advance(t_root, ROOT, _fired(info), section=bool(info[SECTION]))
 
         self._end = end
 
@@ -352,6 +353,11 @@ class _Segments:
         final = (self.dae.hybrid_state(record.times[-1], Y[-1], self.dae.mode)
                  if record.n_rows else None)
         return fields, counters, info, final
+
+
+def _fired(info: np.ndarray) -> tuple[int, ...]:
+    """The model's slots that fired, by the solver's root flags ``info``."""
+    return tuple(i for i, flag in enumerate(info[:SECTION].tolist()) if flag)
 
 
 def integrate_fv(params: Parameters, mesh: RadialMesh | None = None,

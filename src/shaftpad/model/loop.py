@@ -100,7 +100,7 @@ class OutputGrid:
 
     def due(self, t: float, before: bool = False) -> np.ndarray:
         """The grid times still to fill up to t (before t with ``before``), marked filled."""
-        j = int(np.searchsorted(self.grid, t, side="left" if before else "right"))
+        j = int(self.grid.searchsorted(t, "left" if before else "right"))
         times = self.grid[self.next:j]
         self.next = max(self.next, j)
         return times

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import math
 import numbers
 import sys
@@ -48,6 +49,8 @@ class CaseFileError(ParameterError):
 
 def _is_real(value: Any) -> bool:
     """A Python or numpy real number, but not a bool (numpy's bool is no ``numbers.Real``)."""
+    if type(value) is float or type(value) is int:  # (the common case, without the ABC)
+        return True
     return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 
@@ -102,7 +105,8 @@ RANGES: dict[Callable[[str, Any], Any], str] = {
 
 def _integer(lo: int, hi: int) -> Callable[[str, Any], int]:
     def check(name: str, value: Any) -> int:
-        if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+        if type(value) is int or (isinstance(value, numbers.Integral)
+                                  and not isinstance(value, bool)):
             value = int(value)
         elif _is_real(value) and math.isfinite(value) and float(value).is_integer():
             value = int(value)
@@ -234,9 +238,8 @@ class Parameters:
     )
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            cleaned = f.metadata["check"](f.name, getattr(self, f.name))
-            object.__setattr__(self, f.name, cleaned)
+        for name, check in _checks(type(self)):
+            object.__setattr__(self, name, check(name, getattr(self, name)))
         if self.output_step > self.t_end:
             raise ParameterError(
                 f"parameter 'output_step' = {self.output_step!r} is out of range: "
@@ -250,7 +253,7 @@ class Parameters:
     @classmethod
     def names(cls) -> tuple[str, ...]:
         """All parameter names, in declaration order."""
-        return tuple(f.name for f in dataclasses.fields(cls))
+        return tuple(name for name, _ in _checks(cls))
 
     @classmethod
     def describe(cls, name: str) -> str:
@@ -273,9 +276,9 @@ class Parameters:
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any], source: str = "arguments") -> Parameters:
         """Build from a mapping, refusing unknown keys by name."""
-        unknown = sorted(set(values) - set(cls.names()))
-        if unknown:
-            raise cls.unknown(unknown[0], source)
+        names = _name_set(cls)
+        if not names.issuperset(values):
+            raise cls.unknown(sorted(set(values) - names)[0], source)
         return cls(**values)
 
     @classmethod
@@ -296,6 +299,17 @@ class Parameters:
     def as_dict(self) -> dict[str, Any]:
         """Name → value for every parameter and numerical setting."""
         return {name: getattr(self, name) for name in self.names()}
+
+
+@functools.cache
+def _checks(cls: type[Parameters]) -> tuple[tuple[str, Callable[[str, Any], Any]], ...]:
+    """(name, validator) of every field of ``cls``, in declaration order (read once)."""
+    return tuple((f.name, f.metadata["check"]) for f in dataclasses.fields(cls))
+
+
+@functools.cache
+def _name_set(cls: type[Parameters]) -> frozenset[str]:
+    return frozenset(cls.names())
 
 
 def abbreviate(text: str, keep: int = 24) -> str:
