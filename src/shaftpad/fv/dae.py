@@ -379,7 +379,7 @@ class ShaftPadDAE:
         """Set the mode to ``mode`` (the next segment's) and return (y, ẏ) consistent with it
         at time t (:meth:`rates`)."""
         self.mode = mode
-        return self.rates(t, y, self._mode)
+        return self._rates(t, y, self._mode, self.gap(y))
 
     def rates(self, t: float, y: np.ndarray, mode: Mode) -> tuple[np.ndarray, np.ndarray]:
         """(y, ẏ) consistent with ``mode`` at time t; the current mode is not changed.
