@@ -7,7 +7,7 @@ import pytest
 
 import shaftpad
 from shaftpad.model.modes import Mode
-from shaftpad.model.run import RunRecord
+from shaftpad.model.run import RunRecord, monotone_wear
 
 
 def fill(record: RunRecord, rng) -> tuple[list[np.ndarray], list[float]]:
@@ -54,3 +54,32 @@ def test_row_array_equals_the_row_list(expected_rows):
 def test_row_array_needs_a_row_size():
     with pytest.raises(TypeError, match="row_size"):
         RunRecord(shaftpad.Parameters()).row_array()
+
+
+def _monotone_wear_by_rows(wear, modes, stick_is_mode):
+    """The definition of monotone_wear row by row: an idle row (separated, or stick when it
+    is a mode) keeps the wear of the first row of its run of equal modes; then the running
+    maximum."""
+    idle = {int(Mode.SEPARATED), int(Mode.STICK)} if stick_is_mode else {int(Mode.SEPARATED)}
+    out, first = [], 0
+    for i, (value, mode) in enumerate(zip(wear, modes, strict=True)):
+        if i and mode != modes[i - 1]:
+            first = i
+        out.append(wear[first] if int(mode) in idle else value)
+        if i:
+            out[-1] = max(out[-1], out[-2])
+    return np.array(out, dtype=float)
+
+
+@pytest.mark.parametrize("stick_is_mode", [True, False])
+def test_monotone_wear_follows_its_row_by_row_definition(stick_is_mode):
+    """Random wear histories over runs of modes of every kind and length (none to about 60
+    rows): the result equals the row-by-row definition exactly and never decreases."""
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        kinds = rng.integers(0, 4, int(rng.integers(0, 12))).astype(np.int8)
+        modes = np.repeat(kinds, rng.integers(1, 6, kinds.size))
+        wear = rng.normal(size=modes.size).cumsum()
+        got = monotone_wear(wear, modes, stick_is_mode)
+        np.testing.assert_array_equal(got, _monotone_wear_by_rows(wear, modes, stick_is_mode))
+        assert np.all(np.diff(got) >= 0.0)

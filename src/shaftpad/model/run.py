@@ -204,14 +204,15 @@ def monotone_wear(wear: np.ndarray, modes: np.ndarray, stick_is_mode: bool) -> n
     wear = np.array(wear, dtype=float)
     if wear.size == 0:
         return wear
-    idle = modes == Mode.SEPARATED
-    if stick_is_mode:
-        idle |= modes == Mode.STICK
-    starts = np.ones(wear.size, dtype=bool)
-    starts[1:] = modes[1:] != modes[:-1]
-    # each idle row takes the wear of the first row of its run of equal modes
-    first = np.maximum.accumulate(np.where(starts, np.arange(wear.size), 0))
-    wear = np.where(idle, wear[first], wear)
+    modes = np.asarray(modes)
+    idle = {int(Mode.SEPARATED), int(Mode.STICK)} if stick_is_mode else {int(Mode.SEPARATED)}
+    # each idle run of equal modes takes the wear of its first row: one slice per run (a
+    # run spans at least one integration segment, so this loop is never the long part)
+    starts = (np.flatnonzero(modes[1:] != modes[:-1]) + 1).tolist()
+    for a, b, mode in zip([0, *starts], [*starts, wear.size], modes[[0, *starts]].tolist(),
+                          strict=True):
+        if mode in idle:
+            wear[a:b] = wear[a]
     return np.maximum.accumulate(wear)
 
 
