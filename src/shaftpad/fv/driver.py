@@ -56,6 +56,8 @@ __all__ = ["FVIntegrator", "hermite_rows", "integrate_fv", "segment_step_limit"]
 SECTION = len(SLOTS)
 #: whether a root of each function ends a segment: the model's terminal slots, the section
 ENDS_SEGMENT = (*(slot.terminal for slot in SLOTS), True)
+#: where a segment runs, for the solver's messages, by mode
+_WHERE = {mode: f"mode {mode.label}" for mode in Mode}
 #: the step states one solver call may hold (y and ẏ, 8 bytes each): the chunk limit
 SEGMENT_BYTES = 32 * 2**20
 
@@ -261,7 +263,7 @@ class _Segments:
         the step limit, read into the roots to hand over and how the segment ends."""
         t, y, yp = self.t, self.y, self.yp
         budget = min(self.integ.chunk, step_limit + 2)
-        seg = self.solver.solve(t, t_end, y, yp, budget, f"mode {self.dae.mode.label}")
+        seg = self.solver.solve(t, t_end, y, yp, budget, _WHERE[self.dae.mode])
         self.nfev += seg.nfev
         self.njev += seg.njev
         last = seg.t.size - 1  # the last usable row
