@@ -148,6 +148,8 @@ class SwitchBook:
         self.params = params
         self.events = events
         self.chatter_count, self.chatter_dwell = chatter_count, chatter_dwell
+        #: a dwell shorter than this is short (fixed for the run)
+        self._short = chatter_dwell * max(1.0, params.t_end)
         self.short_dwells = 0
         self.last: float | None = None
 
@@ -162,8 +164,7 @@ class SwitchBook:
 
     def count_dwell(self, t: float) -> None:
         """The dense-switching rule, over every switch, relabel and same-mode restart."""
-        short = self.chatter_dwell * max(1.0, self.params.t_end)
-        if self.last is not None and t - self.last < short:
+        if self.last is not None and t - self.last < self._short:
             self.short_dwells += 1
         else:
             self.short_dwells = 0
