@@ -309,6 +309,7 @@ def _checks(cls: type[Parameters]) -> tuple[tuple[str, Callable[[str, Any], Any]
 
 @functools.cache
 def _name_set(cls: type[Parameters]) -> frozenset[str]:
+    """The parameter names of ``cls`` as a set, for the unknown-key check."""
     return frozenset(cls.names())
 
 
