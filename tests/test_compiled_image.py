@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+import shaftpad.fv.compiled as compiled_package
 from shaftpad.fv.compiled import image
 from shaftpad.fv.compiled.image import ImageUnavailable
 
@@ -133,6 +134,8 @@ def test_a_build_that_fails_is_a_reason_not_a_crash(fresh_image, monkeypatch):
 
     broken.objects = objects
     monkeypatch.setitem(sys.modules, "shaftpad.fv.compiled.callbacks", broken)
+    # (and as the package's attribute, which an earlier import of the real one has set)
+    monkeypatch.setattr(compiled_package, "callbacks", broken, raising=False)
     with pytest.raises(ImageUnavailable, match=r"^the compiled code cannot be built here "
                                                r"\(TypeError: cannot type this\)$"):
         image.entries()
