@@ -386,21 +386,24 @@ def test_the_build_report_is_kept_in_the_cache_while_its_file_is_unchanged(monke
     assert json.loads(_software._build_cache_file().read_text())["key"][2] == key[2] + 1
 
 
-def test_a_compiled_run_imports_neither_numba_nor_scikit_sundae_nor_scipy_optimize():
-    """The compiled route needs none of them in a process (together over a second of
-    start-up): a fresh process that runs it, with its machine code already built, has
-    imported none, and the file's provenance still names scikit-sundae's and SUNDIALS's
-    versions."""
-    code = ("import sys, shaftpad\n"
+def test_a_compiled_run_imports_neither_numba_nor_scikit_sundae_nor_scipy():
+    """The compiled route on a dense grid needs none of them in a process (together over a
+    second of start-up): a fresh process that runs it and reads its result, with its
+    machine code already built, has imported none, and the file's provenance still names
+    scikit-sundae's and SUNDIALS's versions. (dask is hidden, as in an installation without
+    the dask extra: xarray's dask.array imports scipy.sparse.)"""
+    code = ("import sys\n"
+            "sys.modules['dask'] = None\n"
+            "import shaftpad\n"
             "ds = shaftpad.simulate(shaftpad.Parameters(n_cells=8, t_end=2.0),"
-            " backend='compiled')\n"
-            "print(ds.attrs['backend'], 'numba' in sys.modules, 'sksundae' in sys.modules,"
-            " 'scipy.optimize' in sys.modules)\n"
+            " backend='compiled').load()\n"
+            "print(ds.attrs['backend'], *(m in sys.modules for m in"
+            " ('numba', 'sksundae', 'scipy.optimize', 'scipy.sparse')))\n"
             "print(ds.attrs['source'])\n")
     image.entries()  # built (if this machine had no image yet) before the fresh process
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=600).stdout.splitlines()
-    assert out[0] == "compiled False False False"
+    assert out[0] == "compiled False False False False"
     assert "scikit-sundae " in out[1] and "SUNDIALS 7.9.0" in out[1]
 
 

@@ -30,13 +30,16 @@ are the DAE's, on y = :meth:`to_y` (z).
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
 
 from shaftpad.fv.dae import OMEGA2, PHI1, PHI2, UZ, ShaftPadDAE, W
 from shaftpad.fv.matvec import CSRProduct
 from shaftpad.model.modes import Mode
+
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
 __all__ = ["BandedSystem"]
 
@@ -144,6 +147,8 @@ class BandedSystem:
 
     def _linear_part(self) -> sp.csr_matrix:
         """A_mode of :meth:`residual` in the DAE's current mode."""
+        import scipy.sparse as sp
+
         values = self.jacobian_values(0.0, np.zeros(self.size), 0.0)
         return sp.csr_matrix((values.copy(), (self._jac_rows, self._jac_cols)),
                              shape=(self.size, self.size))

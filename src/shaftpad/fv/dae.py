@@ -27,10 +27,9 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
-import scipy.sparse as sp
 
 from shaftpad.fv.heat import HeatOperator
 from shaftpad.fv.matvec import CSRProduct
@@ -40,6 +39,9 @@ from shaftpad.model.hybrid import SLOTS, HybridModel, SwitchState
 from shaftpad.model.modes import Mode, slip_sign
 from shaftpad.model.parameters import Parameters
 from shaftpad.model.run import HybridState
+
+if TYPE_CHECKING:  # (scipy.sparse is imported where used: a dense run needs none)
+    import scipy.sparse as sp
 
 __all__ = ["DENSE_PRODUCT_MAX_CELLS", "Layout", "ShaftPadDAE", "N_EVENTS"]
 
@@ -251,6 +253,8 @@ class ShaftPadDAE:
         values = self.jacobian_values(0.0, np.zeros(self.layout.size), 0.0, mode)
         size = self.layout.size
         if not self._A_dense:  # CSR in the pattern's row order, known once per grid
+            import scipy.sparse as sp
+
             indptr, indices, order = self._csr
             return CSRProduct(sp.csr_matrix((values[order], indices, indptr),
                                             shape=(size, size)))
@@ -267,6 +271,15 @@ class ShaftPadDAE:
         self._th_low, self._th_diag, self._th_up = self.heat.rate_jacobian_bands()
         self._jac_values = np.zeros(self.jac_rows.size)
         self._constants: dict[Mode, np.ndarray] = {}
+
+    @property
+    def sparsity(self) -> sp.csc_matrix:
+        """The Jacobian's pattern (the union over the modes) as a sparse matrix of ones."""
+        import scipy.sparse as sp
+
+        size = self.layout.size
+        return sp.csc_matrix((np.ones(self.jac_rows.size), (self.jac_rows, self.jac_cols)),
+                             shape=(size, size))
 
     def entry(self, row: int, column: int) -> int:
         """The position of the Jacobian entry (``row``, ``column``) in the pattern
@@ -344,6 +357,8 @@ class ShaftPadDAE:
                         mode: Mode | None = None) -> sp.csc_matrix:
         """∂F/∂y + cj ∂F/∂ẏ in ``mode`` (default: the current one) as a sparse matrix (for
         analysis and tests)."""
+        import scipy.sparse as sp
+
         size = self.layout.size
         return sp.csc_matrix((self.jacobian_values(t, y, cj, mode).copy(),
                               (self.jac_rows, self.jac_cols)), shape=(size, size))
@@ -490,8 +505,7 @@ def _jacobian_pattern(n: int, wear_theta: bool) -> dict[str, Any]:
     for a in (jac_rows, jac_cols):
         a.flags.writeable = False
     nnz, size = jac_rows.size, lay.size
-    sparsity = sp.csc_matrix((np.ones(nnz), (jac_rows, jac_cols)), shape=(size, size))
-    if sparsity.nnz != nnz:
+    if np.unique(jac_rows * size + jac_cols).size != nnz:
         raise AssertionError("duplicate entries in the Jacobian pattern")
     #: position in the pattern of each (row, column) entry
     position = {(int(r), int(c)): k for k, (r, c) in enumerate(zip(jac_rows, jac_cols,
@@ -512,6 +526,5 @@ def _jacobian_pattern(n: int, wear_theta: bool) -> dict[str, Any]:
     order = np.lexsort((jac_cols, jac_rows))
     indptr = np.concatenate([[0], np.cumsum(np.bincount(jac_rows, minlength=size))])
     out["_csr"] = (indptr, jac_cols[order], order)
-    out.update(jac_rows=jac_rows, jac_cols=jac_cols, sparsity=sparsity, _position=position,
-               _mass=mass)
+    out.update(jac_rows=jac_rows, jac_cols=jac_cols, _position=position, _mass=mass)
     return out

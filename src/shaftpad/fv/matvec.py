@@ -9,34 +9,50 @@ where it imports, and the public product is the fallback with the same result.
 
 from __future__ import annotations
 
+import functools
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
-import scipy.sparse as sp
 
-try:  # a private SciPy module: the fallback below keeps working without it
-    from scipy.sparse._sparsetools import csr_matvec as _csr_matvec
-except ImportError:  # pragma: no cover - depends on the SciPy release
-    _csr_matvec = None
+if TYPE_CHECKING:
+    import scipy.sparse as sp
 
-__all__ = ["CSRProduct", "COMPILED_KERNEL"]
+__all__ = ["CSRProduct", "COMPILED_KERNEL"]  # noqa: F822 (COMPILED_KERNEL: module __getattr__)
 
-#: whether SciPy's compiled CSR kernel is used (else the public ``A @ x``)
-COMPILED_KERNEL = _csr_matvec is not None
+
+@functools.cache
+def _kernel() -> Any:
+    """SciPy's ``csr_matvec``, None where it does not import; imported on first use, as a
+    run on a dense grid needs no scipy.sparse (a quarter second to import)."""
+    try:  # a private SciPy module: the fallback below keeps working without it
+        from scipy.sparse._sparsetools import csr_matvec
+    except ImportError:  # pragma: no cover - depends on the SciPy release
+        return None
+    return csr_matvec
+
+
+def __getattr__(name: str) -> Any:
+    if name == "COMPILED_KERNEL":  # whether SciPy's compiled CSR kernel is used
+        return _kernel() is not None
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class CSRProduct:
     """out = A x for one fixed CSR matrix A, writing into ``out`` (no new array)."""
 
-    def __init__(self, matrix: sp.spmatrix, compiled: bool = COMPILED_KERNEL) -> None:
+    def __init__(self, matrix: sp.spmatrix, compiled: bool = True) -> None:
+        import scipy.sparse as sp
+
         A = sp.csr_matrix(matrix)
         A.sum_duplicates()
         self.matrix = A
         self._args = (A.shape[0], A.shape[1], A.indptr, A.indices, A.data)
-        self._compiled = compiled and _csr_matvec is not None
+        self._kernel = _kernel() if compiled else None
 
     def __call__(self, x: np.ndarray, out: np.ndarray) -> None:
         # the kernel would write a strided or non-float ``out`` into a copy, silently
-        if self._compiled and out.flags.c_contiguous and out.dtype == np.float64:
+        if self._kernel is not None and out.flags.c_contiguous and out.dtype == np.float64:
             out.fill(0.0)
-            _csr_matvec(*self._args, x, out)
+            self._kernel(*self._args, x, out)
         else:
             out[:] = self.matrix @ x
