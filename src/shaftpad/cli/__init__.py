@@ -33,6 +33,8 @@ __all__ = ["main", "COMMANDS"]
 #: sub-command modules of this package, each with ``add_parser(subparsers)``
 COMMANDS = ("run", "compare", "stability", "plot", "groups", "sweep", "params", "cycles",
             "continuation", "bifurcation", "fit", "join", "report")
+#: the command a module adds, where it is not the module's name
+_COMMAND_OF = {"continuation": "continue"}
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
@@ -53,7 +55,10 @@ def _stop(signum: int, frame: object) -> None:
     raise Stopped(signum)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser of every command, or of ``command`` alone: :func:`main` builds only the
+    one a command line names, as importing and building all of them costs about 50 ms of
+    every command's start-up (the help, and anything else, gets the whole parser)."""
     parser = argparse.ArgumentParser(
         prog="shaftpad",
         description="Thermoelastic frictional contact of a rotating shaft in a braking pad.",
@@ -61,14 +66,16 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"shaftpad {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in COMMANDS:
-        importlib.import_module(f"{__name__}.{name}").add_parser(sub)
+        if command is None or _COMMAND_OF.get(name, name) == command:
+            importlib.import_module(f"{__name__}.{name}").add_parser(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code (see the module docstring)."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser()
+    named = argv[0] if argv and argv[0] in {_COMMAND_OF.get(n, n) for n in COMMANDS} else None
+    parser = build_parser(named)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse has printed its message
