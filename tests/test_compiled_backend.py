@@ -386,24 +386,38 @@ def test_the_build_report_is_kept_in_the_cache_while_its_file_is_unchanged(monke
     assert json.loads(_software._build_cache_file().read_text())["key"][2] == key[2] + 1
 
 
+#: a compiled run in a fresh process, noting which modules import scipy.sparse first
+FRESH_RUN = """
+import builtins, sys
+importers = set()
+real_import = builtins.__import__
+
+def watch(name, globals=None, locals=None, fromlist=(), level=0):
+    if "scipy.sparse" not in sys.modules and (name.startswith("scipy.sparse") or (
+            name == "scipy" and "sparse" in (fromlist or ()))):
+        importers.add((globals or {}).get("__name__", "?"))
+    return real_import(name, globals, locals, fromlist, level)
+
+builtins.__import__ = watch
+import shaftpad
+ds = shaftpad.simulate(shaftpad.Parameters(n_cells=8, t_end=2.0), backend="compiled").load()
+print(ds.attrs["backend"], *(m in sys.modules for m in ("numba", "sksundae", "scipy.optimize")),
+      sorted(m for m in importers if m.startswith("shaftpad")))
+print(ds.attrs["source"])
+"""
+
+
 def test_a_compiled_run_imports_neither_numba_nor_scikit_sundae_nor_scipy():
     """The compiled route on a dense grid needs none of them in a process (together over a
     second of start-up): a fresh process that runs it and reads its result, with its
-    machine code already built, has imported none, and the file's provenance still names
-    scikit-sundae's and SUNDIALS's versions. (dask is hidden, as in an installation without
-    the dask extra: xarray's dask.array imports scipy.sparse.)"""
-    code = ("import sys\n"
-            "sys.modules['dask'] = None\n"
-            "import shaftpad\n"
-            "ds = shaftpad.simulate(shaftpad.Parameters(n_cells=8, t_end=2.0),"
-            " backend='compiled').load()\n"
-            "print(ds.attrs['backend'], *(m in sys.modules for m in"
-            " ('numba', 'sksundae', 'scipy.optimize', 'scipy.sparse')))\n"
-            "print(ds.attrs['source'])\n")
+    machine code already built, has imported neither numba nor scikit-sundae nor
+    scipy.optimize, and no module of shaftpad has imported scipy.sparse (dask.array,
+    which xarray imports where dask is installed, does); the file's provenance still
+    names scikit-sundae's and SUNDIALS's versions."""
     image.entries()  # built (if this machine had no image yet) before the fresh process
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+    out = subprocess.run([sys.executable, "-c", FRESH_RUN], capture_output=True, text=True,
                          check=True, timeout=600).stdout.splitlines()
-    assert out[0] == "compiled False False False False"
+    assert out[0] == "compiled False False False []"
     assert "scikit-sundae " in out[1] and "SUNDIALS 7.9.0" in out[1]
 
 
