@@ -169,3 +169,16 @@ def test_a_first_process_builds_the_image_and_the_next_links_it(tmp_path, cases_
     assert [r[:2] for r in runs] == [["True", "compiled"], ["False", "compiled"]]
     assert runs[0][2:] == runs[1][2:]
     assert len(list(tmp_path.glob("compiled-*.image"))) == 1
+
+
+def test_a_cache_write_that_fails_leaves_no_temporary_file(tmp_path):
+    """The image and the build report are written through a temporary file and a rename;
+    a rename that fails (here onto a directory) raises and leaves nothing behind."""
+    from shaftpad._software import replace_file
+
+    replace_file(tmp_path / "kept.image", b"whole")
+    assert (tmp_path / "kept.image").read_bytes() == b"whole"
+    (tmp_path / "taken").mkdir()
+    with pytest.raises(OSError):
+        replace_file(tmp_path / "taken", b"data")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["kept.image", "taken"]

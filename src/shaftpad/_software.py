@@ -13,6 +13,7 @@ cache directory. Nothing of shaftpad is imported here.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import json
@@ -21,7 +22,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-__all__ = ["BUILD_CACHE", "cache_dir", "reported_build"]
+__all__ = ["BUILD_CACHE", "cache_dir", "replace_file", "reported_build"]
 
 
 def _candidates() -> list[Path]:
@@ -82,12 +83,25 @@ def reported_build() -> tuple[str | None, str | None, str | None]:
         "SUNDIALS_VERSION", "SUNDIALS_INT_TYPE", "SUNDIALS_FLOAT_TYPE"))
     if key is not None and cache is not None:
         try:
-            tmp = cache.with_name(f"{cache.name}.{os.getpid()}.tmp")
-            tmp.write_text(json.dumps({"key": key, "build": build}))
-            os.replace(tmp, cache)
+            replace_file(cache, json.dumps({"key": key, "build": build}).encode())
         except OSError:
             pass  # a read-only cache: ask again next time
     return build  # type: ignore[return-value]
+
+
+def replace_file(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file beside it and a rename, so that
+    a process reading it meanwhile (another worker, another command) sees the old file or
+    the new one whole. OSError if it cannot be written; no temporary file is left."""
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+        os.replace(temporary, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise
 
 
 def _build_key() -> list | None:

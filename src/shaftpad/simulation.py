@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import functools
 from typing import Literal
 
 import numpy as np
@@ -115,28 +114,17 @@ def run_result(
         raise ParameterError(f"method = {method!r} cannot start from a given state: use 'fv'")
     check_output_size(params, max_output, option="max_output", stresses=False)  # θ alone
     backend = check_backend(backend)
+    mesh = RadialMesh.graded(params.n_cells)
     if method == "kernel":
         # imported here: the kernel's scipy.optimize and scipy.special cost an FV run
         # a third of a second at start-up
         from shaftpad.kernel.stepper import DEFAULT_MODES, DEFAULT_STEP, integrate_kernel
 
-        return integrate_kernel(params, RadialMesh.graded(params.n_cells).centres,
-                                DEFAULT_MODES, DEFAULT_STEP)
-    mesh = _graded_mesh(params.n_cells)
+        return integrate_kernel(params, mesh.centres, DEFAULT_MODES, DEFAULT_STEP)
     if start is None:
         return integrate_fv(params, mesh, backend=backend)
     _check_start(params, start)
     return FVIntegrator(params, mesh, backend=backend).run(start)
-
-
-@functools.lru_cache(maxsize=8)
-def _graded_mesh(n_cells: int) -> RadialMesh:
-    """The graded mesh of ``n_cells`` cells for FV runs, built once per size (a sweep's runs
-    share it); its arrays are read-only, since every run reads them."""
-    mesh = RadialMesh.graded(n_cells)
-    for a in (mesh.faces, mesh.centres, mesh.volumes):
-        a.flags.writeable = False
-    return mesh
 
 
 def integrate(

@@ -283,8 +283,10 @@ def hermite_rows(t: np.ndarray, y: np.ndarray, yp: np.ndarray,
     t, times = (np.ascontiguousarray(a, dtype=float) for a in (t, times))
     y, yp = (np.ascontiguousarray(a, dtype=float) for a in (y, yp))
     out = np.empty((times.size, y.shape[1]))
-    frame = np.array([t.ctypes.data, y.ctypes.data, yp.ctypes.data, times.ctypes.data,
-                      out.ctypes.data, t.size, y.shape[1], times.size], dtype=np.int64)
+    frame = np.zeros(L.HERMITE_FRAME, dtype=np.int64)
+    frame[[L.R_T, L.R_Y, L.R_YP, L.R_TIMES, L.R_OUT, L.R_STEPS, L.R_COLUMNS, L.R_N_TIMES]] = [
+        t.ctypes.data, y.ctypes.data, yp.ctypes.data, times.ctypes.data, out.ctypes.data,
+        t.size, y.shape[1], times.size]
     _calls()[1](frame.ctypes.data)
     return out
 

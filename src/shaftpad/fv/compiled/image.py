@@ -27,13 +27,11 @@ import importlib.machinery
 import importlib.metadata
 import importlib.util
 import json
-import os
 import sys
-import tempfile
 from pathlib import Path
 from types import ModuleType
 
-from shaftpad._software import cache_dir
+from shaftpad._software import cache_dir, replace_file
 
 __all__ = ["ENTRY_NAMES", "SOURCES", "ImageUnavailable", "entries", "image_path", "key"]
 
@@ -146,13 +144,10 @@ def _write(path: Path, digest: str, image: dict) -> None:
         name: {"symbol": symbol, "needed": needed, "size": len(code)}
         for name, (code, symbol, needed) in image.items()}}
     encoded = json.dumps(header).encode()
+    blob = b"".join([MAGIC, len(encoded).to_bytes(8, "little"), encoded,
+                     *(code for code, _, _ in image.values())])
     try:
-        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-        with os.fdopen(handle, "wb") as stream:
-            stream.write(MAGIC + len(encoded).to_bytes(8, "little") + encoded)
-            for code, _, _ in image.values():
-                stream.write(code)
-        os.replace(temporary, path)
+        replace_file(path, blob)
     except OSError:  # an unwritable cache: the next process builds the image again
         pass
 
