@@ -538,6 +538,8 @@ def fv_per_step(base: shaftpad.Parameters, grids, repeats: int = 5) -> dict:
             floors[n, "compiled"].append(compiled_floor(size, band, repeats=1))
     print("   IDA: the segment solver's solve calls per step; run: the whole integration "
           "(output rows included) per step")
+    print("   solver: the Python route's (and the floors'); the compiled route's is the "
+          "bordered LU at every size, cheaper than IDA's own, so it can run below its floor")
     print(f"{'n_cells':>8} {'solver':>6} {'unknowns':>8} {'steps':>6} {'py IDA us':>10} "
           f"{'sk floor':>9} {'c IDA us':>9} {'c floor':>8} {'/ c floor':>10} "
           f"{'py / c':>7} {'py run us':>10} {'c run us':>9} {'res/step':>9} {'jac/step':>9}")
@@ -599,8 +601,8 @@ def _print_targets(summary: dict) -> None:
     shaftpad callback were free: the compiled floor, IDA's own work with callbacks that
     cost next to nothing, called from the compiled loop."""
     per, tables = summary["per_step"], summary["tables"]
-    print("\n== targets (and the bound with free callbacks: the compiled floor's time per "
-          "step)")
+    print("\n== targets (and the bound with free callbacks and IDA's own LU: the compiled "
+          "floor's time per step)")
     if 40 in per:
         print(f"   compiled time per step at 40 cells / compiled floor = "
               f"{per[40]['per_step'] / per[40]['floor']:.2f} (target <= 1.3)")

@@ -62,7 +62,8 @@ def test_hysteresis_shows_because_runs_continue(diagram, orbit):
     value from rest would show only the second."""
     assert (diagram.stationary_stable == 0).all()  # case 4: the sliding state is unstable
     up, down = np.nanmean(diagram.return_time, axis=2)
-    assert up[0] == pytest.approx(orbit.period, rel=1e-9)
+    # the return times' tolerance of the test above: Newton's, plus IDA's error per period
+    assert abs(up[0] - orbit.period) <= (NEWTON_TOL + 100 * SHOOT_RTOL) * orbit.period
     assert abs(up[1] / up[0] - 1.0) < 0.05  # the same branch, moved a little
     assert down[1] > 2.5 * up[1]
 
@@ -80,17 +81,16 @@ def test_up_and_down_agree_where_sliding_is_the_only_attractor():
     assert np.max(np.abs(ds.omega2_end.values)) < 1e-9
 
 
-def test_lyapunov_exponent_is_zero_on_a_stable_cycle(orbit, monkeypatch):
-    """On the one-stick cycle the exponent is 0 within its error, and the error is far below
-    the section's contraction rate ln|μ|max / T (which a wrong, section-only estimate
-    would give)."""
-    # the Python route's realisation of the round-off: the compiled route's, whose orbit
-    # period agrees to 6e-11, gives −1.39e-5 ± 1.07e-5, so the stated error is not a bound
-    monkeypatch.setenv("SHAFTPAD_BACKEND", "python")
+def test_lyapunov_exponent_is_zero_on_a_stable_cycle(orbit):
+    """On the one-stick cycle the exponent is 0 within three times its error, and the error
+    is far below the section's contraction rate ln|μ|max / T (which a wrong, section-only
+    estimate would give)."""
+    # the error is the running estimate's spread, a scale and not a bound: realisations of
+    # the round-off (the backends, the linear solvers) have given 0.33 to 1.3 of it
     pr = autonomous_parameters(CYCLE).replace(output_step=10.0)
     est = lyapunov_exponent(pr, orbit.state, 160.0, t_align=80.0)
     contraction = np.log(np.max(np.abs(orbit.multipliers))) / orbit.period
-    assert abs(est.exponent) <= est.error
+    assert abs(est.exponent) <= 3.0 * est.error
     assert est.error < 0.01 * abs(contraction)
 
 

@@ -139,8 +139,8 @@ def test_gmres_problem_runs_on_the_python_route_with_a_reason(caplog):
         result = integ.run(integ.model.rest_state(integ.mesh.n_cells))
     assert result.info["backend"] == "python"
     lines = [r.getMessage() for r in caplog.records]
-    assert lines == ["shaftpad: linear solver 'gmres': the compiled backend has dense and "
-                     "band LU only; using the Python route"]
+    assert lines == ["shaftpad: linear solver 'gmres': the compiled backend has the dense, "
+                     "band and bordered LU only; using the Python route"]
 
 
 # --- the checks, once per process, and the fallback ---------------------------------------

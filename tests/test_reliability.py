@@ -504,11 +504,18 @@ def test_sundials_warnings_never_reach_stdout(tmp_path, capfd):
     one_line(code, err, 1, "more than max_steps = 200 IDA steps")
 
 
-@pytest.mark.slow(reason="IDA takes 15-50 s to fail on this case")
+@pytest.mark.slow(reason="IDA takes 8-50 s to fail on this case")
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")
-def test_sundials_error_lines_never_reach_stdout(tmp_path, capfd):
+def test_sundials_error_lines_never_reach_stdout(tmp_path, capfd, monkeypatch):
+    from sksundae._cy_ida import IDAMESSAGES
+
+    # scikit-sundae's error line is the subject: the Python route all along
+    monkeypatch.setenv("SHAFTPAD_BACKEND", "python")
     code, _, err = _bi_1e30(tmp_path, capfd, 1_000_000)
-    one_line(code, err, 1, "IDA failed", "Convergence tests failed")
+    line = one_line(code, err, 1, "IDA failed")
+    # in IDA's own words; which test fails first (the corrector's convergence, the error
+    # test) depends on the machine's round-off in a matrix of condition ~1e48
+    assert any(text in line for text in IDAMESSAGES.values()), line
 
 
 def test_a_continuation_that_stops_early_says_why_and_exits_1(tmp_path, capsys, monkeypatch):

@@ -33,6 +33,7 @@ from collections.abc import Callable
 import numpy as np
 
 from shaftpad.fv.compiled.backend import (
+    COMPILED_DEFAULT_SOLVER,
     INTEGRATORS,
     choose,
     predicted_seconds,
@@ -129,11 +130,19 @@ class FVIntegrator:
         self.observer = observer
         self.model = model if model is not None else HybridModel(params)
         self.mesh = mesh if mesh is not None else RadialMesh.graded(params.n_cells)
+        #: the linear solver asked for (None: the backend's own choice)
+        self.linear_solver_asked = linear_solver
+        #: the Python route's linear solver (the compiled one's is :data:`COMPILED_DEFAULT_SOLVER`)
         self.linear_solver = linear_solver or linear_solver_kind(self.mesh.n_cells)
         if self.linear_solver not in LINEAR_SOLVERS:
             raise ValueError(f"linear_solver = {linear_solver!r}: must be one of "
                              f"{', '.join(LINEAR_SOLVERS)}")
         self.backend = requested(backend)
+        if linear_solver == "bordered" and self.backend == "python":
+            raise ValueError("linear_solver = 'bordered' runs on the compiled backend only: "
+                             "use backend = 'compiled' or 'auto'")
+        #: the linear solver of the current solver
+        self.linear_solver_used = ""
         #: the backend of the current solver (``"compiled"`` or ``"python"``)
         self.backend_used = ""
         self.dae = ShaftPadDAE(params, self.mesh, self.model)
@@ -170,14 +179,20 @@ class FVIntegrator:
                 self._section_row[columns[name]] += weight
             self._section_offset = section.offset
             direction = section.direction
-        backend = choose(self.backend, self.linear_solver,
+        compiled_solver = self.linear_solver_asked or COMPILED_DEFAULT_SOLVER
+        # the Python route has no bordered LU: asked for, it is the compiled route's
+        backend = choose("compiled" if self.linear_solver_asked == "bordered" else self.backend,
+                         compiled_solver,
                          predicted_seconds(self.mesh.n_cells, self.params.t_end))
         if (self._solver is None or direction != self._section_slot_direction
                 or backend != self.backend_used):
             self._section_slot_direction = direction
             self.backend_used = backend
-            self._solver = segment_solver(self.dae, self.linear_solver, direction, backend,
-                                          events=self._events, section=self._section)
+            self.linear_solver_used = (compiled_solver if backend == "compiled"
+                                       else self.linear_solver)
+            self._solver = segment_solver(self.dae, self.linear_solver_used, direction,
+                                          backend, events=self._events,
+                                          section=self._section)
         return self._solver
 
     def run(self, start: HybridState, t_end: float | None = None,
@@ -349,7 +364,7 @@ class _Segments:
         info = {
             "mesh": "graded (sin-mapped faces, refined toward r = 1)",
             "integrator": INTEGRATORS[self.integ.backend_used],
-            "linear_solver": LINEAR_SOLVERS[self.integ.linear_solver],
+            "linear_solver": LINEAR_SOLVERS[self.integ.linear_solver_used],
             "backend": self.integ.backend_used,
         }
         final = (self.dae.hybrid_state(record.times[-1], Y[-1], self.dae.mode)

@@ -1,8 +1,9 @@
-"""The linear algebra of IDA's Newton iterations: dense LU for small grids, band LU above.
+"""The linear algebra of IDA's Newton iterations: dense LU for small grids, band LU above
+(the Python route), the bordered LU (the compiled route).
 
 Each Newton iteration of IDA solves (∂F/∂y + cj ∂F/∂ẏ) δ = −F. The matrix of the
 finite-volume DAE (:mod:`shaftpad.fv.dae`) is tridiagonal in the cells, bordered by the dense
-pressure row p − Σ V_i θ_i + u_z and a few mechanical rows and columns. Three solvers:
+pressure row p − Σ V_i θ_i + u_z and a few mechanical rows and columns. Four solvers:
 
 * ``"dense"``: IDA's dense LU with the analytic Jacobian, on the DAE itself; O(N³) a
   factorisation and O(N²) a solve, fastest up to :data:`DENSE_LU_MAX_CELLS` cells (that
@@ -15,7 +16,11 @@ pressure row p − Σ V_i θ_i + u_z and a few mechanical rows and columns. Thre
 * ``"gmres"``: IDA's GMRES with an *exact* preconditioner, the analytic sparse Jacobian
   factorised by SciPy's SuperLU (COLAMD order, O(N) fill): one Krylov iteration per Newton
   step, but two Python calls per iteration; slower than the band LU at every size measured
-  (640–2560 cells), chosen only above the band LU's memory bound.
+  (640–2560 cells), chosen only above the band LU's memory bound;
+* ``"bordered"``: the compiled backend's own, and its default at every size
+  (:mod:`shaftpad.fv.compiled.bordered`): the tridiagonal block of the cells by the Thomas
+  algorithm, the eight other unknowns by their Schur complement; O(N) a factorisation and
+  a solve, with no matrix of N² or N × bandwidth entries.
 
 SUNDIALS' SuperLU_MT (scikit-sundae's ``"sparse"``) costs ~0.6 ms a step whatever the size,
 and LAPACK's dense LU is slower than IDA's own at every size measured: neither is used.
@@ -57,6 +62,8 @@ LINEAR_SOLVERS = {
     "band": "band LU (IDA) on cumulative-sum unknowns, analytic Jacobian",
     "gmres": "GMRES (IDA) with an exact sparse-LU preconditioner (SciPy SuperLU), "
              "analytic Jacobian",
+    "bordered": "bordered LU (compiled; the cells' tridiagonal block, then the Schur "
+                "complement on the mechanical unknowns), analytic Jacobian",
 }
 
 
@@ -113,6 +120,9 @@ def linear_solver_setup(dae: ShaftPadDAE, kind: str | None = None
         system = BandedSystem(dae)
         return {"linsolver": "band", "lband": system.lband, "uband": system.uband,
                 "jacfn": system.jacobian}, system
+    if kind == "bordered":
+        raise ValueError("linear solver 'bordered': the compiled backend's only "
+                         "(shaftpad.fv.compiled.bordered)")
     if kind != "gmres":
         raise ValueError(f"linear solver {kind!r}: must be one of {', '.join(LINEAR_SOLVERS)}")
     from shaftpad.fv.sundae import IDAJacTimes, IDAPrecond

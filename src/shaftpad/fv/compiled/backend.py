@@ -5,7 +5,8 @@ Two backends solve the same DAE with the same IDA settings:
 * ``"python"``: scikit-sundae with the numpy residual, roots and Jacobian of
   :mod:`shaftpad.fv.dae` (:class:`shaftpad.fv.sundae.SegmentSolver`); every linear solver;
 * ``"compiled"``: IDA through ctypes with numba-compiled callbacks and step loop
-  (:class:`shaftpad.fv.compiled.engine.CompiledSegmentSolver`); dense and band LU.
+  (:class:`shaftpad.fv.compiled.engine.CompiledSegmentSolver`); dense and band LU, and by
+  default the bordered LU of :mod:`shaftpad.fv.compiled.bordered` (at every grid size).
 
 ``"auto"`` (the default) takes the compiled backend where it wins end to end. Its cost is
 paid once per process: linking the machine code kept in the user cache
@@ -27,8 +28,8 @@ The compiled backend is checked once per process (:func:`unavailable`): the bund
 SUNDIALS libraries must be found with the version and index type it is built for, and its
 machine code must load (numba installed to build it, llvmlite to link it). When it cannot
 run, ``auto`` falls back to ``"python"`` with one logged line saying why;
-an explicit ``"compiled"`` is refused with that reason. Problems solved by GMRES (above the
-band LU's memory bound) run on the Python route, also with one line. A segment that fails
+an explicit ``"compiled"`` is refused with that reason. A forced GMRES runs on the Python
+route, also with one line; a forced bordered LU on the compiled one. A segment that fails
 on the compiled backend is solved again on the Python route, so that a failure (IDA's flag,
 or the overflow that Python's arithmetic raises and compiled code does not) is reported
 alike on both.
@@ -46,7 +47,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from shaftpad.fv.banded import BandedSystem
-from shaftpad.fv.linsolve import linear_solver_setup
+from shaftpad.fv.linsolve import linear_solver_kind, linear_solver_setup
 from shaftpad.fv.sundae import Segment, SegmentSolver
 from shaftpad.model.hybrid import SLOTS
 
@@ -68,8 +69,11 @@ INTEGRATORS = {
     "compiled": "SUNDIALS IDA (ctypes, numba-compiled callbacks and step loop), "
                 "analytic Jacobian",
 }
-#: the linear solvers the compiled backend has
-COMPILED_SOLVERS = ("dense", "band")
+#: the linear solvers the compiled backend has, and the one it uses unless told otherwise:
+#: the bordered LU solves IDA's Newton systems at every grid size, in a third of the
+#: time of IDA's dense or band LU (benchmarks/bench_solvers.py)
+COMPILED_SOLVERS = ("dense", "band", "bordered")
+COMPILED_DEFAULT_SOLVER = "bordered"
 #: the once-per-process cost of the compiled backend with a warm cache, in seconds (import
 #: llvmlite, link the cached machine code, load the SUNDIALS libraries;
 #: benchmarks/bench_solvers.py measures it)
@@ -178,6 +182,11 @@ def choose(backend: str, linear_solver: str, predicted: float = 0.0) -> str:
         raise ValueError(f"backend = {backend!r}: must be one of {', '.join(BACKENDS)}")
     if backend == "python":
         return "python"
+    if linear_solver not in COMPILED_SOLVERS:
+        _say(f"linear solver {linear_solver!r}: the compiled backend has the "
+             f"{', '.join(COMPILED_SOLVERS[:-1])} and {COMPILED_SOLVERS[-1]} LU only; using "
+             "the Python route")
+        return "python"
     if backend == "auto" and not loaded():
         work = max(predicted, _python_seconds[0], _planned[0])
         if work <= LOAD_SECONDS or (work <= BUILD_SECONDS and not image_ready()):
@@ -187,10 +196,6 @@ def choose(backend: str, linear_solver: str, predicted: float = 0.0) -> str:
         if backend == "compiled":
             raise ValueError(f"backend = 'compiled' cannot run here: {reason}")
         _say(f"the compiled backend is not available ({reason}); using the Python route")
-        return "python"
-    if linear_solver not in COMPILED_SOLVERS:
-        _say(f"linear solver {linear_solver!r}: the compiled backend has "
-             f"{' and '.join(COMPILED_SOLVERS)} LU only; using the Python route")
         return "python"
     return "compiled"
 
@@ -238,6 +243,9 @@ def _compiled_solver(dae: ShaftPadDAE, linear_solver: str, section_direction: in
     pr = dae.params
     system = BandedSystem(dae) if linear_solver == "band" else None
     data = pack(dae if system is None else system, dae.mode)
+    # a segment that fails is solved again on the Python route, with its own LU
+    python_solver = (linear_solver_kind(dae.mesh.n_cells) if linear_solver == "bordered"
+                     else linear_solver)
 
     def before_solve() -> None:
         set_mode(data, dae.mode)
@@ -250,7 +258,7 @@ def _compiled_solver(dae: ShaftPadDAE, linear_solver: str, section_direction: in
         """A failed segment again on the Python route, built on first use: its failure
         (an overflow it raises, IDA's flag) is the one reported, whatever the backend."""
         if not python:
-            python.append(segment_solver(dae, linear_solver, section_direction, "python",
+            python.append(segment_solver(dae, python_solver, section_direction, "python",
                                          events=events, section=section))
         return python[0].solve(*args)
 
@@ -260,10 +268,11 @@ def _compiled_solver(dae: ShaftPadDAE, linear_solver: str, section_direction: in
     terminal = [*(slot.terminal for slot in SLOTS), True]
     common = {"directions": directions, "terminal": terminal, "before_solve": before_solve,
               "on_failure": on_failure}
-    compiled = problem(data, band=system is not None)
+    compiled = problem(data, linear_solver)
     if system is None:
         solver = CompiledSegmentSolver(compiled, dae.layout.size, rtol=pr.rtol, atol=pr.atol,
-                                       algebraic=dae.layout.algebraic, **common)
+                                       algebraic=dae.layout.algebraic,
+                                       bordered=linear_solver == "bordered", **common)
     else:
         rtol, atol = system.tolerances(pr.rtol, pr.atol)
         solver = CompiledSegmentSolver(compiled, system.size, rtol=rtol, atol=atol,

@@ -1,6 +1,6 @@
 """The compiled backend's C entry points, compiled by numba: IDA's callbacks of the shaft–pad
-DAE (residual, roots, dense and band Jacobians), the step loop and the output rows' Hermite
-interpolation.
+DAE (residual, roots, dense, band and bordered Jacobians), the bordered LU as a SUNDIALS
+linear solver's operations, the step loop and the output rows' Hermite interpolation.
 
 The callbacks call the kernels of :mod:`shaftpad.fv.compiled.kernels` on the arrays behind
 IDA's vectors and matrix; the problem reaches them only through the user data
@@ -20,18 +20,24 @@ import re
 import numpy as np
 from numba import carray, cfunc, njit, types
 
-from shaftpad.fv.compiled import kernels
+from shaftpad.fv.compiled import bordered, kernels
 from shaftpad.fv.compiled import layout as L
 from shaftpad.fv.compiled.native import (
     JAC_SIGNATURE,
+    LS_SETUP_SIGNATURE,
+    LS_SOLVE_SIGNATURE,
+    LS_TYPE_SIGNATURE,
     RES_SIGNATURE,
     ROOT_SIGNATURE,
     array_at,
+    bordered_args,
     ida_solve,
     int_call,
     jacobian_args,
+    linear_solver_args,
     residual_args,
     roots_args,
+    vector_of,
 )
 from shaftpad.fv.sundae import IDA_ROOT_RETURN, IDA_SUCCESS, MAX_STALLED_STEPS
 
@@ -69,6 +75,35 @@ def _jac_dense(t, cj, yy, yp, rr, jac, user_data, tmp1, tmp2, tmp3):
 @cfunc(JAC_SIGNATURE)
 def _jac_band(t, cj, yy, yp, rr, jac, user_data, tmp1, tmp2, tmp3):
     kernels.jac_band(t, cj, *jacobian_args(user_data, yy, yp, jac))
+    return 0
+
+
+@cfunc(JAC_SIGNATURE)
+def _jac_bordered(t, cj, yy, yp, rr, jac, user_data, tmp1, tmp2, tmp3):
+    kernels.jac_bordered(t, cj, *bordered_args(user_data, yy, yp))
+    return 0
+
+
+#: SUNDIALS' type of a direct linear solver (SUNLINEARSOLVER_DIRECT, sundials_linearsolver.h)
+SUNLINEARSOLVER_DIRECT = 0
+
+
+@cfunc(LS_TYPE_SIGNATURE)
+def _ls_gettype(solver):
+    return SUNLINEARSOLVER_DIRECT
+
+
+@cfunc(LS_SETUP_SIGNATURE)
+def _ls_setup(solver, matrix):
+    M, data, _ = linear_solver_args(solver)
+    return bordered.factor(M, int(data[L.N_CELLS]))
+
+
+@cfunc(LS_SOLVE_SIGNATURE)
+def _ls_solve(solver, matrix, x, b, tol):
+    M, data, head = linear_solver_args(solver)
+    bordered.solve(M, int(data[L.N_CELLS]), int(data[L.THETA0]),
+                   vector_of(head, b), vector_of(head, x))
     return 0
 
 
@@ -181,7 +216,9 @@ def _hermite_rows(frame):
 
 #: the entry points, by the name :mod:`shaftpad.fv.compiled.image` gives their addresses
 ENTRIES = {"residual": _residual, "roots": _roots, "jac_dense": _jac_dense,
-           "jac_band": _jac_band, "step_loop": _step_loop, "hermite_rows": _hermite_rows}
+           "jac_band": _jac_band, "jac_bordered": _jac_bordered, "ls_gettype": _ls_gettype,
+           "ls_setup": _ls_setup, "ls_solve": _ls_solve, "step_loop": _step_loop,
+           "hermite_rows": _hermite_rows}
 
 # a function or global that a module declares and another defines (LLVM IR)
 _DECLARED = re.compile(r'^(?:declare [^@]*@|@)"?([^"(\s=]+)"?(?:\(| = external )', re.M)

@@ -36,7 +36,7 @@ import numpy as np
 
 from shaftpad.fv.compiled import layout as L
 from shaftpad.fv.compiled.image import entries
-from shaftpad.fv.compiled.sundials import load
+from shaftpad.fv.compiled.sundials import linear_solver_ops, load
 from shaftpad.fv.sundae import (
     IDA_ROOT_RETURN,
     IDA_SUCCESS,
@@ -78,12 +78,17 @@ class Problem:
     n_roots: int
 
 
-def problem(data: np.ndarray, band: bool) -> Problem:
+#: the compiled Jacobian of each linear solver (:data:`shaftpad.fv.linsolve.LINEAR_SOLVERS`)
+JACOBIANS = {"dense": "jac_dense", "band": "jac_band", "bordered": "jac_bordered"}
+
+
+def problem(data: np.ndarray, linear_solver: str) -> Problem:
     """The shaft–pad DAE of the data buffer ``data`` (:func:`~shaftpad.fv.compiled.pack.pack`)
-    as a :class:`Problem`, with the band or dense Jacobian of the compiled image."""
+    as a :class:`Problem`, with the Jacobian of the compiled image for ``linear_solver``
+    (``"dense"``, ``"band"`` or ``"bordered"``)."""
     found = entries()
-    return Problem(found["residual"], found["roots"],
-                   found["jac_band" if band else "jac_dense"], data, L.N_ROOTS)
+    return Problem(found["residual"], found["roots"], found[JACOBIANS[linear_solver]], data,
+                   L.N_ROOTS)
 
 
 @functools.cache
@@ -114,7 +119,9 @@ class CompiledSegmentSolver:
 
     ``size`` unknowns (those IDA integrates: ``to_z`` maps the caller's (y, ẏ) to them and
     ``to_y`` rows back), ``algebraic`` their algebraic indices, ``atol`` a scalar or one per
-    unknown; ``band`` = (mu, ml) for the band LU, None for the dense LU. ``before_solve``,
+    unknown; ``band`` = (mu, ml) for the band LU, None for the dense LU, unless
+    ``bordered``: the bordered LU of :mod:`shaftpad.fv.compiled.bordered` on the dense
+    layout, given to IDA as a linear solver of shaftpad's own. ``before_solve``,
     if given, runs before each segment (to write the mode into the data buffer);
     ``on_failure``, if given, solves again a segment that failed or left the finite numbers
     (same arguments as :meth:`solve`) and its segment is returned instead: compiled code
@@ -124,7 +131,7 @@ class CompiledSegmentSolver:
     def __init__(self, problem: Problem, size: int, *, rtol: float, atol: float | np.ndarray,
                  algebraic: Sequence[int], directions: Sequence[int],
                  terminal: Sequence[bool], band: tuple[int, int] | None = None,
-                 to_z: Callable | None = None, to_y: Callable | None = None,
+                 bordered: bool = False, to_z: Callable | None = None, to_y: Callable | None = None,
                  before_solve: Callable[[], None] | None = None,
                  on_failure: Callable[..., Segment] | None = None) -> None:
         lib = load()
@@ -155,7 +162,14 @@ class CompiledSegmentSolver:
         vec = [lib.N_VMake_Serial(size, a.ctypes.data, ctx)
                for a in (self.y, self.yp, self.id, self.atol)]
         self._vectors = vec
-        if band is None:
+        self.header = np.zeros(L.USER_DATA, dtype=np.int64)
+        self.linear = np.zeros(L.bordered_size(size - L.BORDER) if bordered else 0)
+        if bordered:
+            # IDA's matrix interface wants a matrix; the Jacobian lives in self.linear
+            matrix = lib.SUNDenseMatrix(1, 1, ctx)
+            solver = _bordered_solver(lib, ctx, self.header)
+            data_fn, smu, ldim = "SUNDenseMatrix_Data", 0, 0
+        elif band is None:
             matrix = lib.SUNDenseMatrix(size, size, ctx)
             solver = lib.SUNLinSol_Dense(vec[0], matrix, ctx)
             data_fn, smu, ldim = "SUNDenseMatrix_Data", 0, 0
@@ -167,11 +181,11 @@ class CompiledSegmentSolver:
             smu = min(size - 1, mu + ml)  # SUNBandMatrix's storage upper bandwidth
             ldim = smu + ml + 1
         self._matrix, self._linsol = matrix, solver
-        self.header = np.zeros(L.USER_DATA, dtype=np.int64)
         self.header[[L.H_GET_ARRAY, L.H_MATRIX_DATA, L.H_DATA, L.H_N_DATA,
-                     L.H_SIZE, L.H_ROOTS, L.H_SMU, L.H_LDIM]] = [
+                     L.H_SIZE, L.H_ROOTS, L.H_SMU, L.H_LDIM, L.H_LINEAR, L.H_N_LINEAR]] = [
             lib.address("N_VGetArrayPointer"), lib.address(data_fn),
-            problem.data.ctypes.data, problem.data.size, size, self.n_roots, smu, ldim]
+            problem.data.ctypes.data, problem.data.size, size, self.n_roots, smu, ldim,
+            self.linear.ctypes.data, self.linear.size]
         mem = c_void_p(lib.IDACreate(ctx))
         self._mem = mem
         _check(lib.IDASetUserData(mem, self.header.ctypes.data), "IDASetUserData")
@@ -195,7 +209,7 @@ class CompiledSegmentSolver:
             self.flags.ctypes.data, self.terminal.ctypes.data, self.tret.ctypes.data,
             self.state.ctypes.data, size, self.n_roots]
         self._free = weakref.finalize(self, _free, lib, mem, solver, matrix, vec, ctx,
-                                      self.header, problem.data)
+                                      bordered, self.header, problem.data, self.linear)
 
     def _point(self, out_t: np.ndarray, out_y: np.ndarray, out_yp: np.ndarray,
                roots: tuple[np.ndarray, ...]) -> None:
@@ -291,11 +305,33 @@ def hermite_rows(t: np.ndarray, y: np.ndarray, yp: np.ndarray,
     return out
 
 
-def _free(lib, mem, solver, matrix, vectors, ctx, *owned) -> None:
+def _bordered_solver(lib, ctx: c_void_p, header: np.ndarray) -> int:
+    """A SUNLinearSolver whose operations are the bordered LU's compiled gettype, setup
+    and solve (slots read from the library: :func:`~shaftpad.fv.compiled.sundials.
+    linear_solver_ops`), and whose content is the user data ``header``, where they find
+    the storage and the problem."""
+    slots, found = linear_solver_ops(), entries()
+    solver = lib.SUNLinSolNewEmpty(ctx)
+    if not solver:
+        raise RuntimeError("SUNLinSolNewEmpty failed")
+    word = ctypes.sizeof(c_void_p)
+    ops = c_void_p.from_address(solver + slots["ops"] * word).value
+    for op in ("gettype", "setup", "solve"):
+        c_void_p.from_address(ops + slots[op] * word).value = found[f"ls_{op}"]
+    c_void_p.from_address(solver).value = header.ctypes.data  # the content
+    return solver
+
+
+def _free(lib, mem, solver, matrix, vectors, ctx, own_solver, *owned) -> None:
     """Release one solver's SUNDIALS objects (``owned``: the arrays C read, kept alive
-    until here)."""
+    until here); ``own_solver``: the linear solver is :func:`_bordered_solver`'s, whose
+    content is not SUNDIALS' to free."""
     lib.IDAFree(byref(mem))
-    lib.SUNLinSolFree(solver)
+    if own_solver:
+        c_void_p.from_address(solver).value = None
+        lib.SUNLinSolFreeEmpty(solver)
+    else:
+        lib.SUNLinSolFree(solver)
     lib.SUNMatDestroy(matrix)
     for v in vectors:
         lib.N_VDestroy(v)

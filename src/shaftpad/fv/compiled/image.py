@@ -36,10 +36,12 @@ from shaftpad._software import cache_dir, replace_file
 __all__ = ["ENTRY_NAMES", "SOURCES", "ImageUnavailable", "entries", "image_path", "key"]
 
 #: the entry points the image holds (:data:`shaftpad.fv.compiled.callbacks.ENTRIES`)
-ENTRY_NAMES = ("residual", "roots", "jac_dense", "jac_band", "step_loop", "hermite_rows")
+ENTRY_NAMES = ("residual", "roots", "jac_dense", "jac_band", "jac_bordered", "ls_gettype",
+               "ls_setup", "ls_solve", "step_loop", "hermite_rows")
 #: the modules (paths below the package) whose code or constants the image compiles
-SOURCES = ("fv/compiled/callbacks.py", "fv/compiled/kernels.py", "fv/compiled/layout.py",
-           "fv/compiled/native.py", "fv/sundae.py", "model/formulas.py", "model/hybrid.py")
+SOURCES = ("fv/compiled/bordered.py", "fv/compiled/callbacks.py", "fv/compiled/kernels.py",
+           "fv/compiled/layout.py", "fv/compiled/native.py", "fv/sundae.py", "model/formulas.py",
+           "model/hybrid.py")
 #: the image's format, part of its key, and the first bytes of its file
 FORMAT = 1
 MAGIC = b"shaftpad compiled image %d\n" % FORMAT

@@ -1,6 +1,6 @@
 """The finite-volume DAE of :mod:`shaftpad.fv.dae` as numba kernels on plain float64 arrays.
 
-Four functions, compiled once per process (and cached on disk), that IDA calls through the
+Five functions, compiled once per process (and cached on disk), that IDA calls through the
 engine's C callbacks, with every problem datum in one float64 buffer ``data``
 (:mod:`shaftpad.fv.compiled.pack` builds it):
 
@@ -8,6 +8,7 @@ engine's C callbacks, with every problem datum in one float64 buffer ``data``
     roots(t, y, yp, gout, data)           the :data:`N_ROOTS` root functions
     jac_dense(t, cj, y, yp, J, data)      ∂F/∂y + cj ∂F/∂ẏ, J[column, row] (column-major)
     jac_band(t, cj, y, yp, B, smu, data)  the same in band storage, B[j, i − j + smu] = (i, j)
+    jac_bordered(t, cj, y, yp, M, data)   the same in the bordered LU's storage
 
 ``y`` is the DAE's y = [φ1, φ2, ω2, w, u_z, θ_1 … θ_N, θ_s, p, λ] in the dense layout and
 the z of :class:`~shaftpad.fv.banded.BandedSystem` (θ in blocks of B cells, each followed
@@ -31,6 +32,7 @@ import types
 import numba
 import numpy as np
 
+from shaftpad.fv.compiled import bordered as _bordered
 from shaftpad.fv.compiled.layout import (  # the data buffer's slots
     A_M,
     ALPHA,
@@ -77,7 +79,7 @@ from shaftpad.fv.compiled.layout import (  # the data buffer's slots
 )
 from shaftpad.model import formulas as _formulas
 
-__all__ = ["N_ROOTS", "jac_band", "jac_dense", "residual", "roots"]
+__all__ = ["N_ROOTS", "jac_band", "jac_bordered", "jac_dense", "residual", "roots"]
 
 
 
@@ -236,10 +238,14 @@ def roots(t: float, y: np.ndarray, yp: np.ndarray, gout: np.ndarray, data: np.nd
 
 
 @_jit
-def _put(J, band, smu, row, col, value):
-    """Element (row, col) of the Jacobian into J: J[col, row] dense, J[col, row − col + smu]
-    in band storage."""
-    J[col, row + band * (smu - col)] = value
+def _put(J, band, smu, data, row, col, value):
+    """Element (row, col) of the Jacobian into J: J[col, row] dense (``band`` 0),
+    J[col, row − col + smu] in band storage (1), J[0, :] the bordered storage of
+    :mod:`~shaftpad.fv.compiled.bordered` (2)."""
+    if band == 2:
+        J[0, _bordered.index(row, col, int(data[N_CELLS]), int(data[THETA0]))] = value
+    else:
+        J[col, row + band * (smu - col)] = value
 
 
 @_jit
@@ -258,26 +264,26 @@ def _jacobian(t, cj, y, J, band, smu, data):
     contact = mode != _formulas.SEPARATED
     stick = mode == _formulas.STICK
     slipping = contact and not stick
-    _put(J, band, smu, i_phi1, i_phi1, cj)
-    _put(J, band, smu, i_phi1, i_w, -1.0)
-    _put(J, band, smu, i_phi1, i_om, -1.0)
-    _put(J, band, smu, i_phi2, i_phi2, cj)
-    _put(J, band, smu, i_phi2, i_om, -1.0)
-    _put(J, band, smu, i_om, i_om, 2.0 * h + cj)
-    _put(J, band, smu, i_om, i_lam, -eps)
-    _put(J, band, smu, i_om, i_phi2, 1.0)
-    _put(J, band, smu, i_w, i_w, cj)
-    _put(J, band, smu, i_w, i_lam, a_m + eps)
-    _put(J, band, smu, i_w, i_om, -2.0 * h)
-    _put(J, band, smu, i_w, i_phi2, -1.0)
+    _put(J, band, smu, data, i_phi1, i_phi1, cj)
+    _put(J, band, smu, data, i_phi1, i_w, -1.0)
+    _put(J, band, smu, data, i_phi1, i_om, -1.0)
+    _put(J, band, smu, data, i_phi2, i_phi2, cj)
+    _put(J, band, smu, data, i_phi2, i_om, -1.0)
+    _put(J, band, smu, data, i_om, i_om, 2.0 * h + cj)
+    _put(J, band, smu, data, i_om, i_lam, -eps)
+    _put(J, band, smu, data, i_om, i_phi2, 1.0)
+    _put(J, band, smu, data, i_w, i_w, cj)
+    _put(J, band, smu, data, i_w, i_lam, a_m + eps)
+    _put(J, band, smu, data, i_w, i_om, -2.0 * h)
+    _put(J, band, smu, data, i_w, i_phi2, -1.0)
     dw, dp, dth = 0.0, 0.0, 0.0
     if slipping:
         _, dw, dp, dth = _wear(data, w, p, ts)
-    _put(J, band, smu, i_uz, i_uz, cj)
-    _put(J, band, smu, i_uz, i_w, -dw)
-    _put(J, band, smu, i_uz, i_p, -dp)
+    _put(J, band, smu, data, i_uz, i_uz, cj)
+    _put(J, band, smu, data, i_uz, i_w, -dw)
+    _put(J, band, smu, data, i_uz, i_p, -dp)
     if data[KAPPA] != 0.0:  # (the pattern holds ∂u̇_z/∂θ_s only for κ ≠ 0)
-        _put(J, band, smu, i_uz, i_ts, -dth)
+        _put(J, band, smu, data, i_uz, i_ts, -dth)
     # the heat equation: tridiagonal, the block sums' rows and the pressure's columns
     vol, low, diag, up = HEADER, HEADER + n, HEADER + 2 * n, HEADER + 3 * n
     pos = int(data[THETA0])
@@ -289,44 +295,44 @@ def _jacobian(t, cj, y, J, band, smu, data):
         s_pos = pos + (hi - lo)  # S_k's place in the band layout
         for i in range(lo, hi):
             nxt = pos + 1 if i < hi - 1 else pos + 1 + stride
-            _put(J, band, smu, pos, pos, cj - data[diag + i])
+            _put(J, band, smu, data, pos, pos, cj - data[diag + i])
             if i > 0:
-                _put(J, band, smu, pos, prev, -data[low + i])
+                _put(J, band, smu, data, pos, prev, -data[low + i])
             if i < n - 1:
-                _put(J, band, smu, pos, nxt, -data[up + i])
+                _put(J, band, smu, data, pos, nxt, -data[up + i])
             if stride:
-                _put(J, band, smu, s_pos, pos, -data[vol + i])
+                _put(J, band, smu, data, s_pos, pos, -data[vol + i])
             else:
-                _put(J, band, smu, i_p, pos, -data[vol + i] if contact else 0.0)
+                _put(J, band, smu, data, i_p, pos, -data[vol + i] if contact else 0.0)
             prev2, prev, pos = prev, pos, nxt
         if stride:
-            _put(J, band, smu, s_pos, s_pos, 1.0)
+            _put(J, band, smu, data, s_pos, s_pos, 1.0)
             if s_prev >= 0:
-                _put(J, band, smu, s_pos, s_prev, -1.0)
+                _put(J, band, smu, data, s_pos, s_prev, -1.0)
             s_prev = s_pos
     th_n, th_nm1 = prev, prev2
     gw, glam = gamma * w, gamma * lam
-    _put(J, band, smu, th_n, i_ts, rf * data[BI])
-    _put(J, band, smu, th_n, i_lam, -rf * gw)
-    _put(J, band, smu, th_n, i_w, -rf * glam)
-    _put(J, band, smu, i_ts, th_nm1, data[C_NM1])
-    _put(J, band, smu, i_ts, th_n, data[C_N])
-    _put(J, band, smu, i_ts, i_ts, data[C_S] + data[BI])
-    _put(J, band, smu, i_ts, i_lam, -gw)
-    _put(J, band, smu, i_ts, i_w, -glam)
+    _put(J, band, smu, data, th_n, i_ts, rf * data[BI])
+    _put(J, band, smu, data, th_n, i_lam, -rf * gw)
+    _put(J, band, smu, data, th_n, i_w, -rf * glam)
+    _put(J, band, smu, data, i_ts, th_nm1, data[C_NM1])
+    _put(J, band, smu, data, i_ts, th_n, data[C_N])
+    _put(J, band, smu, data, i_ts, i_ts, data[C_S] + data[BI])
+    _put(J, band, smu, data, i_ts, i_lam, -gw)
+    _put(J, band, smu, data, i_ts, i_w, -glam)
     # the pressure and the friction rows
-    _put(J, band, smu, i_p, i_p, 1.0)
-    _put(J, band, smu, i_p, i_uz, 1.0 if contact else 0.0)
+    _put(J, band, smu, data, i_p, i_p, 1.0)
+    _put(J, band, smu, data, i_p, i_uz, 1.0 if contact else 0.0)
     if stride:
-        _put(J, band, smu, i_p, s_prev, -1.0 if contact else 0.0)
+        _put(J, band, smu, data, i_p, s_prev, -1.0 if contact else 0.0)
     f, df = 0.0, 0.0
     if slipping:
         f, df = _friction(data, w, _f.slip_direction(mode))
-    _put(J, band, smu, i_lam, i_lam, a_m + eps if stick else 1.0)
-    _put(J, band, smu, i_lam, i_p, -f)
-    _put(J, band, smu, i_lam, i_w, -p * df)
-    _put(J, band, smu, i_lam, i_om, -2.0 * h if stick else 0.0)
-    _put(J, band, smu, i_lam, i_phi2, -1.0 if stick else 0.0)
+    _put(J, band, smu, data, i_lam, i_lam, a_m + eps if stick else 1.0)
+    _put(J, band, smu, data, i_lam, i_p, -f)
+    _put(J, band, smu, data, i_lam, i_w, -p * df)
+    _put(J, band, smu, data, i_lam, i_om, -2.0 * h if stick else 0.0)
+    _put(J, band, smu, data, i_lam, i_phi2, -1.0 if stick else 0.0)
 
 
 @_jit
@@ -345,3 +351,12 @@ def jac_band(t: float, cj: float, y: np.ndarray, yp: np.ndarray, B: np.ndarray, 
     """IDA's band Jacobian in SUNBandMatrix storage: B[j, i − j + smu] is element (i, j),
     ``smu`` the storage upper bandwidth (mu + ml); writes the pattern's entries only."""
     _jacobian(t, cj, y, B, 1, smu, data)
+
+
+@_jit
+def jac_bordered(t: float, cj: float, y: np.ndarray, yp: np.ndarray, M: np.ndarray,
+                 data: np.ndarray) -> None:
+    """The same in the storage of :mod:`~shaftpad.fv.compiled.bordered` (``M`` of shape
+    (1, its size), the dense layout's y), zeroed first: the factorisation fills it."""
+    M[0, :] = 0.0
+    _jacobian(t, cj, y, M, 2, 0, data)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from shaftpad.model.hybrid import SLOTS
 
-__all__ = ["FRAME", "HEADER", "HERMITE_FRAME", "N_ROOTS", "USER_DATA"]
+__all__ = ["BORDER", "FRAME", "HEADER", "HERMITE_FRAME", "N_ROOTS", "USER_DATA", "bordered_size"]
 
 # --- the data buffer of the kernels (shaftpad.fv.compiled.pack fills it) ------------------
 
@@ -27,13 +27,29 @@ N_ROOTS = len(SLOTS) + 1
 #: operator's bands, low[0] = up[N − 1] = 0), section positions and weights (SIZE each)
 HEADER = 48
 
+# --- the bordered LU's storage (shaftpad.fv.compiled.bordered) ------------------------------
+
+#: the unknowns outside the cells: φ1, φ2, ω2, w, u_z before them, θ_s, p, λ after
+BORDER = 8
+
+
+def bordered_size(n_cells: int) -> int:
+    """The float64 entries of the bordered LU's storage for ``n_cells`` cells: T's three
+    diagonals, B and C (BORDER × N each), D (BORDER²), then the pivots, the non-zero
+    columns and rows, and a solve's scratch (BORDER each)."""
+    n, k = n_cells, BORDER
+    return 3 * n + 2 * k * n + k * k + 4 * k
+
+
 # --- the callbacks' user data (int64) -----------------------------------------------------
 
 #: N_VGetArrayPointer's address, the matrix data accessor's (SUNDenseMatrix_Data or
 #: SUNBandMatrix_Data), the data buffer and its length, the unknowns, the root functions,
-#: the band storage's upper bandwidth and column length (0 for dense)
-H_GET_ARRAY, H_MATRIX_DATA, H_DATA, H_N_DATA, H_SIZE, H_ROOTS, H_SMU, H_LDIM = range(8)
-USER_DATA = 8
+#: the band storage's upper bandwidth and column length (0 for dense), the bordered LU's
+#: storage and its length (0 for IDA's own LU)
+(H_GET_ARRAY, H_MATRIX_DATA, H_DATA, H_N_DATA, H_SIZE, H_ROOTS, H_SMU, H_LDIM, H_LINEAR,
+ H_N_LINEAR) = range(10)
+USER_DATA = 10
 
 # --- the step loop --------------------------------------------------------------------------
 

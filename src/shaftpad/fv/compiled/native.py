@@ -21,18 +21,26 @@ from shaftpad.fv.compiled.layout import (
     H_DATA,
     H_GET_ARRAY,
     H_LDIM,
+    H_LINEAR,
     H_MATRIX_DATA,
     H_N_DATA,
+    H_N_LINEAR,
     H_ROOTS,
     H_SIZE,
     H_SMU,
     USER_DATA,
 )
 
-__all__ = ["JAC_SIGNATURE", "RES_SIGNATURE", "ROOT_SIGNATURE", "array_at", "ida_solve",
-           "int_call", "jacobian_args", "residual_args", "roots_args"]
+__all__ = ["JAC_SIGNATURE", "LS_SETUP_SIGNATURE", "LS_SOLVE_SIGNATURE", "LS_TYPE_SIGNATURE",
+           "RES_SIGNATURE", "ROOT_SIGNATURE", "array_at", "bordered_args", "ida_solve",
+           "int_call", "jacobian_args", "linear_solver_args", "residual_args", "roots_args"]
 
-#: IDA's C signatures: IDAResFn, IDARootFn, IDALsJacFn
+#: IDA's C signatures: IDAResFn, IDARootFn, IDALsJacFn; and a SUNLinearSolver's gettype,
+#: setup and solve
+LS_TYPE_SIGNATURE = types.intc(types.voidptr)
+LS_SETUP_SIGNATURE = types.intc(types.voidptr, types.voidptr)
+LS_SOLVE_SIGNATURE = types.intc(types.voidptr, types.voidptr, types.voidptr, types.voidptr,
+                                types.double)
 RES_SIGNATURE = types.intc(types.double, types.voidptr, types.voidptr, types.voidptr,
                            types.voidptr)
 ROOT_SIGNATURE = types.intc(types.double, types.voidptr, types.voidptr,
@@ -176,3 +184,24 @@ def jacobian_args(user_data, yy, yp, jac):
     head = header_of(user_data)
     return (vector_of(head, yy), vector_of(head, yp), matrix_of(head, jac), head[H_SMU],
             data_of(head))
+
+
+@njit(cache=True, inline="always")
+def linear_of(head):
+    """The bordered LU's storage, as one row (:mod:`~shaftpad.fv.compiled.bordered`)."""
+    return array_at(head[H_LINEAR], (1, head[H_N_LINEAR]), np.float64)
+
+
+@njit(cache=True, inline="always")
+def bordered_args(user_data, yy, yp):
+    """(y, ẏ, M, data) of an IDALsJacFn's arguments for the bordered LU's storage M (IDA's
+    matrix argument is a placeholder)."""
+    head = header_of(user_data)
+    return vector_of(head, yy), vector_of(head, yp), linear_of(head), data_of(head)
+
+
+@njit(cache=True, inline="always")
+def linear_solver_args(solver):
+    """(M, data, header) of a SUNLinearSolver whose content is the user data's address."""
+    head = array_at(carray(solver, 1, np.int64)[0], USER_DATA, np.int64)
+    return linear_of(head)[0], data_of(head), head

@@ -24,7 +24,8 @@ from pathlib import Path
 
 from shaftpad._software import reported_build
 
-__all__ = ["SUNDIALS_VERSION", "Sundials", "SundialsUnavailable", "library_dirs", "load"]
+__all__ = ["LINEAR_SOLVER_OPS", "SUNDIALS_VERSION", "Sundials", "SundialsUnavailable",
+           "library_dirs", "linear_solver_ops", "load"]
 
 #: the SUNDIALS release the compiled backend is built against
 SUNDIALS_VERSION = "7.9.0"
@@ -47,6 +48,8 @@ SIGNATURES: dict[str, dict[str, tuple]] = {
         "N_VDestroy": (None, [c_void_p]),
         "SUNMatDestroy": (None, [c_void_p]),
         "SUNLinSolFree": (c_int, [c_void_p]),
+        "SUNLinSolNewEmpty": (c_void_p, [c_void_p]),
+        "SUNLinSolFreeEmpty": (None, [c_void_p]),
     },
     "nvecserial": {"N_VMake_Serial": (c_void_p, [index_t, c_void_p, c_void_p])},
     "sunmatrixdense": {
@@ -57,7 +60,14 @@ SIGNATURES: dict[str, dict[str, tuple]] = {
         "SUNBandMatrix": (c_void_p, [index_t, index_t, index_t, c_void_p]),
         "SUNBandMatrix_Data": (c_void_p, [c_void_p]),
     },
-    "sunlinsoldense": {"SUNLinSol_Dense": (c_void_p, [c_void_p, c_void_p, c_void_p])},
+    "sunlinsoldense": {
+        "SUNLinSol_Dense": (c_void_p, [c_void_p, c_void_p, c_void_p]),
+        # (only their addresses are used: they locate the operations' slots, LINEAR_SOLVER_OPS)
+        "SUNLinSolGetType_Dense": (c_int, [c_void_p]),
+        "SUNLinSolSetup_Dense": (c_int, [c_void_p, c_void_p]),
+        "SUNLinSolSolve_Dense": (c_int, [c_void_p, c_void_p, c_void_p, c_void_p, c_double]),
+        "SUNLinSolFree_Dense": (c_int, [c_void_p]),
+    },
     "sunlinsolband": {"SUNLinSol_Band": (c_void_p, [c_void_p, c_void_p, c_void_p])},
     "ida": {
         "IDACreate": (c_void_p, [c_void_p]),
@@ -81,6 +91,16 @@ SIGNATURES: dict[str, dict[str, tuple]] = {
         "IDAFree": (None, [POINTER(c_void_p)]),
     },
 }
+
+
+#: the operations of a SUNLinearSolver that a solver of shaftpad's own sets, by the dense
+#: solver's function that fills the same slot
+LINEAR_SOLVER_OPS = {"gettype": "SUNLinSolGetType_Dense", "setup": "SUNLinSolSetup_Dense",
+                     "solve": "SUNLinSolSolve_Dense"}
+#: the operation table's last slot (``free``), where the search stops, and its bound
+_LAST_OP, _MAX_OPS = "SUNLinSolFree_Dense", 64
+#: the bound of the search for the table's pointer among a SUNLinearSolver's fields
+_MAX_FIELDS = 4
 
 
 class SundialsUnavailable(RuntimeError):
@@ -181,3 +201,48 @@ def load() -> Sundials:
             f"the SUNDIALS library is {text.value.decode()}, the compiled backend needs "
             f"{SUNDIALS_VERSION}")
     return Sundials(libraries, functions)
+
+
+@functools.cache
+def linear_solver_ops() -> dict[str, int]:
+    """The slot of each of :data:`LINEAR_SOLVER_OPS` in a SUNLinearSolver's table of
+    operations, and (``"ops"``) the slot of that table's pointer in the solver, found in a
+    dense solver (whose table holds the dense functions' addresses), so that the layout is
+    read from the library, not assumed (SUNDIALS 7.9 put a field between ``content``, the
+    first, and ``ops``). Raises :class:`SundialsUnavailable` if none holds those functions."""
+    lib = load()
+    ctx = c_void_p()
+    if lib.SUNContext_Create(0, ctypes.byref(ctx)) != 0:
+        raise SundialsUnavailable("SUNContext_Create failed")
+    data = (c_double * 2)()
+    vector = lib.N_VMake_Serial(2, ctypes.addressof(data), ctx)
+    matrix = lib.SUNDenseMatrix(2, 2, ctx)
+    solver = lib.SUNLinSol_Dense(vector, matrix, ctx)
+    word = ctypes.sizeof(c_void_p)
+    found: dict[str, int] = {}
+    try:
+        gettype = lib.address(LINEAR_SOLVER_OPS["gettype"])
+        for field in range(1, _MAX_FIELDS):  # the ops field: the table that starts so
+            ops = c_void_p.from_address(solver + field * word).value
+            if ops and c_void_p.from_address(ops).value == gettype:
+                found["ops"] = field
+                break
+        else:
+            ops = None
+        wanted = {lib.address(f): op for op, f in LINEAR_SOLVER_OPS.items()}
+        last = lib.address(_LAST_OP)
+        for slot in range(_MAX_OPS if ops else 0):
+            address = c_void_p.from_address(ops + slot * word).value
+            if address in wanted:
+                found[wanted[address]] = slot
+            if address == last:
+                break
+    finally:
+        lib.SUNLinSolFree(solver)
+        lib.SUNMatDestroy(matrix)
+        lib.N_VDestroy(vector)
+        lib.SUNContext_Free(ctypes.byref(ctx))
+    if len(found) != len(LINEAR_SOLVER_OPS) + 1:
+        raise SundialsUnavailable("the SUNLinearSolver operation table is not laid out as "
+                                  f"SUNDIALS {SUNDIALS_VERSION}'s")
+    return found
