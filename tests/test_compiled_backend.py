@@ -23,9 +23,9 @@ from shaftpad.fv.driver import FVIntegrator
 from shaftpad.model.parameters import ParameterError, Parameters
 
 PAPER_CASES = ("acceleration", "acceleration_wear", "braking", "braking_wear")
-#: the issue's bound on the switch times of the two backends; measured: below 1e-10 on the
-#: paper cases, as both take the same steps and differ only by the round-off of the
-#: residual's operation order
+#: the bound on the switch times of the two backends; measured: below 3e-9 on the paper
+#: cases, as both take the same steps and differ only by round-off (the residual's
+#: operation order, the linear solvers)
 SWITCH_TOL = 1e-8
 
 
@@ -55,8 +55,8 @@ def assert_same_run(python, compiled, state_tol, switch_tol=SWITCH_TOL):
 
 
 #: braking_wear's 13th switch (τ = 33.2, a slow stick-to-slip crossing) amplifies the
-#: backends' 1e-10 state difference to 3e-8 in its time (its 12 earlier switches: below
-#: 1.5e-9); the case stops before it
+#: backends' 1e-10 state difference to 2e-8–3e-8 in its time (its 12 earlier switches:
+#: below 1.5e-9); the case stops before it
 T_END = {"braking_wear": 30.0}
 
 
