@@ -2,7 +2,7 @@
 
 The matrix ∂F/∂y + cj ∂F/∂ẏ of :class:`~shaftpad.fv.dae.ShaftPadDAE` in its own (dense)
 layout is tridiagonal in the N cells, T, bordered by the k = 8 other unknowns (φ1, φ2, ω2,
-w, u_z, θ_s, p, λ):
+w, u_z, θ_s, p, λ)::
 
     [ T  B ] [x_T]   [b_T]        B: the cells' columns of θ_s, λ, w (the Robin condition
     [ C  D ] [x_B] = [b_B]        (11) in the last cell), C: the pressure row of (14) and
@@ -11,7 +11,7 @@ w, u_z, θ_s, p, λ):
 It is solved by block elimination: T = LU without pivoting (T's rows are cj plus the
 conduction operator of (9), strictly diagonally dominant for every cj > 0, so no pivot can
 vanish or grow), W = T⁻¹ B for the non-zero columns of B, the Schur complement
-S = D − C W (k × k) by LU with partial pivoting, and then per solve
+S = D − C W (k × k) by LU with partial pivoting, and then per solve::
 
     y = T⁻¹ b_T,   x_B = S⁻¹ (b_B − C y),   x_T = y − W x_B.
 
