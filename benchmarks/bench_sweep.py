@@ -15,7 +15,8 @@ process:
    and the baseline route (``simulate`` per run, a new ``forkserver`` pool per sweep);
    the best of :data:`ROUNDS` rounds that alternate the routes. The CPU seconds of all
    processes (this one and the reaped workers) show what the pool itself costs, whatever
-   the load.
+   the load;
+3. the one-worker sweep on each backend, Python route against compiled, alternating.
 
 The machine's load average is printed: other processes on the two cores lower the ratio.
 """
@@ -31,6 +32,7 @@ from pathlib import Path
 
 import shaftpad.simulation as simulation
 from shaftpad.analysis.studies.sweep import evaluate_point, executors, parse_grid, run_sweep
+from shaftpad.fv.compiled.backend import BACKEND_ENV
 from shaftpad.model.casefile import load_case
 
 AXES = [parse_grid("k_z=0:0.1:25"), parse_grid("m0=0,0.1,0.2,0.3")]
@@ -111,6 +113,25 @@ def _sweep_round(base) -> dict[str, float]:
     return times
 
 
+def _backend_times(base) -> dict[str, float]:
+    """The one-worker sweep on each backend (``$SHAFTPAD_BACKEND``, which every run of this
+    process reads), alternating, the best of :data:`ROUNDS` each."""
+    best: dict[str, float] = {}
+    saved = os.environ.get(BACKEND_ENV)
+    try:
+        for _ in range(ROUNDS):
+            for backend in ("python", "compiled"):
+                os.environ[BACKEND_ENV] = backend
+                seconds = _sweep_time(base, 1)
+                best[backend] = min(best.get(backend, seconds), seconds)
+    finally:
+        if saved is None:
+            os.environ.pop(BACKEND_ENV, None)
+        else:
+            os.environ[BACKEND_ENV] = saved
+    return best
+
+
 def main() -> int:
     base = load_case(Path(__file__).resolve().parent.parent / "cases" / "braking.toml")
     print(f"sweep: braking case, {' x '.join(f'{a.name} ({len(a.values)})' for a in AXES)} "
@@ -149,7 +170,14 @@ def main() -> int:
           f"{best['cpu_cold']:.2f} on 2 (pool started by the sweep): the pool adds "
           f"{best['cpu_cold'] / best['cpu_serial'] - 1:+.1%}")
     print(f"  1 worker: the sweep runner takes {serial / old_serial:.2f} of the baseline's "
-          f"time; load average {os.getloadavg()[0]:.2f} at the end")
+          f"time")
+
+    by_backend = _backend_times(base)
+    print(f"\nrun_sweep wall time on 1 worker by backend, 100 runs, best of {ROUNDS}")
+    for backend, seconds in by_backend.items():
+        print(f"  {backend:<10} {seconds:8.2f}s")
+    print(f"  python / compiled = {by_backend['python'] / by_backend['compiled']:.2f}x "
+          f"(target >= 5x); load average {os.getloadavg()[0]:.2f} at the end")
     return 0
 
 
