@@ -70,8 +70,8 @@ INTEGRATORS = {
                 "analytic Jacobian",
 }
 #: the linear solvers the compiled backend has, and the one it uses unless told otherwise:
-#: the bordered LU solves IDA's Newton systems at every grid size, in a third of the
-#: time of IDA's dense or band LU (benchmarks/bench_solvers.py)
+#: the bordered LU serves every grid size, and a run with it took a quarter to two fifths
+#: less time than with IDA's dense or band LU (40 to 1280 cells; docs/speed.md)
 COMPILED_SOLVERS = ("dense", "band", "bordered")
 COMPILED_DEFAULT_SOLVER = "bordered"
 #: the once-per-process cost of the compiled backend with a warm cache, in seconds (import
